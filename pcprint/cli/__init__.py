@@ -1,0 +1,43 @@
+"""The ``pcprint`` command: a thin layer over :mod:`pcprint.api`.
+
+Each command lives in its own module and is registered here. Commands never
+compute; they parse options, call the API, print, and map errors to exit codes
+(:func:`pcprint.cli.common.guard`).
+"""
+
+from __future__ import annotations
+
+import click
+
+from pcprint import __version__
+from pcprint.cli.common import EXIT_CODES_HELP
+
+
+@click.group(epilog=EXIT_CODES_HELP, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="pcprint")
+def main() -> None:
+    """Turn a YAML layer spec into a print-ready artificial Pacinian corpuscle for the
+    Formlabs Form 2, check it against the printer's design rules, and predict how it
+    filters vibration.
+
+    SPEC arguments are a spec file path or a preset name (see `pcprint presets list`).
+    """
+
+
+def _register() -> None:
+    # One import per command module; each module defines `command` (or `commands`).
+    import importlib
+
+    for name in ("build", "schema", "check", "rules", "response", "sweep", "presets", "render"):
+        try:
+            mod = importlib.import_module(f"pcprint.cli.{name}")
+        except ModuleNotFoundError as exc:  # a command module not written yet
+            if exc.name != f"pcprint.cli.{name}":
+                raise
+            continue
+        for cmd in getattr(mod, "commands", [getattr(mod, "command", None)]):
+            if cmd is not None:
+                main.add_command(cmd)
+
+
+_register()

@@ -1,0 +1,82 @@
+"""Options and error handling shared by every command (declared once, reused)."""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+from typing import Callable
+
+import click
+
+from pcprint.errors import EXIT_FAILED, PcprintError
+
+EXIT_CODES_HELP = (
+    "Exit codes: 0 ok; 1 design-rule errors; 2 bad input (spec, options, impossible "
+    "geometry); 3 could not finish (verification failed, output not written)."
+)
+
+PRESET_PATH_ENV = "PCPRINT_PRESET_PATH"
+
+
+def guard(fn: Callable) -> Callable:
+    """Run a command body; turn pcprint errors into one line on stderr and an exit code.
+
+    Unexpected exceptions also become one line (exit 3) unless PCPRINT_DEBUG is set."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except PcprintError as exc:
+            click.echo(f"Error: {exc.one_line()}", err=True)
+            sys.exit(exc.exit_code)
+        except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException, SystemExit):
+            raise
+        except KeyboardInterrupt:
+            click.echo("Error: interrupted", err=True)
+            sys.exit(EXIT_FAILED)
+        except Exception as exc:  # never a traceback for users
+            if os.environ.get("PCPRINT_DEBUG"):
+                raise
+            msg = " ".join(f"{type(exc).__name__}: {exc}".split())
+            click.echo(f"Error: internal error: {msg} (set PCPRINT_DEBUG=1 for a traceback)", err=True)
+            sys.exit(EXIT_FAILED)
+
+    return wrapper
+
+
+def spec_options(fn: Callable) -> Callable:
+    """``--set path=value`` (repeatable, always wins over the file) and ``--preset-dir``."""
+    fn = click.option(
+        "--set",
+        "overrides",
+        multiple=True,
+        metavar="PATH=VALUE",
+        help="Override a spec field (dotted path, list indices as numbers, e.g. "
+        "layers.0.wall_mm=0.8). Repeatable; always wins over the file.",
+    )(fn)
+    fn = click.option(
+        "--preset-dir",
+        "preset_dirs",
+        multiple=True,
+        type=click.Path(file_okay=False, path_type=str),
+        help=f"Extra folder of presets (repeatable; also ${PRESET_PATH_ENV}, os.pathsep-separated).",
+    )(fn)
+    return fn
+
+
+def preset_dirs_from(cli_dirs: tuple[str, ...]) -> tuple[str, ...]:
+    env = os.environ.get(PRESET_PATH_ENV, "")
+    return tuple(cli_dirs) + tuple(p for p in env.split(os.pathsep) if p)
+
+
+def load_design(spec_ref: str, overrides: tuple[str, ...] = (), preset_dirs: tuple[str, ...] = ()):
+    from pcprint import spec
+
+    return spec.load_design(spec_ref, overrides=overrides, preset_dirs=preset_dirs_from(preset_dirs))
+
+
+def info(msg: str) -> None:
+    """Human summary: stderr (data goes to stdout)."""
+    click.echo(msg, err=True)

@@ -1,0 +1,240 @@
+"""The validated design: plain numbers, mm for geometry, SI for materials.
+
+A :class:`Design` is what every later stage consumes (geometry, checks, physics,
+outputs). It is built by :mod:`pcprint.spec` from a YAML spec, or directly in
+Python. It holds no file handles and no mesh; everything derived from it (radii,
+tie positions) is computed here, once, so that the geometry that is built and the
+physics that is predicted use the same numbers.
+
+Conventions
+-----------
+* Layer numbers are 1-based, innermost first (layer 1 surrounds the core), as in
+  the model (``model.md``). Spec paths are 0-based list indices
+  (``layers.0.wall_mm`` is layer 1).
+* Each layer is a fluid gap followed by the lamella (wall) around it.
+* Z runs along the axis from 0 (bottom end cap) to ``length_mm``.
+* Tie rings are evenly spaced along the cavity span: ring k of n sits at
+  ``end_cap_mm + span * k / (n + 1)``. Tie j of a ring in gap g (0-based) sits at
+  ``360 * j / per_ring + stagger_deg * g`` degrees from +X.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+
+@dataclass(frozen=True)
+class Layer:
+    """One fluid gap and the lamella around it."""
+
+    number: int  # 1-based, innermost first
+    gap_mm: float
+    wall_mm: float
+    gap_inner_radius_mm: float  # outer surface of whatever is inside (core or lamella)
+
+    @property
+    def gap_outer_radius_mm(self) -> float:
+        """Inner surface of this layer's lamella."""
+        return self.gap_inner_radius_mm + self.gap_mm
+
+    @property
+    def wall_outer_radius_mm(self) -> float:
+        """Outer surface of this layer's lamella."""
+        return self.gap_outer_radius_mm + self.wall_mm
+
+    @property
+    def lamella_mid_radius_mm(self) -> float:
+        return self.gap_outer_radius_mm + 0.5 * self.wall_mm
+
+    @property
+    def gap_mid_radius_mm(self) -> float:
+        return self.gap_inner_radius_mm + 0.5 * self.gap_mm
+
+
+@dataclass(frozen=True)
+class TieLayout:
+    """Spacer ties: ``rings`` rings of ``per_ring`` radial cylinders in every gap."""
+
+    per_ring: int
+    rings: int
+    diameter_mm: float
+    stagger_deg: float = 0.0
+
+
+@dataclass(frozen=True)
+class Tie:
+    """One radial spacer tie, bridging the gap of layer ``layer``."""
+
+    layer: int  # 1-based
+    ring: int  # 0-based ring index along Z
+    index: int  # 0-based index around the ring
+    angle_deg: float
+    z_mm: float
+    diameter_mm: float
+    inner_radius_mm: float  # the gap's inner wall
+    outer_radius_mm: float  # the gap's outer wall (inner surface of the lamella)
+
+    @property
+    def length_mm(self) -> float:
+        """Length of the free span across the gap (wall to wall along the tie axis)."""
+        return self.outer_radius_mm - self.inner_radius_mm
+
+
+@dataclass(frozen=True)
+class Material:
+    """Cured lamella resin."""
+
+    modulus_pa: float
+    density_kg_m3: float
+    poisson_ratio: float
+
+
+@dataclass(frozen=True)
+class Fluid:
+    """Uncured resin trapped in the gaps."""
+
+    viscosity_pa_s: float
+    density_kg_m3: float
+
+
+@dataclass(frozen=True)
+class PrintSettings:
+    orientation: str = "axis-vertical"  # "axis-vertical" | "axis-horizontal"
+    layer_height_mm: float = 0.05
+    resin: str | None = None  # Formlabs material code, e.g. "FLFL8001"; None = unknown
+
+
+@dataclass(frozen=True)
+class MeshSettings:
+    chord_tolerance_mm: float = 0.005
+    max_triangles: int = 2_000_000  # size budget; specs estimated above it are refused
+
+
+@dataclass(frozen=True)
+class CoreModel:
+    """How the core's lumped terms are obtained (model.md section 4).
+
+    Any explicit value overrides the derived one. ``series_stiffness_n_per_m`` of
+    None means K_sc is infinite (no series core spring)."""
+
+    damping_ratio: float = 0.05
+    parallel_stiffness_n_per_m: float | None = None  # K_pc
+    damping_n_s_per_m: float | None = None  # B_sc
+    mass_kg: float | None = None  # M_c
+    series_stiffness_n_per_m: float | None = None  # K_sc
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """The conventions of model.md section 3; defaults are model.md's defaults."""
+
+    formulas: str = "corrected"  # "corrected" | "paper" (comparison only)
+    radius: str = "lamella_mid"  # "lamella_mid" | "gap_mid" (gap mid-radius for B and K_M)
+    area: str = "per_layer"  # "per_layer" | "common"
+    lamella_mass: str = "series"  # "series" | "node" | "none"
+    fluid_inertance: bool = False
+    lamella_bending: bool = False
+    mechanical_length: str = "part"  # "part" | "cavity_span"
+    load_angle_deg: float = 0.0  # alpha, direction of the squeeze
+    core: CoreModel = field(default_factory=CoreModel)
+
+
+@dataclass(frozen=True)
+class Design:
+    """A complete, validated corpuscle design."""
+
+    name: str
+    length_mm: float
+    end_cap_mm: float
+    core_radius_mm: float
+    bore_diameter_mm: float  # 0 = solid core, no bore
+    layers: tuple[Layer, ...]
+    lamella: Material
+    fluid: Fluid
+    ties: TieLayout | None = None
+    matrix_modulus_pa: float | None = None  # continuous matrix (no ties) - biological
+    printer: str = "form2"
+    description: str = ""
+    print: PrintSettings = field(default_factory=PrintSettings)
+    mesh: MeshSettings = field(default_factory=MeshSettings)
+    model: ModelOptions = field(default_factory=ModelOptions)
+    # Provenance, not geometry: excluded from equality.
+    source: str | None = field(default=None, compare=False)  # file the spec came from
+    spec: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
+    locations: Mapping[str, tuple[int, int]] = field(default_factory=dict, compare=False, repr=False)
+    meta: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
+    expect: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
+
+    # ---- derived sizes -------------------------------------------------------
+    @property
+    def bore_radius_mm(self) -> float:
+        return 0.5 * self.bore_diameter_mm
+
+    @property
+    def outer_radius_mm(self) -> float:
+        return self.layers[-1].wall_outer_radius_mm if self.layers else self.core_radius_mm
+
+    @property
+    def cavity_span_mm(self) -> float:
+        """Axial length of every sealed cavity (length minus both end caps)."""
+        return self.length_mm - 2.0 * self.end_cap_mm
+
+    @property
+    def cavity_z_mm(self) -> tuple[float, float]:
+        return (self.end_cap_mm, self.length_mm - self.end_cap_mm)
+
+    @property
+    def has_bore(self) -> bool:
+        return self.bore_diameter_mm > 0.0
+
+    def location(self, path: str) -> tuple[int, int] | None:
+        """(line, column) of a spec path in its file, 1-based, if known.
+
+        Falls back to the nearest enclosing path that has a location."""
+        while path:
+            if path in self.locations:
+                return self.locations[path]
+            path = path.rpartition(".")[0]
+        return None
+
+    def tie_rings_z_mm(self) -> tuple[float, ...]:
+        if self.ties is None:
+            return ()
+        z0, span, n = self.end_cap_mm, self.cavity_span_mm, self.ties.rings
+        return tuple(z0 + span * (k + 1) / (n + 1) for k in range(n))
+
+    def tie_positions(self) -> tuple[Tie, ...]:
+        """Every tie the geometry builds, in a fixed order (layer, ring, index)."""
+        if self.ties is None:
+            return ()
+        t = self.ties
+        out = []
+        for g, layer in enumerate(self.layers):
+            for ring, z in enumerate(self.tie_rings_z_mm()):
+                for j in range(t.per_ring):
+                    angle = math.fmod(360.0 * j / t.per_ring + t.stagger_deg * g, 360.0)
+                    out.append(
+                        Tie(
+                            layer=layer.number,
+                            ring=ring,
+                            index=j,
+                            angle_deg=angle,
+                            z_mm=z,
+                            diameter_mm=t.diameter_mm,
+                            inner_radius_mm=layer.gap_inner_radius_mm,
+                            outer_radius_mm=layer.gap_outer_radius_mm,
+                        )
+                    )
+        return tuple(out)
+
+
+def make_layers(core_radius_mm: float, gaps_walls: list[tuple[float, float]]) -> tuple[Layer, ...]:
+    """Stack (gap_mm, wall_mm) pairs outward from the core."""
+    layers = []
+    r = core_radius_mm
+    for i, (gap, wall) in enumerate(gaps_walls):
+        layers.append(Layer(number=i + 1, gap_mm=gap, wall_mm=wall, gap_inner_radius_mm=r))
+        r += gap + wall
+    return tuple(layers)

@@ -1,0 +1,81 @@
+"""Exceptions and the exit codes they map to (one place, used by the CLI).
+
+Exit codes (a public contract, documented in ``--help`` and the README):
+
+* 0 - ok
+* 1 - design-rule errors
+* 2 - bad input (spec file, options, geometry that cannot exist)
+* 3 - could not finish (geometry verification failed, output could not be written)
+"""
+
+from __future__ import annotations
+
+EXIT_OK = 0
+EXIT_RULES = 1
+EXIT_INPUT = 2
+EXIT_FAILED = 3
+
+
+class PcprintError(Exception):
+    """Base of every error pcprint reports as a one-line message."""
+
+    exit_code = EXIT_FAILED
+
+    def one_line(self) -> str:
+        return " ".join(str(self).split())
+
+
+class SpecError(PcprintError):
+    """Bad input: ``FILE:LINE:COL path.to.field: what is wrong (what is expected)``.
+
+    ``line``/``col`` are 1-based; either may be None when unknown (for example an
+    override given with ``--set``, or a file that could not be read at all)."""
+
+    exit_code = EXIT_INPUT
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        file: str | None = None,
+        line: int | None = None,
+        col: int | None = None,
+        path: str | None = None,
+        expected: str | None = None,
+    ):
+        self.message = message
+        self.file = file
+        self.line = line
+        self.col = col
+        self.path = path
+        self.expected = expected
+        super().__init__(self._format())
+
+    def _format(self) -> str:
+        where = self.file or "<spec>"
+        if self.line is not None:
+            where += f":{self.line}"
+            if self.col is not None:
+                where += f":{self.col}"
+        head = f"{where}: "
+        if self.path:
+            head += f"{self.path}: "
+        tail = f" ({self.expected})" if self.expected else ""
+        return f"{head}{self.message}{tail}"
+
+
+class GeometryError(PcprintError):
+    """The built solid failed verification (or the kernel failed): exit 3."""
+
+    exit_code = EXIT_FAILED
+
+    def __init__(self, stage: str, message: str):
+        self.stage = stage
+        self.message = message
+        super().__init__(f"geometry verification failed at stage '{stage}': {message}")
+
+
+class OutputError(PcprintError):
+    """An output file could not be written: exit 3."""
+
+    exit_code = EXIT_FAILED

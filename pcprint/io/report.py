@@ -1,0 +1,40 @@
+"""The JSON report: one dict with stable keys, assembled from each stage's own section.
+
+Keys (public contract; extend, never rename):
+
+* ``name``, ``description``, ``source``, ``printer``, ``spec`` (the normalised spec)
+* ``geometry.{volume_mm3, resin_ml, bounding_box_mm, triangles, genus, ...}`` and
+  ``cavities[].{layer, volume_mm3, analytic_mm3, ...}`` - from the built part
+* ``fluid.{total_mm3, total_ml, mass_g, ...}`` - trapped resin
+* ``response``, ``layers``, ``core``, ``model`` - from the frequency model
+* ``drc`` - from the design-rule check
+* ``provenance`` - versions (kept apart so the rest is comparable between runs)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pcprint import __version__
+from pcprint.design import Design
+
+
+def build_report(design: Design, *, part=None, response=None, check_result=None) -> dict[str, Any]:
+    from pcprint.geometry.analytic import fluid_summary
+
+    out: dict[str, Any] = {
+        "name": design.name,
+        "description": design.description,
+        "source": design.source,
+        "printer": design.printer,
+        "spec": dict(design.spec),
+    }
+    if part is not None:
+        out.update(part.report_sections())
+    out["fluid"] = fluid_summary(design, part)
+    if response is not None:
+        out.update(response.report_sections())
+    if check_result is not None:
+        out["drc"] = check_result.to_dict()
+    out["provenance"] = {"pcprint_version": __version__}
+    return out

@@ -1,0 +1,47 @@
+"""Shared fixtures. ``make_design`` builds a Design in Python (no YAML), with the
+paper's printed-design values as defaults, so geometry/physics/check tests do not
+depend on the spec loader."""
+
+from __future__ import annotations
+
+import pytest
+
+from pcprint.design import Design, Fluid, Material, MeshSettings, TieLayout, make_layers
+
+
+def make_design(
+    n_layers: int = 3,
+    gap_mm: float | list[float] = 2.0,
+    wall_mm: float | list[float] = 1.0,
+    *,
+    core_radius_mm: float = 4.0,
+    bore_diameter_mm: float = 3.0,
+    length_mm: float = 20.0,
+    end_cap_mm: float = 1.0,
+    ties: TieLayout | None = TieLayout(per_ring=8, rings=3, diameter_mm=0.8),
+    matrix_modulus_pa: float | None = None,
+    chord_tolerance_mm: float = 0.005,
+    name: str = "test",
+    **kw,
+) -> Design:
+    gaps = gap_mm if isinstance(gap_mm, list) else [gap_mm] * n_layers
+    walls = wall_mm if isinstance(wall_mm, list) else [wall_mm] * n_layers
+    return Design(
+        name=name,
+        length_mm=length_mm,
+        end_cap_mm=end_cap_mm,
+        core_radius_mm=core_radius_mm,
+        bore_diameter_mm=bore_diameter_mm,
+        layers=make_layers(core_radius_mm, list(zip(gaps, walls))),
+        lamella=Material(modulus_pa=5.5e6, density_kg_m3=1150.0, poisson_ratio=0.45),
+        fluid=Fluid(viscosity_pa_s=4.5, density_kg_m3=1100.0),
+        ties=ties,
+        matrix_modulus_pa=matrix_modulus_pa,
+        mesh=MeshSettings(chord_tolerance_mm=chord_tolerance_mm),
+        **kw,
+    )
+
+
+@pytest.fixture
+def design_factory():
+    return make_design
