@@ -1,0 +1,94 @@
+"""``pcprint build SPEC``: spec -> verified solid -> STL/3MF (+ the JSON report)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, spec_options
+
+FORMATS = {".stl": "STL", ".3mf": "3MF"}
+
+
+def _kind(path: str, option: str) -> str:
+    from pcprint.errors import SpecError
+
+    ext = Path(path).suffix.lower()
+    if ext not in FORMATS:
+        raise SpecError(
+            f"{option}: unsupported output type '{ext or '(none)'}'",
+            file=path,
+            expected="a file name ending in " + " or ".join(FORMATS),
+        )
+    return ext
+
+
+def _mesh_bytes(ext: str, vertices, faces, design) -> bytes:
+    if ext == ".stl":
+        from pcprint.io.stl import stl_bytes
+
+        return stl_bytes(vertices, faces)
+    from pcprint.io.threemf import threemf_bytes
+
+    return threemf_bytes(vertices, faces, name=design.name, description=design.description, spec=dict(design.spec))
+
+
+@click.command("build", epilog=EXIT_CODES_HELP)
+@click.argument("spec_ref", metavar="SPEC")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=str), default=None,
+              help="Printable file; .stl or .3mf picks the format (default: out/<name>.stl, plus out/<name>.json).")
+@click.option("--json", "json_out", is_flag=True, help="Print the JSON report on stdout (the summary goes to stderr).")
+@click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
+              help="Also write the JSON report to this file.")
+@click.option("--fluid-out", type=click.Path(dir_okay=False, path_type=str), default=None,
+              help="Write the trapped fluid (the sealed cavities) as solids, .stl or .3mf; never mixed into the printable file.")
+@spec_options
+@guard
+def command(spec_ref, output, json_out, report_path, fluid_out, overrides, preset_dirs) -> None:
+    """Build SPEC (a spec file or a preset name) into a sealed-cavity solid, verify it from
+    the mesh (one body, one sealed cavity per layer, cavity volumes against the exact
+    values, genus from bore and ties, bore open end to end) and write it.
+
+    Nothing is written unless the whole build and verification succeed."""
+    from pcprint import api
+    from pcprint.io.atomic import atomic_write
+    from pcprint.io.jsonio import dumps
+
+    design = load_design(spec_ref, overrides, preset_dirs)
+    default = output is None
+    out = output or str(Path("out") / f"{design.name}.stl")
+    ext = _kind(out, "-o")
+    fluid_ext = _kind(fluid_out, "--fluid-out") if fluid_out else None
+    if default and report_path is None:
+        report_path = str(Path("out") / f"{design.name}.json")
+
+    part = api.build(design)
+    report = api.report(design, part=part)
+
+    # Everything is rendered to bytes first, then written (each write atomic), so a failure
+    # anywhere before this point leaves no file behind.
+    vertices, faces = part.mesh_arrays()
+    files = [(out, _mesh_bytes(ext, vertices, faces, design))]
+    if fluid_out:
+        import numpy as np
+
+        from pcprint.geometry.build import canonical_mesh
+
+        mesh = part.fluid_manifold().to_mesh64()
+        fv, ff = canonical_mesh(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
+        files.append((fluid_out, _mesh_bytes(fluid_ext, fv, ff, design)))
+    text = dumps(report)
+    if report_path:
+        files.append((report_path, text))
+    for path, data in files:
+        atomic_write(path, data)
+
+    g, fl = report["geometry"], report["fluid"]
+    info(
+        f"{design.name}: {g['bodies']} body, {g['cavities']} sealed cavities, fluid {fl['total_ml']:.4g} mL, "
+        f"resin {g['resin_ml']:.4g} mL, {g['triangles']:,} triangles"
+    )
+    info("wrote " + ", ".join(path for path, _ in files))
+    if json_out:
+        click.echo(text, nl=False)

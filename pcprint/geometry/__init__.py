@@ -1,0 +1,20 @@
+"""Geometry: Design -> verified printable solid (manifold3d), and exact fluid volumes.
+
+``pcprint.geometry.analytic`` is numpy only (physics imports it). Everything that needs
+manifold3d is imported lazily here, so importing this package stays cheap."""
+
+from __future__ import annotations
+
+__all__ = ["Part", "build_part", "verify_part"]
+
+
+def __getattr__(name: str):
+    if name in ("Part", "build_part"):
+        from pcprint.geometry import build
+
+        return getattr(build, name)
+    if name == "verify_part":
+        from pcprint.geometry.verify import verify_part
+
+        return verify_part
+    raise AttributeError(f"module 'pcprint.geometry' has no attribute {name!r}")

@@ -1,0 +1,167 @@
+"""Exact volumes of the trapped fluid, and the tessellation arithmetic (numpy only).
+
+Physics imports this module too, so it must never import manifold3d or trimesh.
+
+* :func:`tie_volume_mm3` - the exact volume of a radial cylinder (a spacer tie) between
+  two coaxial cylinders, by Gauss-Legendre quadrature (model.md section 5: "tie volume is
+  subtracted from the fluid volume").
+* :func:`cavity_analytic` - per layer: annulus x cavity span minus every tie in that gap.
+* :func:`segments_for_radius`, :func:`polygon_factor`, :func:`sagitta_mm` - how a circle
+  of radius r is tessellated at a chord tolerance, and what that does to areas, so tests
+  and the verifier can compare mesh volumes to exact values.
+* :func:`fluid_summary` - the report's ``fluid`` block.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from pcprint.design import Design
+
+#: Fewest segments any circle gets, however coarse the tolerance: a 16-gon keeps
+#: 97.4 % of the circle's area and keeps ties recognisably round.
+MIN_SEGMENTS = 16
+#: Segment counts are rounded up to a multiple of this, so that every polygon is
+#: symmetric about both axes (ties at 0/90/180/270 degrees meet equivalent facets).
+SEGMENT_MULTIPLE = 4
+
+
+# ---- tessellation arithmetic ---------------------------------------------------------
+def segments_for_radius(radius_mm: float, chord_tolerance_mm: float) -> int:
+    """Fewest segments n (>= MIN_SEGMENTS, a multiple of 4) with sagitta r(1-cos(pi/n)) <= tol."""
+    if not (radius_mm > 0.0):
+        raise ValueError(f"radius must be positive, got {radius_mm!r}")
+    ratio = chord_tolerance_mm / radius_mm
+    if ratio >= 1.0:
+        n = MIN_SEGMENTS
+    else:
+        n = math.ceil(math.pi / math.acos(1.0 - ratio) - 1e-9)
+    n = max(MIN_SEGMENTS, n)
+    n = SEGMENT_MULTIPLE * math.ceil(n / SEGMENT_MULTIPLE)
+    # guard the rounding of acos: the sagitta must really be within the tolerance
+    while sagitta_mm(radius_mm, n) > chord_tolerance_mm * (1.0 + 1e-12):
+        n += SEGMENT_MULTIPLE
+    return n
+
+
+def sagitta_mm(radius_mm: float, segments: int) -> float:
+    """Largest distance between the circle and its inscribed regular n-gon."""
+    return radius_mm * (1.0 - math.cos(math.pi / segments))
+
+
+def polygon_factor(segments: int) -> float:
+    """Area of the inscribed regular n-gon divided by the circle's area."""
+    return segments * math.sin(2.0 * math.pi / segments) / (2.0 * math.pi)
+
+
+# ---- the tie volume ----------------------------------------------------------------------
+@lru_cache(maxsize=None)
+def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    x, w = np.polynomial.legendre.leggauss(n)
+    return x, w
+
+
+def _tie_integral(rho: float, r_a: float, r_b: float, n: int) -> float:
+    # V = integral_{-rho}^{rho} 2 sqrt(rho^2 - y^2) [sqrt(r_b^2 - y^2) - sqrt(r_a^2 - y^2)] dy
+    # y = rho sin t:  V = 4 rho^2 integral_0^{pi/2} cos^2 t [ ... ] dt   (even integrand)
+    x, w = _gauss_legendre(n)
+    t = 0.25 * math.pi * (x + 1.0)  # map [-1, 1] -> [0, pi/2]
+    y2 = (rho * np.sin(t)) ** 2
+    # the difference of square roots written without cancellation (thin gaps)
+    diff = (r_b * r_b - r_a * r_a) / (np.sqrt(r_b * r_b - y2) + np.sqrt(r_a * r_a - y2))
+    f = np.cos(t) ** 2 * diff
+    return float(4.0 * rho * rho * 0.25 * math.pi * np.dot(w, f))
+
+
+def tie_volume_mm3(diameter_mm: float, inner_radius_mm: float, outer_radius_mm: float) -> float:
+    """Exact volume of a radial cylinder of diameter d between coaxial cylinders r_a < r_b.
+
+    The tie's axis is radial (it passes through the common axis); a point of its disk at
+    lateral offset y spans sqrt(r_a^2-y^2) .. sqrt(r_b^2-y^2). The substitution
+    y = rho sin t makes the integrand smooth; Gauss-Legendre is doubled until two
+    successive results agree to 1e-14 relative (64 nodes suffice unless rho -> r_a)."""
+    rho = 0.5 * diameter_mm
+    r_a, r_b = inner_radius_mm, outer_radius_mm
+    if not (0.0 < rho < r_a < r_b):
+        raise ValueError(f"need 0 < tie radius < inner radius < outer radius, got {rho}, {r_a}, {r_b}")
+    n = 32
+    prev = _tie_integral(rho, r_a, r_b, n)
+    while n < 4096:
+        n *= 2
+        cur = _tie_integral(rho, r_a, r_b, n)
+        if abs(cur - prev) <= 1e-14 * abs(cur):
+            return cur
+        prev = cur
+    return cur
+
+
+# ---- cavities ---------------------------------------------------------------------------
+def cavity_analytic(design: Design) -> list[dict[str, Any]]:
+    """Per layer: exact cavity volume (annulus x span minus its ties), with the pieces."""
+    span = design.cavity_span_mm
+    ties = design.tie_positions()
+    out = []
+    for layer in design.layers:
+        r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
+        annulus = math.pi * (r_b * r_b - r_a * r_a) * span
+        mine = [t for t in ties if t.layer == layer.number]
+        tie_each = tie_volume_mm3(mine[0].diameter_mm, r_a, r_b) if mine else 0.0
+        tie_total = tie_each * len(mine)
+        out.append(
+            {
+                "layer": layer.number,
+                "inner_radius_mm": r_a,
+                "outer_radius_mm": r_b,
+                "span_mm": span,
+                "without_ties_mm3": annulus,
+                "tie_volume_mm3": tie_each,
+                "ties": len(mine),
+                "analytic_mm3": annulus - tie_total,
+            }
+        )
+    return out
+
+
+def fluid_summary(design: Design, part=None) -> dict[str, Any]:
+    """The report's ``fluid`` block: trapped resin volume and mass.
+
+    ``total_mm3`` is the volume measured on the mesh when a verified part is given
+    (``basis: "mesh"``), else the exact analytic one (``basis: "analytic"``)."""
+    cav = cavity_analytic(design)
+    analytic = sum(c["analytic_mm3"] for c in cav)
+    without = sum(c["without_ties_mm3"] for c in cav)
+    per_layer = [
+        {
+            "layer": c["layer"],
+            "analytic_mm3": c["analytic_mm3"],
+            "without_ties_mm3": c["without_ties_mm3"],
+            "ties": c["ties"],
+        }
+        for c in cav
+    ]
+    out: dict[str, Any] = {
+        "analytic_mm3": analytic,
+        "without_ties_mm3": without,
+        "without_ties_ml": without * 1e-3,
+        "per_layer": per_layer,
+    }
+    measured = None
+    if part is not None:
+        cavities = getattr(part, "cavities", None)
+        if cavities:
+            by_layer = {c["layer"]: c["volume_mm3"] for c in cavities}
+            for row in per_layer:
+                row["measured_mm3"] = by_layer.get(row["layer"])
+            measured = sum(by_layer.values())
+            out["measured_mm3"] = measured
+    total = measured if measured is not None else analytic
+    out["basis"] = "mesh" if measured is not None else "analytic"
+    out["total_mm3"] = total
+    out["total_ml"] = total * 1e-3
+    # mm3 -> m3 is 1e-9; kg -> g is 1e3
+    out["mass_g"] = total * 1e-9 * design.fluid.density_kg_m3 * 1e3
+    return out

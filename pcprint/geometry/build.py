@@ -1,0 +1,309 @@
+"""Design -> printable solid with manifold3d.
+
+Why cylinders and not one revolved half-section (issue 2 suggests ``revolve``):
+``Manifold.revolve`` takes a single segment count for the whole section, so every circle
+would get the count the outermost one needs. Built from cylinders, each radius gets its
+own count at the same chord tolerance, which is both more faithful (every surface is
+within the tolerance) and much lighter (the inner circles and the ties need far fewer
+segments). The solid is::
+
+    outer cylinder - bore (longer than the part) - one annular tube per layer
+        (outer-radius cylinder minus a taller inner-radius cylinder: no coplanar faces)
+
+as one ``batch_boolean(Subtract)``, then every tie (a radial cylinder with its own
+segment count, sunk into both walls) as one ``batch_boolean(Add)``. Segment counts are
+always passed explicitly; the module-level setters of manifold3d are global state.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pcprint.design import Design
+from pcprint.errors import GeometryError, SpecError
+from pcprint.geometry.analytic import sagitta_mm, segments_for_radius
+
+# Triangle-count estimate (see estimate_triangles): every circular surface of n segments
+# costs 2n side triangles plus its share of the two annular caps (n each); a tie of n
+# segments costs its 2n side triangles plus the re-triangulation of the two walls it
+# pierces. Measured on the paper designs: ~4.5 n per tie; 6 n keeps the estimate above.
+_TRI_PER_SURFACE_SEGMENT = 4
+_TRI_PER_TIE_SEGMENT = 6
+
+
+def _spec_error(design: Design, path: str, message: str, expected: str | None = None) -> SpecError:
+    loc = design.location(path)
+    line, col = loc if loc else (None, None)
+    return SpecError(message, file=design.source, line=line, col=col, path=path, expected=expected)
+
+
+# ---- the numbers the solid is made of ------------------------------------------------------
+def surface_radii(design: Design) -> list[float]:
+    """Every cylindrical surface radius, innermost first (bore, gap walls, outside)."""
+    radii = [design.bore_radius_mm] if design.has_bore else []
+    for layer in design.layers:
+        radii += [layer.gap_inner_radius_mm, layer.gap_outer_radius_mm]
+    radii.append(design.outer_radius_mm)
+    return radii
+
+
+def segment_table(design: Design) -> dict[float, int]:
+    """radius (mm) -> segment count, for every surface and the tie radius."""
+    tol = design.mesh.chord_tolerance_mm
+    radii = set(surface_radii(design))
+    if design.ties is not None and design.layers:
+        radii.add(0.5 * design.ties.diameter_mm)
+    return {r: segments_for_radius(r, tol) for r in sorted(radii)}
+
+
+def tie_sinks_mm(design: Design, layer_index: int) -> tuple[float, float]:
+    """How deep a tie of gap ``layer_index`` (0-based) is sunk into its inner and outer wall.
+
+    min(d/2, half the wall): deep enough that the tie's end disk sits wholly inside the
+    wall whatever the tessellation, never more than half a wall so the ties of
+    neighbouring gaps cannot meet inside it."""
+    assert design.ties is not None
+    rho = 0.5 * design.ties.diameter_mm
+    if layer_index == 0:
+        inner_wall = design.core_radius_mm - design.bore_radius_mm
+    else:
+        inner_wall = design.layers[layer_index - 1].wall_mm
+    outer_wall = design.layers[layer_index].wall_mm
+    return min(rho, 0.5 * inner_wall), min(rho, 0.5 * outer_wall)
+
+
+def estimate_triangles(design: Design, segments: dict[float, int] | None = None) -> int:
+    """Upper estimate of the mesh's triangle count, from the segment counts alone."""
+    segs = segments if segments is not None else segment_table(design)
+    total = sum(_TRI_PER_SURFACE_SEGMENT * segs[r] for r in surface_radii(design))
+    ties = design.tie_positions()
+    if ties:
+        total += _TRI_PER_TIE_SEGMENT * segs[0.5 * design.ties.diameter_mm] * len(ties)
+    return int(total)
+
+
+def check_buildable(design: Design, segments: dict[float, int]) -> None:
+    """Refuse (SpecError, exit 2) what cannot be tessellated and built as a sealed solid.
+
+    These are conditions on the *mesh* (inscribed polygons at the chosen segment counts),
+    on top of the spec-level feasibility rules: a tolerance so coarse that two polygonal
+    surfaces cross, or ties whose ends would poke out of the walls they are sunk into or
+    that touch each other or the end caps."""
+    tol = design.mesh.chord_tolerance_mm
+    radii = surface_radii(design)
+    for r1, r2 in zip(radii, radii[1:]):
+        apothem = r2 * math.cos(math.pi / segments[r2])
+        if not apothem > r1:
+            raise _spec_error(
+                design,
+                "mesh.chord_tolerance_mm",
+                f"chord tolerance {tol:g} mm is too coarse for the {r2 - r1:g} mm between radii "
+                f"{r1:g} and {r2:g} mm: their polygons would cross",
+                f"a tolerance well below {r2 - r1:g} mm",
+            )
+    if design.ties is None or not design.layers or design.ties.rings == 0 or design.ties.per_ring == 0:
+        return
+    t = design.ties
+    rho = 0.5 * t.diameter_mm
+    pitch = design.cavity_span_mm / (t.rings + 1)
+    if not pitch > t.diameter_mm:
+        raise _spec_error(
+            design,
+            "ties.rings",
+            f"{t.rings} rings of {t.diameter_mm:g} mm ties are {pitch:g} mm apart along the "
+            f"{design.cavity_span_mm:g} mm cavity: they would touch each other or the end caps",
+            f"fewer rings or ties thinner than {pitch:g} mm",
+        )
+    for g, layer in enumerate(design.layers):
+        r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
+        s_in, s_out = tie_sinks_mm(design, g)
+        inner_apothem = r_a * math.cos(math.pi / segments[r_a])
+        if t.per_ring > 1:
+            clearance = 2.0 * inner_apothem * math.sin(math.pi / t.per_ring)
+            if not clearance > t.diameter_mm:
+                raise _spec_error(
+                    design,
+                    "ties.per_ring",
+                    f"{t.per_ring} ties of {t.diameter_mm:g} mm do not fit around layer "
+                    f"{layer.number}'s inner wall (radius {r_a:g} mm): neighbours would touch",
+                    f"at most {max(1, int(math.pi / math.asin(min(1.0, t.diameter_mm / (2 * inner_apothem)))))} "
+                    "ties per ring, or thinner ties",
+                )
+        # the tie's inner end disk must lie inside the inner wall's polygon ...
+        if not math.hypot(r_a - s_in, rho) < inner_apothem:
+            raise _spec_error(
+                design,
+                "ties.diameter_mm",
+                f"a {t.diameter_mm:g} mm tie cannot be sunk into the wall inside layer "
+                f"{layer.number} (radius {r_a:g} mm, sink {s_in:g} mm): its end would poke "
+                "into the gap",
+                "ties thinner than the walls they join",
+            )
+        # ... and its outer end inside the lamella, not through it
+        r_wall_out = layer.wall_outer_radius_mm
+        outer_apothem = r_wall_out * math.cos(math.pi / segments[r_wall_out])
+        if not math.hypot(r_b + s_out, rho) < outer_apothem:
+            raise _spec_error(
+                design,
+                "ties.diameter_mm",
+                f"a {t.diameter_mm:g} mm tie sunk {s_out:g} mm into layer {layer.number}'s "
+                f"{layer.wall_mm:g} mm lamella would poke through it",
+                "ties thinner than the walls they join",
+            )
+
+
+def _feasibility(design: Design) -> None:
+    try:
+        from pcprint.spec.feasibility import check_feasible
+    except ImportError:  # the spec package is optional for designs built in Python
+        return
+    check_feasible(design)
+
+
+# ---- the part ---------------------------------------------------------------------------------
+@dataclass
+class Part:
+    """A built solid and (after :func:`pcprint.geometry.verify_part`) its measurements."""
+
+    design: Design
+    manifold: Any  # manifold3d.Manifold: the printable solid
+    segments: dict[float, int]  # radius (mm) -> segments used
+    estimated_triangles: int = 0
+    #: filled by verify_part: the report's ``geometry`` block and ``cavities`` list
+    geometry: dict[str, Any] | None = None
+    cavities: list[dict[str, Any]] | None = None
+    _cavity_solids: list[Any] = field(default_factory=list, repr=False)  # negative components
+    _mesh: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+
+    @property
+    def verified(self) -> bool:
+        return self.geometry is not None
+
+    def mesh_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(vertices float64 (n,3) mm, faces int32 (m,3)) in a canonical order (cached).
+
+        Vertices sorted lexicographically, each triangle rotated (orientation kept) to start
+        at its smallest vertex, triangles sorted: the same solid always gives the same
+        arrays, whatever order the kernel emitted them in."""
+        if self._mesh is None:
+            mesh = self.manifold.to_mesh64()
+            self._mesh = canonical_mesh(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
+        return self._mesh
+
+    def fluid_manifold(self):
+        """The trapped fluid as solids: the sealed cavities of the built part, turned outward.
+
+        Taken from the part itself (the negative-volume components of ``decompose()``),
+        so it is exactly the fluid of the printed file, ties and all."""
+        import manifold3d as m3d
+
+        if not self._cavity_solids:
+            from pcprint.geometry.verify import split_components
+
+            self._cavity_solids = split_components(self.manifold)[1]
+        solids = []
+        for comp in self._cavity_solids:
+            mesh = comp.to_mesh64()
+            verts = np.ascontiguousarray(np.asarray(mesh.vert_properties)[:, :3], dtype=np.float64)
+            tris = np.ascontiguousarray(np.asarray(mesh.tri_verts)[:, ::-1], dtype=np.uint64)
+            solid = m3d.Manifold(m3d.Mesh64(vert_properties=verts, tri_verts=tris))
+            if solid.status() != m3d.Error.NoError or not solid.volume() > 0:
+                raise GeometryError("fluid", f"could not turn a cavity into a solid ({solid.status()})")
+            solids.append(solid)
+        return m3d.Manifold.compose(solids) if len(solids) != 1 else solids[0]
+
+    def report_sections(self) -> dict[str, Any]:
+        if not self.verified:
+            from pcprint.geometry.verify import verify_part
+
+            verify_part(self.design, self)
+        return {"geometry": dict(self.geometry), "cavities": [dict(c) for c in self.cavities]}
+
+
+def canonical_mesh(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    v = np.ascontiguousarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    order = np.lexsort((v[:, 2], v[:, 1], v[:, 0]))
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    f = rank[f]
+    k = np.argmin(f, axis=1)
+    rows = np.arange(len(f))[:, None]
+    f = f[rows, (k[:, None] + np.arange(3)[None, :]) % 3]
+    f = f[np.lexsort((f[:, 2], f[:, 1], f[:, 0]))]
+    return v[order], np.ascontiguousarray(f, dtype=np.int32)
+
+
+# ---- building --------------------------------------------------------------------------------
+def _check_status(solid, stage: str):
+    import manifold3d as m3d
+
+    status = solid.status()
+    if status != m3d.Error.NoError:
+        raise GeometryError(stage, f"manifold status {status.name}")
+    return solid
+
+
+def build_part(design: Design) -> Part:
+    """Build the printable solid. Raises SpecError (exit 2) for geometry that cannot be
+    built or would exceed ``mesh.max_triangles``; GeometryError (exit 3) if the kernel fails."""
+    _feasibility(design)
+    if not design.layers:
+        raise _spec_error(design, "layers", "no layers", "at least one layer")
+    segments = segment_table(design)
+    estimate = estimate_triangles(design, segments)
+    budget = design.mesh.max_triangles
+    if estimate > budget:
+        raise _spec_error(
+            design,
+            "mesh.chord_tolerance_mm",
+            f"the mesh would have about {estimate:,} triangles at a chord tolerance of "
+            f"{design.mesh.chord_tolerance_mm:g} mm, over the budget of {budget:,}",
+            f"a coarser mesh.chord_tolerance_mm, or raise the budget with --set mesh.max_triangles={estimate}",
+        )
+    check_buildable(design, segments)
+
+    import manifold3d as m3d
+
+    Manifold, Op = m3d.Manifold, m3d.OpType
+    L = design.length_mm
+    z0, z1 = design.cavity_z_mm
+    span = z1 - z0
+
+    def cyl(height: float, radius: float, z: float = 0.0):
+        c = Manifold.cylinder(height, radius, circular_segments=segments[radius])
+        return c.translate((0.0, 0.0, z)) if z else c
+
+    pieces = [cyl(L, design.outer_radius_mm)]
+    if design.has_bore:
+        pieces.append(cyl(L + 2.0, design.bore_radius_mm, -1.0))
+    for layer in design.layers:
+        r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
+        pieces.append(cyl(span, r_b, z0) - cyl(span + 2.0, r_a, z0 - 1.0))
+    solid = _check_status(Manifold.batch_boolean(pieces, Op.Subtract), "kernel")
+
+    ties = design.tie_positions()
+    if ties:
+        rho = 0.5 * design.ties.diameter_mm
+        n_tie = segments[rho]
+        protos = {}
+        for g, layer in enumerate(design.layers):
+            s_in, s_out = tie_sinks_mm(design, g)
+            start = layer.gap_inner_radius_mm - s_in
+            length = layer.gap_outer_radius_mm + s_out - start
+            # along +X from r = start: a Z cylinder turned by +90 degrees about Y
+            proto = Manifold.cylinder(length, rho, circular_segments=n_tie).rotate((0.0, 90.0, 0.0))
+            protos[layer.number] = proto.translate((start, 0.0, 0.0))
+        placed = [
+            protos[t.layer].translate((0.0, 0.0, t.z_mm)).rotate((0.0, 0.0, t.angle_deg)) for t in ties
+        ]
+        solid = _check_status(Manifold.batch_boolean([solid] + placed, Op.Add), "kernel")
+    return Part(design=design, manifold=solid, segments=segments, estimated_triangles=estimate)
+
+
+def max_sagitta_mm(segments: dict[float, int]) -> float:
+    return max(sagitta_mm(r, n) for r, n in segments.items())

@@ -1,0 +1,235 @@
+"""Verify a built part from its mesh, and store the measurements on it.
+
+Stages, in order (the first failure raises ``GeometryError(stage, message)``, exit 3):
+
+``status``   the manifold is valid (NoError).
+``bodies``   ``decompose()`` gives exactly one positive-volume body.
+``cavities`` exactly one negative-volume component (a sealed cavity) per layer, each
+             identified with its layer by its radii, none touching the bore or the outside.
+``genus``    genus = (1 if bore) + number of ties, and per component: the body has genus
+             1 (bore) or 0, each cavity 1 + its ties (a sealed annulus is a torus; every
+             tie that bridges the gap adds a handle, a tie that misses a wall does not).
+``bore``     a ray along the axis hits nothing (with a bore) / hits the solid (without).
+``volume``   each cavity's measured volume against the exact analytic value, within a
+             bound derived from the tessellation (see :func:`cavity_volume_bound`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from pcprint.design import Design
+from pcprint.errors import GeometryError
+from pcprint.geometry.analytic import cavity_analytic, polygon_factor, sagitta_mm
+
+
+def split_components(solid) -> tuple[list, list]:
+    """(positive-volume bodies, negative-volume components) of ``decompose()``."""
+    pos, neg = [], []
+    for comp in solid.decompose():
+        (pos if comp.volume() > 0 else neg).append(comp)
+    return pos, neg
+
+
+def _radial_extent(comp) -> tuple[float, float, float, float]:
+    v = np.asarray(comp.to_mesh64().vert_properties)[:, :3]
+    r = np.hypot(v[:, 0], v[:, 1])
+    return float(r.min()), float(r.max()), float(v[:, 2].min()), float(v[:, 2].max())
+
+
+def cavity_volume_bound(
+    design: Design, layer_index: int, segments: dict[float, int], surface_area_mm2: float, kernel_tol_mm: float
+) -> tuple[float, float]:
+    """(expected mesh volume, bound) for one cavity, from the segment counts.
+
+    The walls are inscribed polygons, so the annulus part of the mesh volume is known
+    exactly: span * (P(r_b) - P(r_a)), P(r) = pi r^2 * polygon_factor(n). The ties are what
+    is only bounded: the mesh removes ``C_poly & T_poly`` where the exact value removes
+    ``C & T`` (C cavity, T tie, *_poly their tessellations). Their difference lies in
+
+    * ``T - T_poly`` inside the cavity: at most the tie polygon's area deficit
+      (pi rho^2 - P(rho)) times the longest chord of the tie through the cavity,
+      sqrt(r_b^2 - rho^2) - sqrt((r_a - t_a)^2 - rho^2); plus
+    * ``C xor C_poly`` inside the tie: each wall polygon lies in the ring [r - t, r]
+      (t its sagitta); a line parallel to the tie axis at offset y <= rho crosses that
+      ring over at most (r^2 - (r-t)^2) / (sqrt(r^2 - rho^2) + sqrt((r-t)^2 - rho^2)),
+      times the tie's cross-section pi rho^2, for both walls;
+
+    plus the kernel's own rounding: its vertex tolerance times the cavity's surface."""
+    layer = design.layers[layer_index]
+    r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
+    n_a, n_b = segments[r_a], segments[r_b]
+    span = design.cavity_span_mm
+    annulus_poly = math.pi * span * (r_b**2 * polygon_factor(n_b) - r_a**2 * polygon_factor(n_a))
+    cav = cavity_analytic(design)[layer_index]
+    expected = annulus_poly - cav["ties"] * cav["tie_volume_mm3"]
+    bound = kernel_tol_mm * surface_area_mm2
+    if cav["ties"]:
+        rho = 0.5 * design.ties.diameter_mm
+        n_t = segments[rho]
+        t_a, t_b = sagitta_mm(r_a, n_a), sagitta_mm(r_b, n_b)
+        deficit = math.pi * rho**2 * (1.0 - polygon_factor(n_t))
+        chord = math.sqrt(r_b**2 - rho**2) - math.sqrt((r_a - t_a) ** 2 - rho**2)
+
+        def crossing(r: float, t: float) -> float:
+            return (r * r - (r - t) ** 2) / (math.sqrt(r * r - rho**2) + math.sqrt((r - t) ** 2 - rho**2))
+
+        per_tie = deficit * chord + math.pi * rho**2 * (crossing(r_a, t_a) + crossing(r_b, t_b))
+        bound += cav["ties"] * per_tie
+    return expected, bound
+
+
+def verify_part(design: Design, part) -> None:
+    """Check the part from its mesh; fill ``part.geometry`` and ``part.cavities``."""
+    import manifold3d as m3d
+
+    solid = part.manifold
+    status = solid.status()
+    if status != m3d.Error.NoError:
+        raise GeometryError("status", f"manifold status is {status.name}, expected NoError")
+
+    # ---- bodies ------------------------------------------------------------------------------
+    bodies, holes = split_components(solid)
+    if len(bodies) != 1:
+        vols = ", ".join(f"{b.volume():.6g}" for b in bodies)
+        raise GeometryError("bodies", f"expected exactly one solid body, found {len(bodies)} (volumes {vols} mm3)")
+
+    # ---- cavities: one per layer, identified by radius -----------------------------------------
+    n_layers = len(design.layers)
+    segs = part.segments
+    extents = [_radial_extent(h) for h in holes]
+    z0, z1 = design.cavity_z_mm
+    assigned: dict[int, list[int]] = {layer.number: [] for layer in design.layers}
+    kernel_tol = max(solid.get_tolerance(), 1e-9 * design.outer_radius_mm)
+    for k, (rmin, rmax, zmin, zmax) in enumerate(extents):
+        match = None
+        for layer in design.layers:
+            r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
+            slack = 1e3 * kernel_tol
+            lo = r_a * math.cos(math.pi / segs[r_a]) - slack
+            if lo <= rmin <= r_a + slack and r_b * math.cos(math.pi / segs[r_b]) - slack <= rmax <= r_b + slack:
+                match = layer.number
+                break
+        if match is None:
+            where = (
+                "it reaches the bore"
+                if design.has_bore and rmin <= design.bore_radius_mm
+                else "it reaches the outside"
+                if rmax >= design.outer_radius_mm
+                else "it matches no layer's gap"
+            )
+            raise GeometryError(
+                "cavities",
+                f"an enclosed void at radii {rmin:.6g}..{rmax:.6g} mm, z {zmin:.6g}..{zmax:.6g} mm: {where}",
+            )
+        if abs(zmin - z0) > 1e3 * kernel_tol or abs(zmax - z1) > 1e3 * kernel_tol:
+            raise GeometryError(
+                "cavities",
+                f"layer {match}'s cavity spans z {zmin:.6g}..{zmax:.6g} mm, expected {z0:g}..{z1:g} mm",
+            )
+        assigned[match].append(k)
+    for number, ks in assigned.items():
+        if len(ks) != 1:
+            raise GeometryError(
+                "cavities",
+                f"layer {number} has {len(ks)} sealed cavities, expected exactly one "
+                f"({len(holes)} cavities for {n_layers} layers)",
+            )
+    if len(holes) != n_layers:  # unreachable after the above, kept as a statement of intent
+        raise GeometryError("cavities", f"{len(holes)} sealed cavities for {n_layers} layers")
+
+    # ---- genus ---------------------------------------------------------------------------------
+    ties = design.tie_positions()
+    ties_per_layer = {layer.number: 0 for layer in design.layers}
+    for t in ties:
+        ties_per_layer[t.layer] += 1
+    bore = 1 if design.has_bore else 0
+    expected_genus = bore + len(ties)
+    genus = solid.genus()
+    body_genus = bodies[0].genus()
+    cavity_genus = {number: holes[ks[0]].genus() for number, ks in assigned.items()}
+    if genus != expected_genus or body_genus != bore or any(
+        cavity_genus[n] != 1 + ties_per_layer[n] for n in cavity_genus
+    ):
+        bad = [
+            f"layer {n}'s cavity has genus {g}, expected {1 + ties_per_layer[n]} (1 + {ties_per_layer[n]} ties)"
+            for n, g in sorted(cavity_genus.items())
+            if g != 1 + ties_per_layer[n]
+        ]
+        detail = "; ".join(bad) if bad else f"the body has genus {body_genus}, expected {bore}"
+        raise GeometryError(
+            "genus",
+            f"genus {genus}, expected {expected_genus} = {bore} (bore) + {len(ties)} ties: {detail}"
+            " - a tie that misses a wall, or ties that touch, change it",
+        )
+
+    # ---- bore ----------------------------------------------------------------------------------
+    L = design.length_mm
+    hits = solid.ray_cast((0.0, 0.0, -1.0), (0.0, 0.0, L + 1.0))
+    if design.has_bore and hits:
+        raise GeometryError("bore", f"a ray along the axis hits the part {len(hits)} times: the bore is not open end to end")
+    if not design.has_bore and not hits:
+        raise GeometryError("bore", "a ray along the axis of a solid core hits nothing")
+
+    # ---- cavity volumes --------------------------------------------------------------------------
+    analytic = cavity_analytic(design)
+    cavities = []
+    for g, layer in enumerate(design.layers):
+        hole = holes[assigned[layer.number][0]]
+        measured = -hole.volume()
+        expected, bound = cavity_volume_bound(design, g, segs, hole.surface_area(), kernel_tol)
+        exact = analytic[g]["analytic_mm3"]
+        if not abs(measured - expected) <= bound:
+            raise GeometryError(
+                "volume",
+                f"layer {layer.number}'s cavity is {measured:.9g} mm3; its tessellation implies "
+                f"{expected:.9g} +- {bound:.3g} mm3 (exact {exact:.9g} mm3)",
+            )
+        cavities.append(
+            {
+                "layer": layer.number,
+                "volume_mm3": measured,
+                "analytic_mm3": exact,
+                "relative_difference": (measured - exact) / exact,
+                "polygon_mm3": expected,
+                "bound_mm3": bound,
+                "inner_radius_mm": layer.gap_inner_radius_mm,
+                "outer_radius_mm": layer.gap_outer_radius_mm,
+                "ties": ties_per_layer[layer.number],
+                "genus": cavity_genus[layer.number],
+            }
+        )
+
+    # ---- measurements ------------------------------------------------------------------------------
+    lo, hi = _bbox(solid)
+    volume = solid.volume()
+    tol = design.mesh.chord_tolerance_mm
+    geometry: dict[str, Any] = {
+        "volume_mm3": volume,
+        "resin_ml": volume * 1e-3,
+        "resin_g": volume * 1e-9 * design.lamella.density_kg_m3 * 1e3,
+        "bounding_box_mm": {"min": lo, "max": hi, "size": [b - a for a, b in zip(lo, hi)]},
+        "triangles": solid.num_tri(),
+        "vertices": solid.num_vert(),
+        "estimated_triangles": part.estimated_triangles,
+        "genus": genus,
+        "expected_genus": expected_genus,
+        "bodies": len(bodies),
+        "cavities": len(holes),
+        "ties": len(ties),
+        "bore_open": bool(design.has_bore),
+        "chord_tolerance_mm": tol,
+        "max_sagitta_mm": max(sagitta_mm(r, n) for r, n in segs.items()),
+        "segments": [{"radius_mm": r, "segments": n} for r, n in sorted(segs.items())],
+    }
+    part.geometry = geometry
+    part.cavities = cavities
+    part._cavity_solids = [holes[assigned[layer.number][0]] for layer in design.layers]
+
+
+def _bbox(solid) -> tuple[list[float], list[float]]:
+    b = solid.bounding_box()  # (xmin, ymin, zmin, xmax, ymax, zmax)
+    return [float(b[0]), float(b[1]), float(b[2])], [float(b[3]), float(b[4]), float(b[5])]
