@@ -1,0 +1,24 @@
+"""The spec layer: YAML 1.2 (format version 1) -> validated :class:`~pcprint.design.Design`.
+
+* :func:`load_design` - a file path or preset name, plus ``--set`` overrides
+* :func:`parse_design` - an in-memory spec
+* :func:`json_schema` - the JSON Schema, generated from the field table (:mod:`.fields`)
+* :func:`check_feasible` - geometry that cannot exist (also for Designs made in Python)
+
+Every problem is a one-line :class:`~pcprint.errors.SpecError` (exit 2):
+``FILE:LINE:COL path.to.field: what is wrong (what is expected)``.
+"""
+
+from __future__ import annotations
+
+from pcprint.spec.feasibility import check_feasible
+from pcprint.spec.loader import load_design, parse_design
+
+
+def json_schema() -> dict:
+    from pcprint.spec.schema import json_schema as _schema
+
+    return _schema()
+
+
+__all__ = ["check_feasible", "json_schema", "load_design", "parse_design"]

@@ -1,0 +1,97 @@
+"""Geometry that cannot exist: refused as bad input (exit 2), pointing at the field.
+
+The same function serves specs (called by the loader) and Designs made in Python (the
+geometry layer calls :func:`check_feasible` before building)."""
+
+from __future__ import annotations
+
+import math
+from typing import Iterator
+
+from pcprint.design import Design
+from pcprint.errors import SpecError
+
+Problem = tuple[str, str, str]  # (spec path, what is wrong, what is expected)
+
+
+def _g(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def problems(design: Design) -> Iterator[Problem]:
+    """Every reason the design cannot be built, in spec order (the first is reported)."""
+    tol = design.mesh.chord_tolerance_mm
+    min_t = 2.0 * tol
+    fix_tol = f"> 2 * mesh.chord_tolerance_mm = {_g(min_t)} mm, or a lower mesh.chord_tolerance_mm"
+
+    def thin(what: str, t: float) -> str:
+        return (
+            f"{what} is {_g(t)} mm thick, too thin for chord_tolerance_mm {_g(tol)}: "
+            "its tessellated surfaces could cross"
+        )
+
+    if design.end_cap_mm <= min_t:
+        yield "end_cap_mm", thin("the end cap", design.end_cap_mm), f"end_cap_mm {fix_tol}"
+    if 2.0 * design.end_cap_mm >= design.length_mm:
+        yield (
+            "end_cap_mm",
+            f"two end caps of {_g(design.end_cap_mm)} mm leave no cavity in length_mm {_g(design.length_mm)}",
+            "2 * end_cap_mm < length_mm",
+        )
+    r = design.core_radius_mm
+    bore = design.bore_diameter_mm
+    if bore >= 2.0 * r:
+        yield (
+            "core.bore_diameter_mm",
+            f"the bore ({_g(bore)} mm) is not narrower than the core (diameter {_g(2.0 * r)} mm)",
+            "bore_diameter_mm < 2 * core.radius_mm",
+        )
+    elif bore > 0.0 and r - 0.5 * bore <= min_t:
+        yield "core.bore_diameter_mm", thin("the core wall around the bore", r - 0.5 * bore), f"core.radius_mm - bore_diameter_mm/2 {fix_tol}"
+    elif bore == 0.0 and r <= min_t:
+        yield "core.radius_mm", thin("the solid core", r), f"radius_mm {fix_tol}"
+    for i, layer in enumerate(design.layers):
+        if layer.gap_mm <= min_t:
+            yield f"layers.{i}.gap_mm", thin(f"the gap of layer {layer.number}", layer.gap_mm), f"gap_mm {fix_tol}"
+        if layer.wall_mm <= min_t:
+            yield f"layers.{i}.wall_mm", thin(f"the wall of layer {layer.number}", layer.wall_mm), f"wall_mm {fix_tol}"
+
+    t = design.ties
+    if t is None or not design.layers:
+        return
+    d = t.diameter_mm
+    span = design.cavity_span_mm
+    if span > 0.0:
+        pitch = span / (t.rings + 1)
+        if d >= pitch:
+            yield (
+                "ties.diameter_mm",
+                f"ties of {_g(d)} mm do not fit {t.rings} ring{'s' if t.rings != 1 else ''} in the "
+                f"{_g(span)} mm cavity span: rings sit {_g(pitch)} mm apart and from the caps",
+                f"diameter_mm < {_g(pitch)} mm, or fewer rings",
+            )
+    r_in = min(layer.gap_inner_radius_mm for layer in design.layers)
+    if d >= 2.0 * r_in:
+        yield (
+            "ties.diameter_mm",
+            f"a tie of {_g(d)} mm is not narrower than the surface it stands on (diameter {_g(2.0 * r_in)} mm at layer 1)",
+            f"diameter_mm < {_g(2.0 * r_in)} mm",
+        )
+    elif t.per_ring >= 2:
+        chord = 2.0 * r_in * math.sin(math.pi / t.per_ring)
+        if chord <= d:
+            yield (
+                "ties.diameter_mm",
+                f"{t.per_ring} ties of {_g(d)} mm per ring touch their neighbours at the inner wall of "
+                f"layer 1's gap (radius {_g(r_in)} mm: centres {_g(chord)} mm apart)",
+                f"diameter_mm < {_g(chord)} mm, or fewer ties per ring",
+            )
+    if d <= min_t:
+        yield "ties.diameter_mm", thin("a tie", d), f"diameter_mm {fix_tol}"
+
+
+def check_feasible(design: Design) -> None:
+    """Raise :class:`SpecError` (exit 2) for the first reason ``design`` cannot exist."""
+    for path, message, expected in problems(design):
+        line, col = design.location(path) or (None, None)
+        raise SpecError(message, file=design.source, line=line, col=col, path=path, expected=expected)

@@ -1,0 +1,174 @@
+"""Spec text -> validated :class:`~pcprint.design.Design` (the only way YAML becomes a Design).
+
+Order: parse (YAML 1.2, positions) -> apply ``--set`` overrides to the raw tree -> check the
+format version -> validate against the field table (defaults filled) -> cross-field rules ->
+build the Design -> feasibility (geometry that cannot exist). The first problem is raised as
+a one-line :class:`~pcprint.errors.SpecError` pointing at the field."""
+
+from __future__ import annotations
+
+import copy
+import re
+from pathlib import Path
+from typing import Any, Sequence
+
+from pcprint.design import (
+    CoreModel,
+    Design,
+    Fluid,
+    Material,
+    MeshSettings,
+    ModelOptions,
+    PrintSettings,
+    TieLayout,
+    make_layers,
+)
+from pcprint.errors import SpecError
+from pcprint.spec import feasibility
+from pcprint.spec.fields import SPEC, Ctx, Version
+from pcprint.spec.overrides import apply_overrides
+from pcprint.spec.presets import find_preset, looks_like_file, preset_names
+from pcprint.spec.yamltree import Tree, error, join, parse_tree, read_text
+
+
+def load_design(ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[str] = ()) -> Design:
+    """A spec file path or a preset name (plus ``path=value`` overrides) -> Design.
+
+    ``ref`` is a file if it exists, has a .yaml/.yml suffix or contains a path separator;
+    otherwise ``<ref>.yaml`` is looked up in ``preset_dirs``, then in the built-in presets."""
+    ref = str(ref)
+    if looks_like_file(ref):
+        path = ref
+        try:
+            text = read_text(path)
+        except SpecError as exc:
+            stem = Path(ref).stem
+            if exc.message == "no such file" and find_preset(stem, preset_dirs) is not None:
+                raise SpecError("no such file", file=ref, expected=f"a spec file, or the preset name {stem!r}") from None
+            raise
+    else:
+        found = find_preset(ref, preset_dirs)
+        if found is None:
+            raise SpecError("neither a file nor a preset", file=ref, expected=_preset_hint(ref, preset_dirs))
+        path = str(found)
+        text = read_text(path)
+    return parse_design(text, path, overrides)
+
+
+def _preset_hint(ref: str, preset_dirs: Sequence[str]) -> str:
+    import difflib
+
+    names = preset_names(preset_dirs)
+    if not names:
+        return "a spec file path or a preset name; no presets found"
+    close = difflib.get_close_matches(ref, names, n=3, cutoff=0.5)
+    listing = ", ".join(names)
+    if close:
+        return f"did you mean {' or '.join(repr(c) for c in close)}? presets: {listing}"
+    return f"a spec file path or one of the presets: {listing}"
+
+
+def parse_design(text: str, filename: str, overrides: Sequence[str] = ()) -> Design:
+    """An in-memory spec (``filename`` names it in messages and gives the default name)."""
+    tree = parse_tree(text, filename)
+    return design_from_tree(tree, overrides, source=filename)
+
+
+def _safe_stem(filename: str) -> str:
+    stem = re.sub(r"[^A-Za-z0-9._-]", "_", Path(filename).stem)
+    stem = re.sub(r"^[^A-Za-z0-9]+", "", stem)
+    return stem or "design"
+
+
+def _kind(v: Any) -> str:
+    if isinstance(v, list):
+        return "a list"
+    if v is None:
+        return "empty (null)"
+    if isinstance(v, str):
+        return "a string"
+    return "a single value"
+
+
+def design_from_tree(tree: Tree, overrides: Sequence[str] = (), *, source: str | None = None) -> Design:
+    apply_overrides(tree, overrides)
+    data = tree.data
+    if not isinstance(data, dict):
+        raise error(
+            tree.where(""), None, f"the top level is {_kind(data)}", "a mapping of spec fields, starting with 'pcprint: 1'"
+        )
+    ctx = Ctx(tree, _safe_stem(tree.file))
+    # The version first: with another version, every other message would be misleading.
+    if "pcprint" not in data:
+        raise ctx.fail("pcprint", "missing format version", "a first line 'pcprint: 1'")
+    Version().check(data["pcprint"], "pcprint", ctx, None)
+    spec = SPEC.check(data, "", ctx, None)
+    if "matrix" in spec and spec["ties"] != "none":
+        raise ctx.fail(
+            "matrix",
+            "a matrix is only allowed with ties: none",
+            "remove matrix (the ties set K_M) or set ties: none",
+            key=True,
+        )
+    design = _build(spec, ctx, source)
+    for path, message, expected in feasibility.problems(design):
+        raise ctx.fail(path, message, expected)
+    return design
+
+
+def _locations(spec: dict, ctx: Ctx) -> dict[str, tuple[int, int]]:
+    out: dict[str, tuple[int, int]] = {}
+
+    def source_path(p: str) -> str:
+        q = p
+        while q:
+            if q in ctx.alias:
+                return ctx.alias[q] + p[len(q):]
+            q = q.rpartition(".")[0]
+        return p
+
+    def walk(v: Any, p: str) -> None:
+        if p:
+            w = ctx.tree.values.get(source_path(p))
+            if w is not None and w.line is not None and w.file == ctx.tree.file:
+                out[p] = (w.line, w.col)
+        if isinstance(v, dict):
+            for k, x in v.items():
+                walk(x, join(p, k))
+        elif isinstance(v, list):
+            for i, x in enumerate(v):
+                walk(x, join(p, i))
+
+    walk(spec, "")
+    return out
+
+
+def _build(spec: dict, ctx: Ctx, source: str | None) -> Design:
+    core = spec["core"]
+    layers = make_layers(core["radius_mm"], [(lay["gap_mm"], lay["wall_mm"]) for lay in spec["layers"]])
+    ties = None if spec["ties"] == "none" else TieLayout(**spec["ties"])
+    model = dict(spec["model"])
+    core_model = CoreModel(**model.pop("core"))
+    mat = spec["lamella_material"]
+    return Design(
+        name=spec["name"],
+        length_mm=spec["length_mm"],
+        end_cap_mm=spec["end_cap_mm"],
+        core_radius_mm=core["radius_mm"],
+        bore_diameter_mm=core["bore_diameter_mm"],
+        layers=layers,
+        lamella=Material(**mat),
+        fluid=Fluid(**spec["fluid"]),
+        ties=ties,
+        matrix_modulus_pa=spec["matrix"]["modulus_pa"] if "matrix" in spec else None,
+        printer=spec["printer"],
+        description=spec["description"],
+        print=PrintSettings(**spec["print"]),
+        mesh=MeshSettings(**spec["mesh"]),
+        model=ModelOptions(**model, core=core_model),
+        source=source,
+        spec=copy.deepcopy(spec),
+        locations=_locations(spec, ctx),
+        meta=copy.deepcopy(spec.get("meta", {})),
+        expect=copy.deepcopy(spec.get("expect", {})),
+    )

@@ -1,0 +1,111 @@
+"""``--set path=value`` overrides, applied to the raw tree before validation.
+
+So an overridden value is validated exactly like a value in the file, and an error in it
+names the override (``--set layers.0.wall_mm=-1: layers.0.wall_mm: -1 is not > 0 (...)``).
+The value is read as a YAML 1.2 flow value: ``ties=none``, ``layers={count: 5, gap_mm: 2,
+wall_mm: 1}``, ``expect.fluid_ml=[1, 2]``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+from pcprint.spec.yamltree import Tree, Where, compose_value, error, join
+
+
+def apply_overrides(tree: Tree, overrides: Sequence[str]) -> None:
+    """Apply each ``path=value`` in order (later ones win) to ``tree`` in place."""
+    for text in overrides:
+        apply_override(tree, text)
+
+
+def apply_override(tree: Tree, text: str) -> None:
+    label = f"--set {text}"
+    origin = Where(label)
+    path, sep, raw = text.partition("=")
+    path = path.strip()
+    if not sep or not path:
+        raise error(origin, None, "not a PATH=VALUE override", "e.g. --set layers.0.wall_mm=0.8")
+    parts = path.split(".")
+    if any(not p.strip() for p in parts):
+        raise error(origin, path, "empty part in the dotted path", "names separated by single dots, e.g. core.radius_mm")
+    parts = [p.strip() for p in parts]
+    value, _, _ = compose_value(raw, label, origin, fixed=origin)
+
+    if not isinstance(tree.data, dict):
+        # the file's own top-level problem is reported by the validator
+        return
+    node: Any = tree.data
+    here = ""
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        if isinstance(node, list):
+            if not part.isdigit():
+                raise error(origin, join(here, part), f"{here} is a list; {part!r} is not an index", f"a number from 0 to {len(node) - 1}")
+            idx = int(part)
+            if idx >= len(node):
+                what = "layer" if here == "layers" else "item"
+                raise error(
+                    origin,
+                    join(here, part),
+                    f"no such {what}",
+                    f"the spec has {len(node)} {what}{'s' if len(node) != 1 else ''}",
+                )
+            key: Any = idx
+        elif isinstance(node, dict):
+            key = part
+            if here == "layers" and part.isdigit():
+                raise error(
+                    origin,
+                    join(here, part),
+                    "layers is the shorthand {count, gap_mm, wall_mm}, not a list",
+                    "set layers.count, layers.gap_mm or layers.wall_mm, or give layers as a list",
+                )
+        else:
+            raise error(
+                origin,
+                join(here, part),
+                f"cannot set a field inside {here}: it is {_kind(node)}",
+                f"set the whole {here}, e.g. --set {here}={{...}}",
+            )
+        sub = join(here, part)
+        if last:
+            node[key] = value
+            _retarget(tree, sub, value, origin)
+        else:
+            if isinstance(node, dict) and key not in node:
+                node[key] = {}
+                tree.values[sub] = origin
+                tree.keys[sub] = origin
+            node = node[key]
+        here = sub
+
+
+def _kind(v: Any) -> str:
+    if v is None:
+        return "empty (null)"
+    if isinstance(v, str):
+        return f"the string {v!r}"
+    if isinstance(v, bool):
+        return "a boolean"
+    return "a number"
+
+
+def _retarget(tree: Tree, path: str, value: Any, origin: Where) -> None:
+    """Every path at or under ``path`` now comes from the override."""
+    for table in (tree.values, tree.keys):
+        for p in [p for p in table if p == path or p.startswith(path + ".")]:
+            del table[p]
+    tree.keys[path] = origin
+
+    def walk(v: Any, p: str) -> None:
+        tree.values[p] = origin
+        if isinstance(v, dict):
+            for k, x in v.items():
+                tree.keys[join(p, k)] = origin
+                walk(x, join(p, k))
+        elif isinstance(v, list):
+            for i, x in enumerate(v):
+                walk(x, join(p, i))
+
+    walk(value, path)

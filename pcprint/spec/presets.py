@@ -1,0 +1,67 @@
+"""Finding presets: ``<name>.yaml`` in user folders first, then the built-in library.
+
+The wheel ships the repo's top-level ``presets/`` as ``pcprint/_presets/`` (pyproject
+force-include); a source or editable checkout uses ``<repo>/presets/`` directly.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+PRESET_SUFFIX = ".yaml"
+
+
+def builtin_preset_dir() -> Path:
+    """The built-in preset folder (may not exist in a bare checkout)."""
+    import pcprint
+
+    pkg = Path(pcprint.__file__).resolve().parent
+    shipped = pkg / "_presets"
+    if shipped.is_dir():
+        return shipped
+    return pkg.parent / "presets"
+
+
+def _dirs(preset_dirs: Sequence[str | Path]) -> list[Path]:
+    return [Path(d) for d in preset_dirs] + [builtin_preset_dir()]
+
+
+def find_preset(name: str, preset_dirs: Sequence[str | Path] = ()) -> Path | None:
+    """Path of preset ``name`` (user folders shadow built-ins), or None."""
+    if not name or "/" in name or "\\" in name or name.startswith("."):
+        return None
+    for d in _dirs(preset_dirs):
+        p = d / f"{name}{PRESET_SUFFIX}"
+        if p.is_file():
+            return p
+    return None
+
+
+def list_preset_paths(preset_dirs: Sequence[str | Path] = ()) -> list[Path]:
+    """Every preset file, one per name (user folders shadow built-ins), sorted by name."""
+    found: dict[str, Path] = {}
+    for d in _dirs(preset_dirs):
+        if not d.is_dir():
+            continue
+        for p in sorted(d.glob(f"*{PRESET_SUFFIX}")):
+            if p.is_file() and not p.name.startswith("."):
+                found.setdefault(p.stem, p)
+    return [found[k] for k in sorted(found)]
+
+
+def preset_names(preset_dirs: Sequence[str | Path] = ()) -> list[str]:
+    return [p.stem for p in list_preset_paths(preset_dirs)]
+
+
+def looks_like_file(ref: str) -> bool:
+    """A ref is a file if it exists, has a YAML suffix, or contains a path separator."""
+    import os
+
+    return (
+        os.path.exists(ref)
+        or ref.lower().endswith((".yaml", ".yml"))
+        or "/" in ref
+        or (os.sep != "/" and os.sep in ref)
+        or (os.altsep is not None and os.altsep in ref)
+    )

@@ -1,0 +1,267 @@
+"""YAML 1.2 text -> a plain tree (dicts, lists, scalars) plus where every key and value came from.
+
+We compose nodes with ruamel.yaml (never construct Python objects from tags), so that
+
+* every key and value has a 1-based (line, column),
+* duplicate keys are caught here, with both lines (the constructor would silently keep one),
+* scalars are resolved by the YAML 1.2 core schema (``5.5e6`` is a float, ``yes`` a string),
+* only the core tags are accepted: a custom or ``!!python/...`` tag is an error, not code.
+
+Paths are dotted, list items by 0-based index: ``layers.0.wall_mm``. The root is ``""``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+from pcprint.errors import SpecError
+
+# A spec is a few dozen values; this bounds alias expansion ("billion laughs") and junk.
+MAX_NODES = 200_000
+MAX_DEPTH = 64
+
+_CORE = "tag:yaml.org,2002:"
+
+
+@dataclass(frozen=True)
+class Where:
+    """Where a value came from: a file position, or an override (``file`` = ``--set ...``)."""
+
+    file: str | None
+    line: int | None = None
+    col: int | None = None
+
+
+@dataclass
+class Tree:
+    """The raw spec tree and the origin of each path (value and key positions)."""
+
+    data: Any
+    file: str
+    values: dict[str, Where]
+    keys: dict[str, Where]
+
+    def where(self, path: str, *, key: bool = False) -> Where:
+        """Origin of ``path`` (its key when ``key``), else of its nearest known ancestor."""
+        table = self.keys if key else self.values
+        p = path
+        while True:
+            if p in table:
+                return table[p]
+            if p in self.values:
+                return self.values[p]
+            if not p:
+                return Where(self.file, 1, 1) if self.file else Where(None)
+            p = p.rpartition(".")[0]
+
+
+def join(path: str, key: str | int) -> str:
+    return f"{path}.{key}" if path else str(key)
+
+
+def error(where: Where, path: str | None, message: str, expected: str | None = None) -> SpecError:
+    return SpecError(message, file=where.file, line=where.line, col=where.col, path=path or None, expected=expected)
+
+
+# ---- reading a file ----------------------------------------------------------------------
+
+
+def read_text(path: str) -> str:
+    """The file's text, or a clean SpecError (missing, directory, unreadable, not UTF-8)."""
+    where = Where(path)
+    if os.path.isdir(path):
+        raise error(where, None, "is a directory", "a spec file (.yaml) or a preset name")
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+    except FileNotFoundError:
+        raise error(where, None, "no such file", "a spec file (.yaml) or a preset name") from None
+    except PermissionError:
+        raise error(where, None, "cannot read the file: permission denied", "a readable spec file") from None
+    except OSError as exc:
+        raise error(where, None, f"cannot read the file: {exc.strerror or exc}", "a readable spec file") from None
+    return decode(raw, path)
+
+
+def decode(raw: bytes, filename: str) -> str:
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        before = raw[: exc.start]
+        line = before.count(b"\n") + 1
+        col = exc.start - (before.rfind(b"\n") + 1) + 1
+        raise error(
+            Where(filename, line, col),
+            None,
+            f"not valid UTF-8 text (byte 0x{raw[exc.start]:02x})",
+            "a UTF-8 encoded YAML file",
+        ) from None
+    return text[1:] if text.startswith("\ufeff") else text
+
+
+# ---- YAML -> tree ------------------------------------------------------------------------
+
+
+def parse_tree(text: str, filename: str) -> Tree:
+    """Compose ``text`` as one YAML 1.2 document and convert it; never returns None data
+    for an empty file (that is an error)."""
+    data, values, keys = compose_value(text, filename, Where(filename, 1, 1))
+    if data is None and _only_comments(text):
+        raise error(Where(filename), None, "the file is empty", "a YAML mapping of spec fields, starting with 'pcprint: 1'")
+    return Tree(data=data, file=filename, values=values, keys=keys)
+
+
+def _only_comments(text: str) -> bool:
+    return all(not ln.strip() or ln.lstrip().startswith("#") or ln.strip() in ("---", "...") for ln in text.splitlines())
+
+
+def compose_value(text: str, label: str, fallback: Where, *, fixed: Where | None = None):
+    """Compose ``text`` -> (plain value, value origins, key origins).
+
+    ``fixed``: give every path this origin instead of file positions (for ``--set`` values)."""
+    from ruamel.yaml import YAML
+    from ruamel.yaml.error import MarkedYAMLError, YAMLError
+    from ruamel.yaml.reader import ReaderError
+
+    yaml = YAML(typ="rt", pure=True)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            node = yaml.compose(text)
+    except MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        problem = " ".join(str(exc.problem or exc.context or "invalid YAML").split())
+        if exc.context and exc.problem:
+            problem = f"{' '.join(str(exc.context).split())}, {problem}"
+        where = fixed or (Where(label, mark.line + 1, mark.column + 1) if mark else fallback)
+        raise error(where, None, f"YAML syntax error: {problem}", "valid YAML 1.2") from None
+    except ReaderError as exc:
+        pos = getattr(exc, "position", 0) or 0
+        before = text[:pos]
+        line = before.count("\n") + 1
+        col = pos - (before.rfind("\n") + 1) + 1
+        ch = getattr(exc, "character", "")
+        code = f"#x{ord(ch):02x}" if isinstance(ch, str) and ch else (f"#x{ch:02x}" if isinstance(ch, int) else "?")
+        where = fixed or Where(label, line, col)
+        raise error(where, None, f"YAML syntax error: unacceptable character {code}", "printable text") from None
+    except YAMLError as exc:
+        where = fixed or fallback
+        raise error(where, None, f"YAML syntax error: {' '.join(str(exc).split())}", "valid YAML 1.2") from None
+    except RecursionError:
+        raise error(fixed or fallback, None, "YAML nesting is too deep", f"at most {MAX_DEPTH} levels") from None
+    values: dict[str, Where] = {}
+    keys: dict[str, Where] = {}
+    if node is None:
+        return None, values, keys
+    conv = _Converter(label, values, keys, fixed)
+    data = conv.convert(node, "", 0)
+    return data, values, keys
+
+
+class _Converter:
+    def __init__(self, label: str, values: dict, keys: dict, fixed: Where | None):
+        self.label = label
+        self.values = values
+        self.keys = keys
+        self.fixed = fixed
+        self.count = 0
+        self.stack: set[int] = set()
+
+    def at(self, node) -> Where:
+        if self.fixed is not None:
+            return self.fixed
+        m = node.start_mark
+        return Where(self.label, m.line + 1, m.column + 1)
+
+    def convert(self, node, path: str, depth: int) -> Any:
+        from ruamel.yaml.nodes import MappingNode, ScalarNode, SequenceNode
+
+        self.count += 1
+        where = self.at(node)
+        if self.count > MAX_NODES:
+            raise error(where, path, "the document is too large (aliases expand too far?)", f"at most {MAX_NODES} values")
+        if depth > MAX_DEPTH:
+            raise error(where, path, "nesting is too deep", f"at most {MAX_DEPTH} levels")
+        self.values[path] = where
+        tag = str(node.tag) if node.tag is not None else ""
+        if isinstance(node, ScalarNode):
+            return scalar(node.value, tag, where, path)
+        if id(node) in self.stack:
+            raise error(where, path, "recursive YAML alias", "a finite tree of values")
+        self.stack.add(id(node))
+        try:
+            if isinstance(node, SequenceNode):
+                if tag != _CORE + "seq":
+                    raise error(where, path, f"unsupported YAML tag {_short(tag)}", "a plain YAML list")
+                return [self.convert(item, join(path, i), depth + 1) for i, item in enumerate(node.value)]
+            if isinstance(node, MappingNode):
+                if tag != _CORE + "map":
+                    raise error(where, path, f"unsupported YAML tag {_short(tag)}", "a plain YAML mapping")
+                out: dict[str, Any] = {}
+                for knode, vnode in node.value:
+                    kwhere = self.at(knode)
+                    if not isinstance(knode, ScalarNode):
+                        raise error(kwhere, path, "a field name must be a plain word, not a list or mapping", "field: value")
+                    if str(knode.tag) == _CORE + "merge":
+                        raise error(kwhere, path, "YAML merge keys (<<) are not supported", "the fields written out")
+                    key = str(knode.value)
+                    kpath = join(path, key)
+                    if key in out:
+                        first = self.keys.get(kpath)
+                        line = f"line {first.line}" if first and first.line else "earlier"
+                        raise error(kwhere, kpath, f"duplicate key, first given at {line}", "each field once")
+                    self.keys[kpath] = kwhere
+                    out[key] = self.convert(vnode, kpath, depth + 1)
+                return out
+        finally:
+            self.stack.discard(id(node))
+        raise error(where, path, "unsupported YAML node", "plain YAML values")  # pragma: no cover
+
+
+def _short(tag: str) -> str:
+    return "!!" + tag[len(_CORE):] if tag.startswith(_CORE) else tag
+
+
+def scalar(text: str, tag: str, where: Where, path: str) -> Any:
+    """YAML 1.2 core schema scalar (tag already resolved by the composer)."""
+    kind = tag[len(_CORE):] if tag.startswith(_CORE) else None
+    if kind == "str":
+        return text
+    if kind == "null":
+        if text.strip() not in ("", "~", "null", "Null", "NULL"):
+            raise error(where, path, f"cannot read {text!r} as null", "null or ~")
+        return None
+    if kind == "bool":
+        low = text.strip().lower()
+        if low not in ("true", "false"):
+            raise error(where, path, f"cannot read {text!r} as a boolean", "true or false")
+        return low == "true"
+    if kind == "int":
+        t = text.strip().replace("_", "")
+        try:
+            low = t.lower().lstrip("+-")
+            if low.startswith(("0o", "0x", "0b")):
+                value = int(t, 0)
+            else:
+                value = int(t, 10)
+        except ValueError:
+            raise error(where, path, f"cannot read {text!r} as an integer", "a YAML integer") from None
+        return value
+    if kind == "float":
+        t = text.strip().replace("_", "")
+        low = t.lower()
+        if low in (".inf", "+.inf"):
+            return math.inf
+        if low == "-.inf":
+            return -math.inf
+        if low in (".nan", "+.nan", "-.nan"):
+            return math.nan
+        try:
+            return float(t)
+        except ValueError:
+            raise error(where, path, f"cannot read {text!r} as a number", "a YAML number") from None
+    raise error(where, path, f"unsupported YAML tag {_short(tag) or '?'}", "a plain YAML value")
