@@ -109,6 +109,7 @@ def decode(raw: bytes, filename: str) -> str:
 def parse_tree(text: str, filename: str) -> Tree:
     """Compose ``text`` as one YAML 1.2 document and convert it; never returns None data
     for an empty file (that is an error)."""
+    text = text[1:] if text.startswith("\ufeff") else text
     data, values, keys = compose_value(text, filename, Where(filename, 1, 1))
     if data is None and _only_comments(text):
         raise error(Where(filename), None, "the file is empty", "a YAML mapping of spec fields, starting with 'pcprint: 1'")
@@ -216,6 +217,9 @@ class _Converter:
                         raise error(kwhere, kpath, f"duplicate key, first given at {line}", "each field once")
                     self.keys[kpath] = kwhere
                     out[key] = self.convert(vnode, kpath, depth + 1)
+                    if out[key] is None and isinstance(vnode, ScalarNode) and not vnode.value:
+                        # `key:` with nothing after it: ruamel marks the next line; the key is clearer
+                        self.values[kpath] = kwhere
                 return out
         finally:
             self.stack.discard(id(node))
