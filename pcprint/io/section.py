@@ -1,0 +1,296 @@
+"""Section view: the built solid cut by a plane through its axis, drawn as a PNG.
+
+The picture comes from the mesh, not from the spec: the resin manifold and the
+cavities-as-solids (``Part.fluid_manifold()``) are rotated so that the plane through
+the axis at ``angle_deg`` becomes z = 0 and sliced there (``Manifold.slice``). What
+you see is what the STL contains - a tie that misses a wall, a cavity that leaks into
+the bore or a wrong radius shows up in the drawing. The spec's numbers are used only
+for the dimension labels and to place them.
+
+The plane at ``angle_deg`` cuts the part on both sides of the axis (``angle_deg`` and
+``angle_deg + 180``), so the drawing is the full axial section: signed radius across,
+Z up, the bore as the open channel in the middle. By default the plane runs through
+the first tie of layer 1 (angle 0, since ``Design.tie_positions`` starts every ring
+there) so the ties show as resin bridges across the gaps.
+
+matplotlib is imported inside :func:`render_section` (Agg backend): importing this
+module costs nothing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from pcprint.design import Design
+from pcprint.io.atomic import atomic_write
+
+# Fill colours, also used by the tests to find resin and fluid pixels in the PNG.
+RESIN_COLOR = "#4f7cac"  # cured resin (lamellae, core, caps, ties)
+FLUID_COLOR = "#f0a830"  # trapped uncured resin
+_INK = "#222222"
+_DIM = "#555555"
+
+
+@dataclass(frozen=True)
+class Section:
+    """Polygons of the axial cut, in (signed radius, z) millimetres.
+
+    ``resin``/``fluid`` are the contours from ``CrossSection.to_polygons()`` (outer
+    boundaries counter-clockwise, holes clockwise), so they can be filled with the
+    non-zero rule; the areas are the kernel's own (holes subtracted)."""
+
+    angle_deg: float
+    resin: tuple[np.ndarray, ...]
+    fluid: tuple[np.ndarray, ...]
+    resin_area_mm2: float
+    fluid_area_mm2: float
+
+    def bounds_mm(self) -> tuple[float, float, float, float]:
+        """(r_min, z_min, r_max, z_max) over resin and fluid."""
+        pts = [p for p in (*self.resin, *self.fluid) if len(p)]
+        if not pts:
+            return (0.0, 0.0, 0.0, 0.0)
+        allp = np.concatenate(pts)
+        return (float(allp[:, 0].min()), float(allp[:, 1].min()), float(allp[:, 0].max()), float(allp[:, 1].max()))
+
+
+def cut(manifold, angle_deg: float = 0.0):
+    """The manifold's cross-section in the plane through the Z axis at ``angle_deg``.
+
+    Returns a ``manifold3d.CrossSection`` in (x', z) where x' is the signed distance
+    from the axis along the direction ``angle_deg`` (measured from +X toward +Y)."""
+    m = manifold
+    if angle_deg:
+        m = m.rotate([0.0, 0.0, -float(angle_deg)])  # bring the plane's direction onto +X
+    # Rotating -90 deg about X maps (x, y, z) -> (x, z, -y): the plane y = 0 becomes
+    # z = 0 and its (x, z) coordinates become the slice's (x, y).
+    return m.rotate([-90.0, 0.0, 0.0]).slice(0.0)
+
+
+def default_angle_deg(design: Design) -> float:
+    """The cut angle that runs through ties: the first tie of layer 1 (0 deg)."""
+    ties = design.tie_positions()
+    return float(ties[0].angle_deg) if ties else 0.0
+
+
+def section_from_manifolds(resin, fluid=None, angle_deg: float = 0.0) -> Section:
+    """Cut the resin solid (and the cavities as solids, if given) at ``angle_deg``."""
+    rs = cut(resin, angle_deg)
+    fs = cut(fluid, angle_deg) if fluid is not None else None
+    return Section(
+        angle_deg=float(angle_deg),
+        resin=tuple(np.asarray(p, dtype=float) for p in rs.to_polygons()),
+        fluid=tuple(np.asarray(p, dtype=float) for p in fs.to_polygons()) if fs is not None else (),
+        resin_area_mm2=float(rs.area()),
+        fluid_area_mm2=float(fs.area()) if fs is not None else 0.0,
+    )
+
+
+def section_of_part(design: Design, part, angle_deg: float | None = None) -> Section:
+    """Cut a built :class:`pcprint.geometry.Part` (its solid and its cavities)."""
+    if angle_deg is None:
+        angle_deg = default_angle_deg(design)
+    return section_from_manifolds(part.manifold, part.fluid_manifold(), angle_deg)
+
+
+def analytic_fluid_area_mm2(design: Design, angle_deg: float = 0.0) -> float:
+    """Exact fluid area of the axial cut: 2 * sum(gap * span), minus the ties in the plane.
+
+    A tie whose axis lies in the cutting plane (at ``angle_deg`` or ``angle_deg + 180``)
+    is cut lengthwise into a ``diameter x gap`` rectangle (the gap walls are straight
+    lines in this plane). Ties at other angles are not cut, provided they are at least
+    half a diameter away from the plane at their wall radius - true for the presets."""
+    area = 2.0 * sum(layer.gap_mm for layer in design.layers) * design.cavity_span_mm
+    for tie in design.tie_positions():
+        off = math.fmod(tie.angle_deg - angle_deg, 180.0)
+        if min(abs(off), 180.0 - abs(off)) < 1e-9:
+            area -= tie.diameter_mm * tie.length_mm
+    return area
+
+
+# ---- drawing -------------------------------------------------------------------------
+
+
+def _fmt(v: float) -> str:
+    return f"{float(f'{v:.4g}'):g}"
+
+
+def _units(design: Design) -> tuple[float, str]:
+    """Drawing scale: micrometres for sub-millimetre parts, else millimetres."""
+    size = max(2.0 * design.outer_radius_mm, design.length_mm)
+    return (1000.0, "µm") if size < 2.0 else (1.0, "mm")
+
+
+def _path(polys: Sequence[np.ndarray], scale: float):
+    from matplotlib.path import Path as MPath
+
+    verts, codes = [], []
+    for p in polys:
+        if len(p) < 3:
+            continue
+        q = np.asarray(p, dtype=float) * scale
+        verts.extend(q.tolist())
+        verts.append(q[0].tolist())
+        codes.extend([MPath.MOVETO] + [MPath.LINETO] * (len(q) - 1) + [MPath.CLOSEPOLY])
+    return MPath(verts, codes) if verts else None
+
+
+def _hdim(ax, x0, x1, y, text, *, color=_DIM, fs=8, above=True):
+    ax.annotate(
+        "", xy=(x0, y), xytext=(x1, y),
+        arrowprops=dict(arrowstyle="<->", color=color, lw=0.8, shrinkA=0, shrinkB=0),
+    )
+    ax.annotate(text, xy=(0.5 * (x0 + x1), y), xytext=(0, 2 if above else -2), textcoords="offset points",
+                ha="center", va="bottom" if above else "top", fontsize=fs, color=_INK,
+                bbox=dict(fc="white", ec="none", pad=0.3))
+
+
+def _vdim(ax, x, y0, y1, text, *, fs=8):
+    ax.annotate(
+        "", xy=(x, y0), xytext=(x, y1),
+        arrowprops=dict(arrowstyle="<->", color=_DIM, lw=0.8, shrinkA=0, shrinkB=0),
+    )
+    ax.annotate(text, xy=(x, 0.5 * (y0 + y1)), xytext=(3, 0), textcoords="offset points",
+                ha="left", va="center", rotation=90, fontsize=fs, color=_INK)
+
+
+def _range_text(values: Sequence[float], k: float, unit: str) -> str:
+    lo, hi = min(values) * k, max(values) * k
+    return f"{_fmt(lo)} {unit}" if math.isclose(lo, hi, rel_tol=1e-9) else f"{_fmt(lo)}-{_fmt(hi)} {unit}"
+
+
+def render_section(
+    design: Design,
+    section: Section,
+    path: str | Path,
+    *,
+    dpi: int = 150,
+    thumbnail: bool = False,
+) -> Path:
+    """Draw ``section`` (a cut of ``design``'s built part) to a PNG at ``path`` (atomic).
+
+    The drawing has one scale in both directions (inches per mm), chosen so the part
+    fills a fixed box; labels live in margins sized in inches, so they never crowd the
+    part whatever its proportions. ``thumbnail`` drops the dimension labels and the
+    legend (gallery use)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Patch, PathPatch
+
+    k, u = _units(design)
+    R = design.outer_radius_mm * k
+    L = design.length_mm * k
+    b = design.core_radius_mm * k
+    a = design.bore_radius_mm * k
+    layers = design.layers
+    first = layers[0] if layers else None
+    ties = design.ties
+
+    if thumbnail:
+        box_w, box_h = 2.6, 2.4
+        left = right = 0.12
+        bottom, top = 0.1, 0.32
+    else:
+        box_w, box_h = 5.0, 5.5
+        left, right = 1.7, 0.6
+        bottom, top = 0.95, 1.3
+    s = min(box_w / (2 * R), box_h / L)  # inches per drawing unit
+    fw = max(2 * R * s + left + right, 1.8 if thumbnail else 5.2)
+    extra = 0.5 * (fw - (2 * R * s + left + right))
+    left, right = left + extra, right + extra
+    fh = L * s + bottom + top
+
+    fig = Figure(figsize=(fw, fh), dpi=dpi)
+    ax = fig.add_axes([0.0, 0.0, 1.0, 1.0])
+    ax.set_xlim(-R - left / s, R + right / s)
+    ax.set_ylim(-bottom / s, L + top / s)
+    ax.axis("off")
+
+    resin_path = _path(section.resin, k)
+    if resin_path is not None:
+        ax.add_patch(PathPatch(resin_path, facecolor=RESIN_COLOR, edgecolor="none", lw=0))
+    fluid_path = _path(section.fluid, k)
+    if fluid_path is not None:
+        ax.add_patch(PathPatch(fluid_path, facecolor=FLUID_COLOR, edgecolor="none", lw=0))
+    # The axis of revolution.
+    ax.plot([0, 0], [-0.08 / s, L + 0.08 / s], ls=(0, (6, 2, 1, 2)), color=_DIM, lw=0.6)
+
+    if thumbnail:
+        fig.text(0.5, 1.0 - 0.06 / fh, design.name, ha="center", va="top", fontsize=8, color=_INK)
+    else:
+        title = f"{design.name}: section through the axis at {_fmt(section.angle_deg)}°"
+        if ties is not None:
+            title += " (through ties)"
+        n = len(layers)
+        caption = f"{n} layer{'s' if n != 1 else ''}"
+        if layers:
+            caption += (
+                f"; gaps {_range_text([x.gap_mm for x in layers], k, u)}"
+                f", walls {_range_text([x.wall_mm for x in layers], k, u)}"
+            )
+        caption += (
+            f"\nsliced from the built mesh: {_fmt(section.fluid_area_mm2 * k * k)} {u}² of fluid,"
+            f" {_fmt(section.resin_area_mm2 * k * k)} {u}² of resin in this plane"
+        )
+        fig.text(0.5, 1.0 - 0.08 / fh, title, ha="center", va="top", fontsize=10, color=_INK)
+        fig.text(0.5, 1.0 - 0.30 / fh, caption, ha="center", va="top", fontsize=7.5, color=_DIM,
+                 linespacing=1.4)
+
+        step = 0.24 / s
+        # Radial dimension rows below the part (+r side): core radius, innermost gap, its wall.
+        y1 = -0.22 / s
+        _hdim(ax, 0, b, y1, f"core r {_fmt(b)} {u}")
+        ax.plot([b, b], [0, y1], color=_DIM, lw=0.4, ls=":")
+        if first is not None:
+            r0 = first.gap_inner_radius_mm * k
+            r1 = first.gap_outer_radius_mm * k
+            r2 = first.wall_outer_radius_mm * k
+            _hdim(ax, r0, r1, y1 - step, f"gap {_fmt(r1 - r0)} {u}")
+            _hdim(ax, r1, r2, y1 - 2 * step, f"wall {_fmt(r2 - r1)} {u}")
+            for x in (r0, r1, r2):
+                ax.plot([x, x], [0, y1 - 2 * step], color=_DIM, lw=0.4, ls=":")
+        # Above the part: the bore (if any), then the outer diameter.
+        ytop = L + 0.25 / s
+        if a > 0:
+            _hdim(ax, -a, a, ytop, f"bore ⌀{_fmt(2 * a)} {u}")
+            ax.plot([-a, -a], [L, ytop], color=_DIM, lw=0.4, ls=":")
+            ax.plot([a, a], [L, ytop], color=_DIM, lw=0.4, ls=":")
+        _hdim(ax, -R, R, ytop + step, f"outer ⌀{_fmt(2 * R)} {u}")
+        ax.plot([-R, -R], [L, ytop + step], color=_DIM, lw=0.4, ls=":")
+        ax.plot([R, R], [L, ytop + step], color=_DIM, lw=0.4, ls=":")
+        # Length on the right.
+        xl = R + 0.2 / s
+        _vdim(ax, xl, 0, L, f"length {_fmt(L)} {u}")
+        ax.plot([R, xl + 0.05 / s], [0, 0], color=_DIM, lw=0.4, ls=":")
+        ax.plot([R, xl + 0.05 / s], [L, L], color=_DIM, lw=0.4, ls=":")
+        # Point at one tie (top ring, layer 1, on the -r side), or say there are none.
+        xlab = -R - left / s + 0.1 / s
+        if ties is not None and first is not None:
+            zt = design.tie_rings_z_mm()[-1] * k
+            ax.annotate(
+                f"tie ⌀{_fmt(ties.diameter_mm * k)} {u}\n{ties.per_ring}/ring × {ties.rings} rings",
+                xy=(-first.gap_mid_radius_mm * k, zt), xytext=(xlab, L - 0.1 / s), fontsize=8, color=_INK,
+                va="top", arrowprops=dict(arrowstyle="->", color=_INK, lw=0.7),
+            )
+        else:
+            what = f"\nmatrix E {_fmt(design.matrix_modulus_pa)} Pa" if design.matrix_modulus_pa is not None else ""
+            ax.text(xlab, L - 0.1 / s, f"no ties{what}", fontsize=8, color=_INK, va="top")
+        ax.legend(
+            handles=[
+                Patch(facecolor=RESIN_COLOR, label="cured resin"),
+                Patch(facecolor=FLUID_COLOR, label="trapped fluid"),
+            ],
+            loc="lower left", fontsize=8, frameon=False, bbox_to_anchor=(0.0, 0.0),
+        )
+
+    def write(tmp: str) -> None:
+        fig.savefig(tmp, format="png", dpi=dpi, facecolor="white", metadata={"Software": None})
+
+    return atomic_write(path, write)

@@ -1,0 +1,139 @@
+"""Section view: slice geometry against closed form, and the `pcprint render` command."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from conftest import make_design
+from pcprint.cli import main
+from pcprint.design import TieLayout
+from pcprint.io import section as S
+
+
+def _build(design):
+    from pcprint import api
+
+    return api.build(design)
+
+
+def _tess_bound(design, angle_deg):
+    """Worst-case area error of the cut from tessellation: each circular boundary of a
+    gap (inner and outer, both sides of the axis) is off by at most one sagitta,
+    which the build keeps within the chord tolerance, over the cavity span."""
+    tol = design.mesh.chord_tolerance_mm
+    return 2 * 2 * len(design.layers) * tol * design.cavity_span_mm + 1e-6
+
+
+@pytest.mark.parametrize(
+    "n_layers, gap, wall, angle",
+    [
+        (1, 2.0, 1.0, 0.0),
+        (3, 2.0, 1.0, 0.0),
+        (3, 2.0, 1.0, 7.5),  # between tessellation vertices: the sagitta shows
+        (4, [1.5, 2.0, 2.5, 3.0], 1.0, 33.0),
+    ],
+)
+def test_section_fluid_area_equals_gap_cross_section(n_layers, gap, wall, angle):
+    d = make_design(n_layers, gap, wall, ties=None, chord_tolerance_mm=0.01)
+    sec = S.section_of_part(d, _build(d), angle)
+    exact = 2 * sum(layer.gap_mm for layer in d.layers) * d.cavity_span_mm
+    assert S.analytic_fluid_area_mm2(d, angle) == pytest.approx(exact, rel=1e-12)
+    assert abs(sec.fluid_area_mm2 - exact) <= _tess_bound(d, angle)
+    # the resin is everything else between the bore and the outside, on both sides
+    solid = 2 * (d.outer_radius_mm - d.bore_radius_mm) * d.length_mm
+    # resin boundaries: bore, outside and both walls of every gap, on both sides
+    resin_bound = 2 * (2 * len(d.layers) + 2) * d.mesh.chord_tolerance_mm * d.length_mm
+    assert abs(sec.resin_area_mm2 - (solid - exact)) <= resin_bound
+
+
+def test_section_through_ties_subtracts_the_cut_ties():
+    # 8 ties per ring: the ones at 0 and 180 degrees lie in the plane, cut lengthwise
+    # into diameter x gap rectangles; the 45-degree ones are far from it.
+    ties = TieLayout(per_ring=8, rings=3, diameter_mm=0.8)
+    d = make_design(2, ties=ties, chord_tolerance_mm=0.01)
+    sec = S.section_of_part(d, _build(d))  # default angle: through the ties
+    assert sec.angle_deg == 0.0
+    plain = 2 * sum(layer.gap_mm for layer in d.layers) * d.cavity_span_mm
+    cut_ties = 2 * 3 * 2  # two in-plane ties per ring, 3 rings, 2 layers
+    expected = plain - cut_ties * 0.8 * 2.0
+    assert S.analytic_fluid_area_mm2(d, 0.0) == pytest.approx(expected, rel=1e-12)
+    # a tie's polygon may be narrower than its circle by its own sagitta
+    tie_tol = cut_ties * 2.0 * 0.8 * (1 - math.cos(math.pi / 16))
+    assert abs(sec.fluid_area_mm2 - expected) <= _tess_bound(d, 0.0) + tie_tol
+    # off the ties, the cut shows the full gaps: the ties are really in the mesh
+    off = S.section_of_part(d, _build(d), 22.5)
+    assert off.fluid_area_mm2 - sec.fluid_area_mm2 == pytest.approx(cut_ties * 0.8 * 2.0, abs=tie_tol + 2 * _tess_bound(d, 0))
+
+
+def test_section_shows_bore_as_open_channel():
+    d = make_design(1, ties=None, chord_tolerance_mm=0.02)
+    sec = S.section_of_part(d, _build(d), 0.0)
+    pts = np.concatenate(sec.resin)
+    # no resin inside the bore radius; resin reaches the outer radius
+    inside = np.abs(pts[:, 0]) < d.bore_radius_mm - 1e-6
+    assert not inside.any()
+    assert pts[:, 0].max() == pytest.approx(d.outer_radius_mm, abs=0.02)
+    assert pts[:, 0].min() == pytest.approx(-d.outer_radius_mm, abs=0.02)
+    assert pts[:, 1].min() == pytest.approx(0.0, abs=1e-9)
+    assert pts[:, 1].max() == pytest.approx(d.length_mm, abs=1e-9)
+
+
+def _hex_rgb(h: str) -> np.ndarray:
+    return np.array([int(h[i : i + 2], 16) for i in (1, 3, 5)], dtype=np.uint8)
+
+
+def _png_pixels(path) -> np.ndarray:
+    from PIL import Image
+
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGB"))
+
+
+def _fraction(px: np.ndarray, hex_color: str) -> float:
+    return float(np.all(px == _hex_rgb(hex_color), axis=-1).mean())
+
+
+def test_render_writes_png_with_resin_and_fluid(tmp_path):
+    out = tmp_path / "sub" / "minimal.png"
+    res = CliRunner().invoke(main, ["render", "minimal", "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    assert res.stdout == ""  # the summary goes to stderr
+    assert f"wrote {out}" in res.stderr
+    px = _png_pixels(out)
+    h, w, _ = px.shape
+    assert 400 <= w <= 2000 and 400 <= h <= 2000
+    # both fills are really drawn, in their own colours (solid interiors, no blending)
+    assert _fraction(px, S.RESIN_COLOR) > 0.03
+    assert _fraction(px, S.FLUID_COLOR) > 0.01
+    assert not list(out.parent.glob(".*.tmp"))
+
+
+def test_render_default_output_and_override(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    res = CliRunner().invoke(main, ["render", "minimal", "--set", "layers.0.gap_mm=1.5", "--angle-deg", "10"])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "out" / "minimal.png").is_file()
+    assert "section at 10 deg" in res.stderr
+
+
+def test_render_refuses_non_png(tmp_path):
+    out = tmp_path / "x.jpg"
+    res = CliRunner().invoke(main, ["render", "minimal", "-o", str(out)])
+    assert res.exit_code == 2
+    assert res.stderr == f"Error: {out}: unsupported image type '.jpg' (a .png file name)\n"
+    assert not out.exists()
+
+
+def test_render_bad_spec_writes_nothing(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("pcprint: 1\nlength_mm: -3\n")
+    out = tmp_path / "x.png"
+    res = CliRunner().invoke(main, ["render", str(bad), "-o", str(out)])
+    assert res.exit_code == 2
+    assert res.stderr.startswith(f"Error: {bad}:")
+    assert "Traceback" not in res.output
+    assert not out.exists()
