@@ -51,5 +51,11 @@ meta:
   source: "Barrett-Snyder et al. 2021, Table 1 (3D-printed design column); Section 3 ('artificial PCs with one to five layers are 3D printed')"
   tags: [paper, printable]
 
+# Filled from computed values (not tuned); tests/test_presets.py builds, checks and
+# predicts this design and checks every line.
 expect:
-  cavities: 1
+  cavities: 1                       # one sealed cavity per layer
+  fluid_ml: [1.096, 1.118]          # computed 1.107 mL (analytic, ties subtracted), +-1%:
+                                    # exact geometry, so a missing tie (+2%) shows
+  corner_hz: [850.8, 1040]          # computed 945.3 Hz (model.md defaults), +-10%
+  rules: pass                       # clean Form 2 design-rule check

@@ -51,5 +51,12 @@ meta:
   source: "Barrett-Snyder et al. 2021, Table 1 (3D-printed design); Fig. 3 (photograph, 2 layers) and Fig. 6 (left, vibration test)"
   tags: [paper, printable]
 
+# Filled from computed values (not tuned); tests/test_presets.py builds, checks and
+# predicts this design and checks every line.
 expect:
-  cavities: 2
+  cavities: 2                       # one sealed cavity per layer
+  fluid_ml: [2.863, 2.921]          # computed 2.892 mL (analytic, ties subtracted), +-1%:
+                                    # exact geometry, so a missing tie (+2%) shows
+  corner_hz: [1047, 1300]           # computed 1164 Hz, -10%, up to the paper's ~1.3 kHz
+                                    # (Fig. 6: the tested 2-layer part, below the 3-layer one)
+  rules: pass                       # clean Form 2 design-rule check

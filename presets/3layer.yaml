@@ -51,5 +51,11 @@ meta:
   source: "Barrett-Snyder et al. 2021, Table 1 (3D-printed design); Fig. 6 (right, vibration test)"
   tags: [paper, printable]
 
+# Filled from computed values (not tuned); tests/test_presets.py builds, checks and
+# predicts this design and checks every line.
 expect:
-  cavities: 3
+  cavities: 3                       # one sealed cavity per layer
+  fluid_ml: [5.303, 5.41]           # computed 5.356 mL (analytic, ties subtracted), +-1%:
+                                    # exact geometry, so a missing tie (+2%) shows
+  corner_hz: [1143, 1397]           # computed 1270 Hz, +-10%; holds the paper's ~1.3 kHz (Fig. 6)
+  rules: pass                       # clean Form 2 design-rule check

@@ -51,5 +51,11 @@ meta:
   source: "Barrett-Snyder et al. 2021, Table 1 (3D-printed design); Section 3 ('one to five layers')"
   tags: [paper, printable]
 
+# Filled from computed values (not tuned); tests/test_presets.py builds, checks and
+# predicts this design and checks every line.
 expect:
-  cavities: 4
+  cavities: 4                       # one sealed cavity per layer
+  fluid_ml: [8.414, 8.584]          # computed 8.499 mL (analytic, ties subtracted), +-1%:
+                                    # exact geometry, so a missing tie (+2%) shows
+  corner_hz: [1203, 1470]           # computed 1336 Hz (model.md defaults), +-10%
+  rules: pass                       # clean Form 2 design-rule check

@@ -51,5 +51,11 @@ meta:
   source: "Barrett-Snyder et al. 2021, Table 1 (3D-printed design); Fig. 4 (5-layer printable design vs typical PC)"
   tags: [paper, printable]
 
+# Filled from computed values (not tuned); tests/test_presets.py builds, checks and
+# predicts this design and checks every line.
 expect:
-  cavities: 5
+  cavities: 5                       # one sealed cavity per layer
+  fluid_ml: [12.2, 12.44]           # computed 12.32 mL (analytic, ties subtracted), +-1%:
+                                    # exact geometry, so a missing tie (+2%) shows
+  corner_hz: [1245, 1522]           # computed 1383 Hz (model.md defaults), +-10%
+  rules: pass                       # clean Form 2 design-rule check

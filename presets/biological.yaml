@@ -50,5 +50,11 @@ meta:
   source: "Barrett-Snyder et al. 2021, Table 1 (Pacinian Corpuscle column), Fig. 2a and Fig. 4 (typical PC); profile and core assumed"
   tags: [biological, physics-only]
 
+# Filled from computed values (not tuned); tests/test_presets.py builds, checks and
+# predicts this design and checks every line.
 expect:
-  cavities: 30
+  cavities: 30                      # one sealed cavity per layer
+  fluid_ml: [7.235e-05, 7.381e-05]  # computed 7.308e-05 mL (analytic: 73 nL), +-1%
+  corner_hz: [185.6, 226.8]         # computed 206.2 Hz, +-10%; inside 5 Hz-1 kHz, where the
+                                    # paper's biological pass band rises (Fig. 2a)
+  rules: fail                       # micron walls and gaps break the Form 2 rules

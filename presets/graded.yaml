@@ -45,5 +45,11 @@ meta:
   source: "Profile after Barrett-Snyder et al. 2021, Table 1 (PC spacing 1-8 um, growing outward); sizes from its 3D-printed design; not a design from the paper"
   tags: [graded, printable]
 
+# Filled from computed values (not tuned); tests/test_presets.py builds, checks and
+# predicts this design and checks every line.
 expect:
-  cavities: 4
+  cavities: 4                       # one sealed cavity per layer
+  fluid_ml: [10.25, 10.46]          # computed 10.35 mL (analytic, ties subtracted), +-1%:
+                                    # exact geometry, so a missing tie (+2%) shows
+  corner_hz: [1218, 1489]           # computed 1354 Hz (model.md defaults), +-10%
+  rules: pass                       # clean Form 2 design-rule check

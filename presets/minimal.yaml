@@ -42,5 +42,11 @@ meta:
   source: "Barrett-Snyder et al. 2021, Table 1 (3D-printed design), shortened; not a design from the paper"
   tags: [smoke-test, printable]
 
+# Filled from computed values (not tuned); tests/test_presets.py builds, checks and
+# predicts this design and checks every line.
 expect:
-  cavities: 1
+  cavities: 1                       # one sealed cavity per layer
+  fluid_ml: [0.4897, 0.4996]        # computed 0.4946 mL (analytic, ties subtracted), +-1%:
+                                    # exact geometry, so a missing tie (+2%) shows
+  corner_hz: [1175, 1436]           # computed 1306 Hz (model.md defaults), +-10%
+  rules: pass                       # clean Form 2 design-rule check

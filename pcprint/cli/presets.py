@@ -1,0 +1,174 @@
+"""``pcprint presets list|show|copy``: browse the preset library, start a design from one."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import click
+
+from pcprint.cli.common import guard, info, preset_dirs_from
+
+_PRESET_DIR = click.option(
+    "--preset-dir",
+    "preset_dirs",
+    multiple=True,
+    type=click.Path(file_okay=False, path_type=str),
+    help="Extra folder of presets, searched before the built-in ones (repeatable; also "
+    "$PCPRINT_PRESET_PATH, os.pathsep-separated).",
+)
+
+
+def _num(v, digits: int = 4) -> str:
+    if v is None:
+        return "-"
+    return f"{float(f'{v:.{digits}g}'):g}"
+
+
+def format_table(rows: list[dict]) -> str:
+    """The human table of ``presets list`` (plain text, aligned columns)."""
+    head = ["name", "layers", "size", "fluid mL", "-3 dB Hz", "rules", "tags"]
+    body = [
+        [
+            r["name"],
+            str(r["layers"]),
+            r["size"],
+            _num(r["fluid_ml"], 3),
+            _num(r["corner_hz"], 3),
+            "✓" if r["rules"] == "pass" else "✗",
+            ", ".join(r["tags"]),
+        ]
+        for r in rows
+    ]
+    widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(head)]
+    right = {1, 3, 4}
+
+    def line(cells):
+        out = []
+        for i, (c, w) in enumerate(zip(cells, widths)):
+            out.append(c.rjust(w) if i in right else c.ljust(w))
+        return "  ".join(out).rstrip()
+
+    return "\n".join([line(head), line(["-" * w for w in widths])] + [line(b) for b in body]) + "\n"
+
+
+def summary_comment(row: dict) -> str:
+    """The computed summary as YAML comments (so ``presets show X > my.yaml`` stays a valid spec)."""
+    lines = [
+        "# --- computed summary (pcprint presets show) ---",
+        f"# layers:   {row['layers']}",
+        f"# size:     {row['size']} (outer diameter x length)",
+        f"# fluid:    {_num(row['fluid_ml'])} mL (analytic, ties subtracted)",
+        f"# -3 dB:    {_num(row['corner_hz'])} Hz" if row["corner_hz"] is not None else "# -3 dB:    none (no crossing)",
+        f"# rules:    {row['rules']} ({row['rule_errors']} errors, {row['rule_warnings']} warnings; spec rules only)",
+        f"# tags:     {', '.join(row['tags'])}",
+        f"# file:     {row['path']}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+@click.group("presets")
+def group() -> None:
+    """Browse the preset library and start a design from a preset.
+
+    Presets are spec files found by name: first in --preset-dir folders, then in
+    $PCPRINT_PRESET_PATH, then in the built-in library (an earlier folder shadows a
+    later one). Any command that takes a SPEC accepts a preset name."""
+
+
+@group.command("list")
+@_PRESET_DIR
+@click.option("--json", "as_json", is_flag=True, help="Print the summaries as JSON on stdout.")
+@click.option(
+    "--gallery",
+    "gallery",
+    type=click.Path(dir_okay=False, path_type=str),
+    default=None,
+    metavar="FILE",
+    help="Also write a markdown gallery page (section view and Bode plot of every preset, "
+    "images in a folder named after FILE without its extension).",
+)
+@guard
+def list_cmd(preset_dirs: tuple[str, ...], as_json: bool, gallery: str | None) -> None:
+    """Table of every preset: name, layers, size, fluid mL, -3 dB Hz, rules ✓/✗, tags."""
+    from pcprint.library import list_presets
+
+    dirs = preset_dirs_from(preset_dirs)
+    rows = list_presets(dirs)
+    if gallery:
+        from pcprint.io.gallery import write_gallery
+
+        written = write_gallery(gallery, dirs, rows=rows)
+        info(f"wrote {gallery} and {len(written)} images in {Path(gallery).with_suffix('')}")
+    if as_json:
+        from pcprint.io.jsonio import dumps
+
+        click.echo(dumps(rows), nl=False)
+    else:
+        click.echo(format_table(rows), nl=False)
+
+
+@group.command("show")
+@click.argument("name")
+@_PRESET_DIR
+@guard
+def show_cmd(name: str, preset_dirs: tuple[str, ...]) -> None:
+    """Print preset NAME's YAML verbatim (comments included), then its computed summary."""
+    from pcprint.library import preset_path, preset_summary
+    from pcprint.errors import SpecError
+
+    dirs = preset_dirs_from(preset_dirs)
+    path = preset_path(name, dirs)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(f"cannot read preset: {exc}", file=str(path)) from exc
+    row = preset_summary(str(path), dirs)
+    click.echo(text if text.endswith("\n") else text + "\n", nl=False)
+    click.echo("")
+    click.echo(summary_comment(row), nl=False)
+
+
+_NAME_LINE = re.compile(r"^name:[ \t]*([^#\n]*?)([ \t]*#.*)?$", re.MULTILINE)
+
+
+def renamed_copy(text: str, preset: str, new_name: str) -> str:
+    """The preset's text with its top-level ``name:`` set to ``new_name`` (comments kept)
+    and a first line saying where it came from."""
+    m = _NAME_LINE.search(text)
+    if m is not None:
+        text = text[: m.start()] + f"name: {new_name}{m.group(2) or ''}" + text[m.end():]
+    header = f"# Started from preset '{preset}' (pcprint presets copy {preset} ...); edit freely.\n"
+    return header + text
+
+
+@group.command("copy")
+@click.argument("name")
+@click.argument("dest", type=click.Path(path_type=str))
+@_PRESET_DIR
+@click.option("--force", is_flag=True, help="Overwrite DEST if it exists.")
+@guard
+def copy_cmd(name: str, dest: str, preset_dirs: tuple[str, ...], force: bool) -> None:
+    """Start a design from preset NAME: copy its YAML (comments kept) to DEST.
+
+    The copy's `name:` becomes DEST's file stem. DEST may be a folder (the copy is then
+    DEST/NAME.yaml). Refuses to overwrite an existing file unless --force."""
+    from pcprint.errors import SpecError
+    from pcprint.io.atomic import atomic_write
+    from pcprint.library import preset_path
+
+    src = preset_path(name, preset_dirs_from(preset_dirs))
+    target = Path(dest)
+    if target.is_dir():
+        target = target / f"{name}.yaml"
+    if target.exists() and not force:
+        raise SpecError("file exists", file=str(target), expected="pass --force to overwrite it")
+    try:
+        text = src.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(f"cannot read preset: {exc}", file=str(src)) from exc
+    atomic_write(target, renamed_copy(text, name, target.stem))
+    info(f"copied preset {name} ({src}) to {target}")
+
+
+command = group

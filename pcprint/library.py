@@ -1,0 +1,109 @@
+"""The preset library as data: one summary row per preset, for browsing.
+
+A summary is cheap on purpose - no mesh: the fluid volume is the exact analytic one
+(:func:`pcprint.geometry.analytic.fluid_summary`), the rules are the design-rule check
+on the spec only (``run_checks(design, part=None)``), and the -3 dB point comes from
+the frequency model. The mesh-based numbers are what ``pcprint build`` reports.
+
+Preset lookup (built-in folder, ``--preset-dir``, ``$PCPRINT_PRESET_PATH``, shadowing)
+belongs to :mod:`pcprint.spec.presets`; this module only summarises what it finds.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Sequence
+
+from pcprint.design import Design
+
+#: Keys of every summary row (``presets list --json``), in display order.
+SUMMARY_KEYS = (
+    "name",
+    "title",
+    "layers",
+    "outer_diameter_mm",
+    "length_mm",
+    "size",
+    "fluid_ml",
+    "corner_hz",
+    "rules",
+    "rule_errors",
+    "rule_warnings",
+    "tags",
+    "description",
+    "source",
+    "path",
+)
+
+
+def _fmt(v: float) -> str:
+    return f"{float(f'{v:.4g}'):g}"
+
+
+def size_text(design: Design) -> str:
+    """``outer diameter x length`` in mm, e.g. ``26 x 20 mm``."""
+    return f"{_fmt(2.0 * design.outer_radius_mm)} x {_fmt(design.length_mm)} mm"
+
+
+def design_summary(design: Design, path: str | os.PathLike | None = None) -> dict[str, Any]:
+    """The summary row of one design (see :data:`SUMMARY_KEYS`)."""
+    from pcprint import api
+    from pcprint.geometry.analytic import fluid_summary
+
+    meta = dict(design.meta or {})
+    fluid = fluid_summary(design, None)  # analytic: no mesh
+    response = api.respond(design)
+    checked = api.check(design)  # spec rules only: no part given
+    tags = meta.get("tags") or []
+    return {
+        "name": design.name,
+        "title": str(meta.get("title", "")),
+        "layers": len(design.layers),
+        "outer_diameter_mm": 2.0 * design.outer_radius_mm,
+        "length_mm": design.length_mm,
+        "size": size_text(design),
+        "fluid_ml": fluid["total_ml"],
+        "corner_hz": response.corner_hz,
+        "rules": "pass" if checked.passed else "fail",
+        "rule_errors": len(checked.errors),
+        "rule_warnings": len(checked.warnings),
+        "tags": [str(t) for t in tags],
+        "description": str(meta.get("description", design.description or "")),
+        "source": str(meta.get("source", "")),
+        "path": str(path if path is not None else (design.source or "")),
+    }
+
+
+def preset_summary(path_or_name: str | os.PathLike, preset_dirs: Sequence[str] = ()) -> dict[str, Any]:
+    """Summary of one preset, given its name (looked up) or a spec file path.
+
+    Raises :class:`pcprint.errors.SpecError` (exit 2) for an unknown name or bad spec."""
+    from pcprint import spec
+
+    design = spec.load_design(str(path_or_name), preset_dirs=tuple(preset_dirs))
+    return design_summary(design, path=design.source)
+
+
+def list_presets(preset_dirs: Sequence[str] = ()) -> list[dict[str, Any]]:
+    """One summary per visible preset, sorted by name (a preset in an extra folder
+    shadows a built-in one of the same name: only the visible one is listed)."""
+    from pcprint.spec.presets import list_preset_paths
+
+    rows = []
+    for p in list_preset_paths(tuple(preset_dirs)):
+        rows.append(preset_summary(str(p), preset_dirs))
+    rows.sort(key=lambda r: r["name"])
+    return rows
+
+
+def preset_path(name: str, preset_dirs: Sequence[str] = ()) -> Path:
+    """The file a preset name resolves to (exit 2 with a did-you-mean when unknown)."""
+    from pcprint.errors import SpecError
+    from pcprint.spec.loader import _preset_hint  # the loader's own did-you-mean, reused
+    from pcprint.spec.presets import find_preset
+
+    found = find_preset(name, tuple(preset_dirs))
+    if found is None:
+        raise SpecError("not a preset", file=name, expected=_preset_hint(name, tuple(preset_dirs)))
+    return Path(found)

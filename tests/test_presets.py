@@ -1,0 +1,204 @@
+"""The preset library: every preset is a test, and `pcprint presets list|show|copy`."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from pcprint.cli import main
+from pcprint.library import SUMMARY_KEYS
+
+REPO = Path(__file__).resolve().parent.parent
+PRESET_FILES = sorted((REPO / "presets").glob("*.yaml"))
+NAMES = [p.stem for p in PRESET_FILES]
+
+
+def _in(value, bounds) -> bool:
+    lo, hi = bounds
+    return value is not None and lo <= value <= hi
+
+
+def test_library_has_the_promised_presets():
+    assert {"1layer", "2layer", "3layer", "4layer", "5layer", "biological", "minimal", "graded"} <= set(NAMES)
+
+
+@pytest.mark.parametrize("path", PRESET_FILES, ids=NAMES)
+def test_preset_builds_checks_and_predicts_as_its_expect_says(path, tmp_path):
+    from pcprint import api
+    from pcprint.geometry.analytic import fluid_summary
+
+    design = api.load(str(path))
+    assert design.name == path.stem
+    for key in ("title", "description", "source"):
+        assert str(design.meta.get(key, "")).strip(), f"meta.{key} missing"
+    exp = design.expect
+    assert set(exp) == {"cavities", "fluid_ml", "corner_hz", "rules"}
+    assert exp["rules"] in ("pass", "fail")
+    assert len(design.layers) == exp["cavities"]
+
+    # predicted (no mesh): analytic fluid volume and the -3 dB point
+    fluid_ml = fluid_summary(design)["total_ml"]
+    assert _in(fluid_ml, exp["fluid_ml"]), fluid_ml
+    response = api.respond(design)
+    assert _in(response.corner_hz, exp["corner_hz"]), response.corner_hz
+
+    # checked: the spec rules decide printability
+    spec_check = api.check(design)
+    assert spec_check.passed == (exp["rules"] == "pass"), spec_check.errors
+
+    if exp["rules"] == "pass":
+        # built at the preset's own tolerance: one sealed cavity per layer, volumes in range
+        part = api.build(design)
+        assert len(part.cavities) == exp["cavities"]
+        measured_ml = sum(c["volume_mm3"] for c in part.cavities) * 1e-3
+        assert _in(measured_ml, exp["fluid_ml"]), measured_ml
+        assert api.check(design, part).passed
+    else:
+        # not printable: `build` explains with rule errors (exit 1) and writes nothing
+        out = tmp_path / "x.stl"
+        res = CliRunner().invoke(main, ["build", str(path), "-o", str(out)])
+        assert res.exit_code == 1, res.output
+        assert "Traceback" not in res.output
+        assert not out.exists()
+
+
+# ---- presets list ---------------------------------------------------------------------
+def _run(*args, env=None):
+    return CliRunner().invoke(main, list(args), env=env or {"PCPRINT_PRESET_PATH": ""})
+
+
+@pytest.fixture(scope="module")
+def listed():
+    res = _run("presets", "list", "--json")
+    assert res.exit_code == 0, res.output
+    return json.loads(res.stdout)
+
+
+def test_presets_list_json_keys_and_values(listed):
+    assert [r["name"] for r in listed] == sorted(NAMES)
+    for r in listed:
+        assert set(r) == set(SUMMARY_KEYS)
+    by = {r["name"]: r for r in listed}
+    three = by["3layer"]
+    assert three["layers"] == 3
+    assert three["outer_diameter_mm"] == pytest.approx(26.0)
+    assert three["size"] == "26 x 20 mm"
+    assert three["rules"] == "pass" and three["rule_errors"] == 0
+    assert "paper" in three["tags"]
+    assert by["biological"]["rules"] == "fail" and by["biological"]["rule_errors"] > 0
+    assert by["biological"]["layers"] == 30
+    # fluid is analytic: 3 annuli of the paper design, minus 24 ties each (~2 %)
+    import math
+
+    annuli = sum(math.pi * ((r + 2) ** 2 - r**2) * 18 for r in (4, 7, 10)) * 1e-3
+    assert 0.97 * annuli < three["fluid_ml"] < annuli
+
+
+def test_presets_list_table(listed):
+    res = _run("presets", "list")
+    assert res.exit_code == 0, res.output
+    lines = res.stdout.splitlines()
+    assert lines[0].split() == ["name", "layers", "size", "fluid", "mL", "-3", "dB", "Hz", "rules", "tags"]
+    rows = {ln.split()[0]: ln for ln in lines[2:]}
+    assert set(rows) == set(NAMES)
+    assert "✓" in rows["3layer"] and "✗" not in rows["3layer"]
+    assert "✗" in rows["biological"]
+    assert "26 x 20 mm" in rows["3layer"]
+
+
+# ---- presets show ---------------------------------------------------------------------
+def test_presets_show_prints_yaml_verbatim_then_summary():
+    res = _run("presets", "show", "3layer")
+    assert res.exit_code == 0, res.output
+    text = (REPO / "presets" / "3layer.yaml").read_text(encoding="utf-8")
+    assert res.stdout.startswith(text)
+    tail = res.stdout[len(text):]
+    assert "# --- computed summary" in tail
+    assert "# layers:   3" in tail and "Hz" in tail and "mL" in tail
+    # every line of the summary is a YAML comment: the output is still a valid spec
+    assert all(ln.startswith("#") for ln in tail.strip().splitlines())
+
+
+def test_presets_show_unknown_is_exit_2_with_suggestion():
+    res = _run("presets", "show", "3layr")
+    assert res.exit_code == 2
+    assert res.stderr.startswith("Error: ")
+    assert "3layer" in res.stderr and len(res.stderr.splitlines()) == 1
+
+
+# ---- presets copy ---------------------------------------------------------------------
+def test_presets_copy_then_build_the_copy(tmp_path):
+    dest = tmp_path / "mine.yaml"
+    res = _run("presets", "copy", "minimal", str(dest))
+    assert res.exit_code == 0, res.output
+    text = dest.read_text(encoding="utf-8")
+    original = (REPO / "presets" / "minimal.yaml").read_text(encoding="utf-8")
+    assert "\nname: mine\n" in text and "name: minimal" not in text
+    assert text.splitlines()[0].startswith("# Started from preset 'minimal'")
+    # comments kept: every other line is the preset's
+    assert text.splitlines()[1:] == original.replace("name: minimal", "name: mine").splitlines()
+    out = tmp_path / "mine.stl"
+    res = _run("build", str(dest), "-o", str(out))
+    assert res.exit_code == 0, res.output
+    assert out.stat().st_size > 10_000
+
+
+def test_presets_copy_refuses_to_overwrite(tmp_path):
+    dest = tmp_path / "mine.yaml"
+    dest.write_text("keep me\n")
+    res = _run("presets", "copy", "3layer", str(dest))
+    assert res.exit_code == 2
+    assert res.stderr == f"Error: {dest}: file exists (pass --force to overwrite it)\n"
+    assert dest.read_text() == "keep me\n"
+    res = _run("presets", "copy", "3layer", str(dest), "--force")
+    assert res.exit_code == 0, res.output
+    assert "name: mine" in dest.read_text()
+
+
+def test_presets_copy_into_folder(tmp_path):
+    res = _run("presets", "copy", "2layer", str(tmp_path))
+    assert res.exit_code == 0, res.output
+    assert "name: 2layer" in (tmp_path / "2layer.yaml").read_text()
+
+
+def test_presets_copy_unknown_name(tmp_path):
+    res = _run("presets", "copy", "5layers", str(tmp_path / "x.yaml"))
+    assert res.exit_code == 2
+    assert "5layer" in res.stderr and "Traceback" not in res.output
+    assert not (tmp_path / "x.yaml").exists()
+
+
+# ---- extra preset folders -------------------------------------------------------------
+@pytest.fixture
+def extra_dir(tmp_path):
+    """A folder with `3layer` shadowing the built-in (really a 1-layer design) and a new `mine`."""
+    d = tmp_path / "mypresets"
+    d.mkdir()
+    src = (REPO / "presets" / "minimal.yaml").read_text(encoding="utf-8")
+    (d / "3layer.yaml").write_text(src.replace("name: minimal", "name: 3layer"))
+    (d / "mine.yaml").write_text(src.replace("name: minimal", "name: mine"))
+    return d
+
+
+@pytest.mark.parametrize("how", ["option", "env"])
+def test_extra_preset_folder_shadows_builtin(extra_dir, how, tmp_path):
+    if how == "option":
+        args, env = ["--preset-dir", str(extra_dir)], {"PCPRINT_PRESET_PATH": ""}
+    else:
+        args, env = [], {"PCPRINT_PRESET_PATH": str(extra_dir)}
+    res = _run("presets", "list", "--json", *args, env=env)
+    assert res.exit_code == 0, res.output
+    by = {r["name"]: r for r in json.loads(res.stdout)}
+    assert set(by) == set(NAMES) | {"mine"}
+    assert by["3layer"]["layers"] == 1  # the extra folder's 3layer wins
+    assert Path(by["3layer"]["path"]).parent == extra_dir
+    res = _run("presets", "show", "3layer", *args, env=env)
+    assert res.exit_code == 0
+    assert res.stdout.startswith((extra_dir / "3layer.yaml").read_text())
+    dest = tmp_path / "copied.yaml"
+    res = _run("presets", "copy", "mine", str(dest), *args, env=env)
+    assert res.exit_code == 0, res.output
+    assert "name: copied" in dest.read_text()
