@@ -62,12 +62,12 @@ def apply_override(tree: Tree, text: str) -> None:
                     "set layers.count, layers.gap_mm or layers.wall_mm, or give layers as a list",
                 )
         else:
-            raise error(
-                origin,
-                join(here, part),
-                f"cannot set a field inside {here}: it is {_kind(node)}",
-                f"set the whole {here}, e.g. --set {here}={{...}}",
+            hint = (
+                f"set the whole {here}, e.g. --set {here}={{...}}"
+                if node is None or isinstance(node, str)
+                else f"{here} has no fields inside; set it with --set {here}=VALUE"
             )
+            raise error(origin, join(here, part), f"cannot set a field inside {here}: it is {_kind(node)}", hint)
         sub = join(here, part)
         if last:
             node[key] = value

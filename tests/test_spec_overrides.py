@@ -1,0 +1,111 @@
+"""``--set path=value``: always wins, typed like the file, validated like the file, errors name the override."""
+
+from __future__ import annotations
+
+import pytest
+
+from pcprint.spec import load_design, parse_design
+from spec_helpers import DATA, MINI, replace, spec_error
+
+
+def d_with(*overrides, text=MINI):
+    return parse_design(text, "t.yaml", overrides)
+
+
+def test_override_wins_over_the_file_and_is_typed():
+    d = d_with("layers.0.wall_mm=0.8", "length_mm=30", "ties.per_ring=6", "description=hello world")
+    assert d.layers[0].wall_mm == 0.8 and d.layers[1].wall_mm == 1.0
+    assert d.layers[1].gap_inner_radius_mm == 4 + 2 + 0.8
+    assert d.length_mm == 30.0 and d.ties.per_ring == 6 and d.description == "hello world"
+    assert d.spec["layers"][0]["wall_mm"] == 0.8
+
+
+def test_later_overrides_win_over_earlier_ones():
+    assert d_with("length_mm=30", "length_mm=25").length_mm == 25.0
+
+
+def test_flow_values_and_none():
+    d = d_with("ties=none", "layers={count: 5, gap_mm: 2, wall_mm: 1}", "expect.fluid_ml=[1, 2]")
+    assert d.ties is None and len(d.layers) == 5 and d.expect == {"fluid_ml": [1.0, 2.0]}
+
+
+def test_fields_inside_the_shorthand():
+    text = replace(MINI, "layers:\n  - {gap_mm: 2, wall_mm: 1}\n  - {gap_mm: 2, wall_mm: 1}\n", "layers: {count: 2, gap_mm: 2, wall_mm: 1}\n")
+    d = d_with("layers.count=5", "layers.gap_mm.from=1", "layers.gap_mm.to=3", text=replace(text, "gap_mm: 2,", "gap_mm: {from: 2, to: 2},"))
+    assert [l.gap_mm for l in d.layers] == [1.0, 1.5, 2.0, 2.5, 3.0]
+
+
+def test_missing_blocks_are_created():
+    d = d_with("mesh.max_triangles=500000", "model.core.damping_ratio=0.2", "print.resin=FLFL8001")
+    assert d.mesh.max_triangles == 500_000 and d.mesh.chord_tolerance_mm == 0.005
+    assert d.model.core.damping_ratio == 0.2 and d.print.resin == "FLFL8001"
+
+
+def test_override_values_are_validated_and_name_the_override():
+    assert spec_error(MINI, overrides=["layers.0.wall_mm=-1"]) == (
+        "--set layers.0.wall_mm=-1: layers.0.wall_mm: -1 is not > 0 (a number in mm, > 0)"
+    )
+    assert spec_error(MINI, overrides=["ties.per_ring=true"]) == (
+        "--set ties.per_ring=true: ties.per_ring: got true, a boolean (an integer >= 1)"
+    )
+    assert spec_error(MINI, overrides=["core.radius=4"]) == (
+        "--set core.radius=4: core.radius: unknown field (did you mean 'radius_mm'?)"
+    )
+    assert spec_error(MINI, overrides=["ties={per_ring: 8}"]) == (
+        "--set ties={per_ring: 8}: ties.rings: missing required field (rings: an integer >= 1)"
+    )
+
+
+def test_feasibility_problems_from_an_override_name_the_override():
+    assert spec_error(MINI, overrides=["core.bore_diameter_mm=8"]) == (
+        "--set core.bore_diameter_mm=8: core.bore_diameter_mm: the bore (8 mm) is not narrower than the core "
+        "(diameter 8 mm) (bore_diameter_mm < 2 * core.radius_mm)"
+    )
+
+
+def test_unchanged_values_keep_their_file_positions():
+    assert spec_error(MINI, overrides=["length_mm=30", "core.bore_diameter_mm=-3"]).startswith("--set core.bore")
+    assert spec_error(replace(MINI, "end_cap_mm: 1", "end_cap_mm: -1"), overrides=["length_mm=30"]) == (
+        "t.yaml:3:13: end_cap_mm: -1 is not > 0 (a number in mm, > 0)"
+    )
+    d = d_with("layers.0.wall_mm=0.8")
+    assert "layers.0.wall_mm" not in d.locations and d.locations["layers.0.gap_mm"] == (6, 14)
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("layers.9.wall_mm=1", "--set layers.9.wall_mm=1: layers.9: no such layer (the spec has 2 layers)"),
+        ("layers.x.wall_mm=1", "--set layers.x.wall_mm=1: layers.x: layers is a list; 'x' is not an index (a number from 0 to 1)"),
+        ("layers.-1.wall_mm=1", "--set layers.-1.wall_mm=1: layers.-1: layers is a list; '-1' is not an index (a number from 0 to 1)"),
+        ("length_mm", "--set length_mm: not a PATH=VALUE override (e.g. --set layers.0.wall_mm=0.8)"),
+        ("=3", "--set =3: not a PATH=VALUE override (e.g. --set layers.0.wall_mm=0.8)"),
+        ("core..radius_mm=3", "--set core..radius_mm=3: core..radius_mm: empty part in the dotted path (names separated by single dots, e.g. core.radius_mm)"),
+        ("length_mm.x=3", "--set length_mm.x=3: length_mm.x: cannot set a field inside length_mm: it is a number (length_mm has no fields inside; set it with --set length_mm=VALUE)"),
+        ("layers.0.wall_mm=[1", "--set layers.0.wall_mm=[1: YAML syntax error: while parsing a flow sequence, expected ',' or ']', but got '<stream end>' (valid YAML 1.2)"),
+        ("length_mm=", "--set length_mm=: length_mm: got an empty value (null) (a number in mm, > 0)"),
+    ],
+)
+def test_override_errors(override, message):
+    assert spec_error(MINI, overrides=[override]) == message
+
+
+def test_field_inside_ties_none():
+    text = replace(MINI, "ties: {per_ring: 8, rings: 3, diameter_mm: 0.8}", "ties: none")
+    assert spec_error(text, overrides=["ties.per_ring=3"]) == (
+        "--set ties.per_ring=3: ties.per_ring: cannot set a field inside ties: it is the string 'none' "
+        "(set the whole ties, e.g. --set ties={...})"
+    )
+
+
+def test_index_into_the_shorthand_is_explained():
+    text = replace(MINI, "layers:\n  - {gap_mm: 2, wall_mm: 1}\n  - {gap_mm: 2, wall_mm: 1}\n", "layers: {count: 2, gap_mm: 2, wall_mm: 1}\n")
+    assert spec_error(text, overrides=["layers.0.wall_mm=2"]) == (
+        "--set layers.0.wall_mm=2: layers.0: layers is the shorthand {count, gap_mm, wall_mm}, not a list "
+        "(set layers.count, layers.gap_mm or layers.wall_mm, or give layers as a list)"
+    )
+
+
+def test_override_through_load_design():
+    d = load_design(str(DATA / "3layer.yaml"), ["layers.2.gap_mm=1.5", "name=custom"])
+    assert d.layers[2].gap_mm == 1.5 and d.name == "custom" and d.outer_radius_mm == 12.5
