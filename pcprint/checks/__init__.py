@@ -1,0 +1,68 @@
+"""Design-rule check: findings, the rule registry, rules on the spec and on the mesh.
+
+``run_checks(design, part=None, *, printer=None)`` runs every spec rule and, when
+``part`` (a built :class:`pcprint.geometry.Part`, or a bare manifold3d.Manifold) is
+given, every mesh rule, against a printer profile (``printer``: a name or a
+:class:`~pcprint.printers.PrinterProfile`; default ``design.printer``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from pcprint.checks.findings import REL_TOL, CheckResult, Finding, above, below
+from pcprint.checks.registry import RULES, Context, Rule, rule
+from pcprint.checks import spec_rules as _spec_rules  # noqa: F401  (registers rules)
+from pcprint.checks import mesh_rules as _mesh_rules  # noqa: F401  (registers rules)
+
+__all__ = [
+    "CheckResult",
+    "Finding",
+    "REL_TOL",
+    "RULES",
+    "Rule",
+    "above",
+    "below",
+    "resolve_profile",
+    "rule",
+    "rules_for",
+    "run_checks",
+]
+
+
+def resolve_profile(design, printer=None):
+    """The printer profile to check ``design`` against (SpecError for an unknown name)."""
+    from pcprint.printers import PrinterProfile, load_profile
+
+    if isinstance(printer, PrinterProfile):
+        return printer
+    if printer is not None:
+        return load_profile(printer)  # from the command line: no spec location
+    line, col = design.location("printer") or (None, None)
+    return load_profile(design.printer, file=design.source, line=line, col=col)
+
+
+def rules_for(*, mesh: bool) -> list[Rule]:
+    return [r for r in RULES.values() if r.kind == "spec" or mesh]
+
+
+def run_checks(design, part=None, *, printer=None) -> CheckResult:
+    """Check ``design`` (and ``part``, if given) against the printer's rules."""
+    profile = resolve_profile(design, printer)
+    ctx = Context(design, profile, part)
+    rules = rules_for(mesh=part is not None)
+    findings: list[Finding] = []
+    for r in rules:
+        for f in r.fn(ctx):
+            line, col = (None, None)
+            if f.path:
+                line, col = design.location(f.path) or (None, None)
+            findings.append(replace(f, rule_id=r.id, severity=r.severity, file=design.source, line=line, col=col))
+    return CheckResult(
+        design_name=design.name,
+        source=design.source,
+        printer=profile.name,
+        rules_run=tuple(r.id for r in rules),
+        findings=tuple(findings),
+        mesh_checked=part is not None,
+    )

@@ -1,0 +1,63 @@
+"""``pcprint check SPEC...``: the design-rule check, for people and for CI."""
+
+from __future__ import annotations
+
+import click
+
+from pcprint.cli.common import EXIT_CODES_HELP, guard, info, preset_dirs_from, spec_options
+
+
+@click.command("check", epilog=EXIT_CODES_HELP)
+@click.argument("spec_refs", metavar="SPEC...", nargs=-1, required=True)
+@click.option("--json", "json_out", is_flag=True, help="Print one JSON result per SPEC on stdout (same as --format json).")
+@click.option("--format", "fmt", type=click.Choice(["text", "github", "json"]), default="text", show_default=True,
+              help="text: one line per finding; github: ::error/::warning/::notice annotations at the spec line; json.")
+@click.option("--junit", "junit_path", type=click.Path(dir_okay=False, path_type=str), default=None,
+              help="Also write a JUnit XML report (one testcase per rule per SPEC) to this file.")
+@click.option("--printer", default=None, metavar="NAME", help="Check against this printer profile instead of the spec's `printer`.")
+@click.option("--no-mesh", is_flag=True, help="Spec rules only: do not build the geometry (faster; skips the mesh rules).")
+@click.option("--warnings-as-errors", is_flag=True, help="Treat warnings as errors (exit 1).")
+@spec_options
+@guard
+def command(spec_refs, json_out, fmt, junit_path, printer, no_mesh, warnings_as_errors, overrides, preset_dirs) -> None:
+    """Check each SPEC (spec files or preset names) against the printer's design rules.
+
+    The rules on the spec need no geometry; unless --no-mesh, the geometry is also built
+    (nothing is written) and measured. A SPEC with bad input is reported and the others
+    are still checked; the exit code is the worst over all of them."""
+    import sys
+
+    from pcprint.checks.batch import check_many, error_fields, worst_exit_code
+    from pcprint.io import drc_formats
+    from pcprint.io.atomic import atomic_write
+    from pcprint.io.jsonio import dumps
+
+    if printer is not None:
+        from pcprint.printers import load_profile
+
+        load_profile(printer)  # an unknown --printer is bad input for every file: fail once, early
+    fmt = "json" if json_out else fmt
+    checks = check_many(
+        spec_refs,
+        overrides=overrides,
+        preset_dirs=preset_dirs_from(preset_dirs),
+        printer=printer,
+        mesh=not no_mesh,
+        warnings_as_errors=warnings_as_errors,
+    )
+    for c in checks:
+        if c.error is not None and fmt != "github":
+            info(f"Error: {error_fields(c.error)['message']}")
+    if fmt == "json":
+        click.echo(dumps(drc_formats.json_results(checks)), nl=False)
+    elif fmt == "github":
+        for line in drc_formats.github_lines(checks):
+            click.echo(line)
+    else:
+        for line in drc_formats.text_lines(checks):
+            click.echo(line)
+    if junit_path:
+        atomic_write(junit_path, drc_formats.junit_xml(checks))
+    for c in checks:
+        info(drc_formats.summary_line(c))
+    sys.exit(worst_exit_code(checks))

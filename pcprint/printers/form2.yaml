@@ -1,0 +1,143 @@
+# Formlabs Form 2 printer profile for pcprint's design-rule check.
+#
+# Data, not code: every limit has a value, a unit, its sources (keys of `sources`
+# below, the same keys as ../shared/reference/form2_rules.yaml), a confidence tag
+# and a note. Confidence: P primary (Formlabs-owned), S secondary (third party
+# restating Formlabs), I inference / project choice made by pcprint, U unknown.
+# Values are the minimum at which a feature forms in Formlabs' test prints with
+# standard resin at 100 um; they are floors, not targets, and are not validated
+# for Flexible/Elastic resins.
+profile: 1
+name: form2
+title: Formlabs Form 2
+machine_type: FORM-2-0
+
+sources:
+  FL-MATJSON: {kind: P, title: "Formlabs material/printer list (formlabs-materials-data.json)", where: "GitHub Formlabs/formlabs-api-python @ ee807a630e21c57782b46c706e4583dbf5a21ccb"}
+  FL-LOCALAPI: {kind: P, title: "Formlabs Local API (PreFormServer) OpenAPI spec v0.9.12", where: "GitHub Formlabs/formlabs-api-python, local-api/formlabs-api-local-openapi.yaml"}
+  FL-POSTCURE: {kind: P, title: "Formlabs white paper: A Guide to Post-Curing Formlabs Resins (March 2018)", where: "businessdocbox.com copy"}
+  FL-CUP: {kind: P, title: "Formlabs support article 'Cupping / Blowout' (not retrieved)", where: "support.formlabs.com/s/article/Cupping-Blowout"}
+  GIST-2017: {kind: S, title: "Gist 'Printing, curing, finishing' (2017-04-17), Form 2 build constraints", where: "https://gist.github.com/unsalted/63167e341210cd741cfaf263fb84a5ed"}
+  ADDEMA: {kind: S, title: "Service bureau SLA recommendations (Form 2 figure set)", where: "https://addema.se/guides-sla/?lang=en"}
+  HUBS-SLA: {kind: S, title: "Protolabs Network (Hubs): How to design parts for SLA 3D printing", where: "hubs.com/knowledge-base/how-design-parts-sla-3d-printing/"}
+  DIGEST-A: {kind: S, title: "Research digest 'R5d - DFM rule tables'", where: "GitHub file, index id 69229569432"}
+  DIGEST-B: {kind: S, title: "Knowledge page 'Designing for resin (MSLA/SLA) printing'", where: "GitHub file, index id 70696537157"}
+  NOZZLEHUB: {kind: S, title: "Blog post 'Formlabs Form 2 - Complete Guide'", where: "GitHub AlexanderGese/NozzleHub, src/data/blog/123-Formlabs-Form-2.md"}
+  GONG2015: {kind: literature, title: "Gong et al., RSC Adv. 2015, 5, 106621 (min void height vs penetration depth)", where: "https://pubs.rsc.org/en/content/articlehtml/2015/ra/c5ra23855b"}
+  LPCL2024: {kind: literature, title: "Embedded-channel printability study, Tec de Monterrey 2024 (abstract)", where: "https://research.tec.mx/vivo-tec/display/AcademicArticleSCO_105001075544"}
+  NIST-WC: {kind: literature, title: "Working-curve interlaboratory study (24 labs)", where: "https://pmc.ncbi.nlm.nih.gov/articles/PMC10986335"}
+  PCPRINT: {kind: I, title: "pcprint project choice (form2_rules.md section 5)", where: "../shared/reference/form2_rules.md"}
+
+limits:
+  wall_supported_min:
+    value: 0.4
+    unit: mm
+    source: [GIST-2017, ADDEMA, HUBS-SLA]
+    confidence: S
+    note: "wall joined to other geometry on at least two sides (lamellae, end caps, core wall)"
+  wall_unsupported_min:
+    value: 0.6
+    unit: mm
+    source: [GIST-2017, ADDEMA, HUBS-SLA]
+    confidence: S
+    note: "wall joined on fewer than two sides; the concentric design has none"
+  overhang_unsupported_max:
+    value: 1.0
+    unit: mm
+    source: [GIST-2017, ADDEMA, HUBS-SLA]
+    confidence: S
+    note: "longest ledge printable without supports; nothing inside a sealed cavity can be supported"
+  overhang_angle_min:
+    value: 19
+    unit: deg
+    source: [GIST-2017, ADDEMA, HUBS-SLA]
+    confidence: S
+    note: "minimum angle from horizontal of an unsupported down-facing surface"
+  bridge_span_max:
+    value: 21
+    unit: mm
+    source: [ADDEMA, HUBS-SLA]
+    confidence: S
+    note: "horizontal span between two supports; wider bridges must be shorter"
+  wire_vertical_min_diameter:
+    points: [[7, 0.3], [30, 1.5]]
+    unit: mm
+    source: [GIST-2017]
+    confidence: S
+    note: "minimum wire diameter vs wire length (pairs of [length_mm, diameter_mm]); linear interpolation between the points and clamping outside them is a heuristic"
+  hole_min_diameter:
+    value: 0.8
+    unit: mm
+    source: [GIST-2017, ADDEMA, DIGEST-A]
+    confidence: S
+    note: "conservative default: most transcriptions give 0.5 mm for the Form 2, DIGEST-A says 0.8 mm (conflict unresolved until the Formlabs page is read)"
+  clearance_min:
+    value: 0.5
+    unit: mm
+    source: [GIST-2017, ADDEMA, HUBS-SLA]
+    confidence: S
+    note: "minimum gap between separate or mating surfaces; every lamella gap must exceed it"
+  sealed_gap_min:
+    value: 1.0
+    unit: mm
+    source: [PCPRINT, GONG2015, LPCL2024]
+    confidence: I
+    note: "pcprint choice, not a Formlabs number: over-cure closes narrow sealed voids (GONG2015: 3.5-5.5 x penetration depth; LPCL2024: ~0.6-1.0 mm embedded channels)"
+  sealed_gap_warn_below:
+    value: 1.5
+    unit: mm
+    source: [PCPRINT, LPCL2024]
+    confidence: I
+    note: "warning band above sealed_gap_min: trapped resin can cure shut; 1.5 mm keeps 2.5x the 0.6 mm channel floor of LPCL2024"
+  z_overcure_allowance:
+    value: 0.2
+    unit: mm
+    source: [PCPRINT, NIST-WC]
+    confidence: I
+    note: "placeholder, calibrate with a coupon: growth of each cavity ceiling into the liquid along the build axis (Formlabs publishes no Dp/Ec)"
+  laser_spot:
+    value: 0.14
+    unit: mm
+    source: [NOZZLEHUB]
+    confidence: S
+    note: "laser spot FWHM 140 um; in-plane features >= 2 spots ok, >= 1 spot warning, below one spot error"
+  build_volume:
+    value: [145, 145, 175]
+    unit: mm
+    source: [FL-MATJSON, GIST-2017]
+    confidence: P
+    note: "X x Y x Z build volume"
+  build_margin:
+    value: 10
+    unit: mm
+    source: [PCPRINT, FL-LOCALAPI]
+    confidence: I
+    note: "allowance added to every oriented dimension for PreForm's raft and supports (PreForm reports in_bounds itself; this is a conservative guess)"
+  layer_grid_tolerance:
+    value: 0.000001
+    unit: mm
+    source: [PCPRINT]
+    confidence: I
+    note: "an axial size within this of a multiple of the layer height counts as on the grid"
+
+# Allowed layer heights per resin on this printer (FL-MATJSON, confidence P).
+# `adaptive: true` = PreForm also offers adaptive layers (not a fixed height).
+resins:
+  source: [FL-MATJSON]
+  confidence: P
+  note: "layer thicknesses per Formlabs material code; a design with no resin is checked against the union of all of them"
+  table:
+    FLGPCL04: {name: Clear V4, layer_heights_mm: [0.025, 0.05, 0.1]}
+    FLGPGR04: {name: Grey V4, layer_heights_mm: [0.025, 0.05, 0.1, 0.16]}
+    FLGPBK04: {name: Black V4, layer_heights_mm: [0.025, 0.05, 0.1]}
+    FLGPWH04: {name: White V4, layer_heights_mm: [0.05, 0.1], adaptive: true}
+    FLFLGR01: {name: Flexible V1 (legacy), layer_heights_mm: [0.05, 0.1]}
+    FLFLGR02: {name: Flexible V2 (legacy), layer_heights_mm: [0.05, 0.1]}
+    FLFL8001: {name: Flexible 80A V1, layer_heights_mm: [0.05, 0.1]}
+    FLELCL01: {name: Elastic 50A V1, layer_heights_mm: [0.1]}
+    FLTOTL05: {name: Tough V5 (legacy), layer_heights_mm: [0.05, 0.1]}
+    FLTO1501: {name: Tough 1500 V1, layer_heights_mm: [0.05, 0.1], adaptive: true}
+    FLTO2001: {name: Tough 2000 V1, layer_heights_mm: [0.05, 0.1], adaptive: true}
+    FLDUCL01: {name: Durable V1, layer_heights_mm: [0.05, 0.1]}
+    FLDUCL02: {name: Durable V2, layer_heights_mm: [0.05, 0.1], adaptive: true}
+    FLDRGR02: {name: Draft V2, layer_heights_mm: [0.1, 0.2]}

@@ -1,0 +1,42 @@
+# Formlabs Form 3 printer profile. It exists to show that a second printer is pure
+# data: no code knows its name. Values from form2_rules.yaml's `form3` columns
+# (Formlabs Form 3 design specifications, Clear Resin at 100 um, read only through
+# secondary digests). Not a target of pcprint: the Form 2 is.
+profile: 1
+name: form3
+title: Formlabs Form 3
+machine_type: FORM-3-1
+
+sources:
+  FL-MATJSON: {kind: P, title: "Formlabs material/printer list (formlabs-materials-data.json)", where: "GitHub Formlabs/formlabs-api-python @ ee807a630e21c57782b46c706e4583dbf5a21ccb"}
+  FL-LOCALAPI: {kind: P, title: "Formlabs Local API (PreFormServer) OpenAPI spec v0.9.12", where: "GitHub Formlabs/formlabs-api-python, local-api/formlabs-api-local-openapi.yaml"}
+  DIGEST-A: {kind: S, title: "Research digest 'R5d - DFM rule tables' (quotes FL-F3SPEC)", where: "GitHub file, index id 69229569432"}
+  DIGEST-B: {kind: S, title: "Knowledge page 'Designing for resin (MSLA/SLA) printing' (quotes FL-F3SPEC)", where: "GitHub file, index id 70696537157"}
+  NOZZLEHUB: {kind: S, title: "Blog post 'Formlabs Form 3 - Complete Guide'", where: "GitHub AlexanderGese/NozzleHub, src/data/blog/025-Formlabs-Form-3.md"}
+  GONG2015: {kind: literature, title: "Gong et al., RSC Adv. 2015, 5, 106621", where: "https://pubs.rsc.org/en/content/articlehtml/2015/ra/c5ra23855b"}
+  LPCL2024: {kind: literature, title: "Embedded-channel printability study, Tec de Monterrey 2024 (abstract)", where: "https://research.tec.mx/vivo-tec/display/AcademicArticleSCO_105001075544"}
+  NIST-WC: {kind: literature, title: "Working-curve interlaboratory study (24 labs)", where: "https://pmc.ncbi.nlm.nih.gov/articles/PMC10986335"}
+  PCPRINT: {kind: I, title: "pcprint project choice (form2_rules.md section 5)", where: "../shared/reference/form2_rules.md"}
+
+limits:
+  wall_supported_min: {value: 0.2, unit: mm, source: [DIGEST-A, DIGEST-B], confidence: S, note: "wall joined on at least two sides"}
+  wall_unsupported_min: {value: 0.2, unit: mm, source: [DIGEST-A, DIGEST-B], confidence: S, note: "wall joined on fewer than two sides"}
+  overhang_unsupported_max: {value: 5.0, unit: mm, source: [DIGEST-A, DIGEST-B], confidence: S, note: "longest unsupported ledge"}
+  overhang_angle_min: {value: 10, unit: deg, source: [DIGEST-A, DIGEST-B], confidence: S, note: "minimum self-supporting angle from horizontal"}
+  bridge_span_max: {value: 29, unit: mm, source: [DIGEST-A, DIGEST-B], confidence: S, note: "measured on a 5 x 3 mm beam"}
+  wire_vertical_min_diameter: {points: [[7, 0.2], [30, 1.5]], unit: mm, source: [DIGEST-B], confidence: S, note: "[length_mm, diameter_mm] pairs; not cross-checked"}
+  hole_min_diameter: {value: 0.5, unit: mm, source: [DIGEST-A, DIGEST-B], confidence: S, note: "holes smaller may close off"}
+  clearance_min: {value: 0.5, unit: mm, source: [DIGEST-A], confidence: S, note: "minimum gap between mating surfaces"}
+  sealed_gap_min: {value: 1.0, unit: mm, source: [PCPRINT, GONG2015, LPCL2024], confidence: I, note: "pcprint choice, as for the Form 2"}
+  sealed_gap_warn_below: {value: 1.5, unit: mm, source: [PCPRINT, LPCL2024], confidence: I, note: "warning band above sealed_gap_min"}
+  z_overcure_allowance: {value: 0.2, unit: mm, source: [PCPRINT, NIST-WC], confidence: I, note: "placeholder, calibrate with a coupon"}
+  laser_spot: {value: 0.085, unit: mm, source: [NOZZLEHUB], confidence: S, note: "laser spot 85 um"}
+  build_volume: {value: [145, 145, 185], unit: mm, source: [FL-MATJSON], confidence: P, note: "X x Y x Z"}
+  build_margin: {value: 10, unit: mm, source: [PCPRINT, FL-LOCALAPI], confidence: I, note: "raft and support allowance per dimension"}
+  layer_grid_tolerance: {value: 0.000001, unit: mm, source: [PCPRINT], confidence: I, note: "on-grid tolerance"}
+
+resins:
+  source: [FL-MATJSON]
+  confidence: U
+  note: "the Form 3 layer heights per resin were not extracted from FL-MATJSON; layer heights are not checked for this printer"
+  table: {}
