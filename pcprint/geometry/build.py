@@ -144,7 +144,8 @@ def check_buildable(design: Design, segments: dict[float, int]) -> None:
                 "ties thinner than the walls they join",
             )
         # ... and its outer end inside the lamella, not through it
-        r_wall_out = layer.wall_outer_radius_mm
+        # the same float the surface list (and so the segment table) holds
+        r_wall_out = design.layers[g + 1].gap_inner_radius_mm if g + 1 < len(design.layers) else design.outer_radius_mm
         outer_apothem = r_wall_out * math.cos(math.pi / segments[r_wall_out])
         if not math.hypot(r_b + s_out, rho) < outer_apothem:
             raise _spec_error(
@@ -274,17 +275,29 @@ def build_part(design: Design) -> Part:
     z0, z1 = design.cavity_z_mm
     span = z1 - z0
 
-    def cyl(height: float, radius: float, z: float = 0.0):
-        c = Manifold.cylinder(height, radius, circular_segments=segments[radius])
-        return c.translate((0.0, 0.0, z)) if z else c
+    def ring(radius: float, outward: bool) -> np.ndarray:
+        """The inscribed n-gon (vertex at angle 0), counter-clockwise if ``outward``."""
+        n = segments[radius]
+        a = (2.0 * math.pi / n) * np.arange(n)
+        pts = np.stack([radius * np.cos(a), radius * np.sin(a)], axis=1)
+        return pts if outward else pts[::-1].copy()
 
-    pieces = [cyl(L, design.outer_radius_mm)]
+    # Section through the part at a cap (outside, minus the bore) and at the cavities
+    # (every gap as an annulus), each extruded once: (outer - bore) over the full length,
+    # minus all gaps over the cavity span. Both are single meshes, so the whole body is one
+    # boolean with no coplanar faces (the gaps end inside the caps). Built from cylinder
+    # booleans instead, a 60-layer body costs ~9x more.
+    # CrossSection keeps coordinates to 1e-8 mm (Clipper2, 8 decimals); verify allows for it.
+    even_odd = m3d.FillRule.EvenOdd
+    cap = [ring(design.outer_radius_mm, True)]
     if design.has_bore:
-        pieces.append(cyl(L + 2.0, design.bore_radius_mm, -1.0))
+        cap.append(ring(design.bore_radius_mm, False))
+    gaps = []
     for layer in design.layers:
-        r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
-        pieces.append(cyl(span, r_b, z0) - cyl(span + 2.0, r_a, z0 - 1.0))
-    solid = _check_status(Manifold.batch_boolean(pieces, Op.Subtract), "kernel")
+        gaps += [ring(layer.gap_outer_radius_mm, True), ring(layer.gap_inner_radius_mm, False)]
+    outer = Manifold.extrude(m3d.CrossSection(cap, even_odd), L)
+    cavities = Manifold.extrude(m3d.CrossSection(gaps, even_odd), span).translate((0.0, 0.0, z0))
+    solid = _check_status(outer - cavities, "kernel")
 
     ties = design.tie_positions()
     if ties:
@@ -301,7 +314,9 @@ def build_part(design: Design) -> Part:
         placed = [
             protos[t.layer].translate((0.0, 0.0, t.z_mm)).rotate((0.0, 0.0, t.angle_deg)) for t in ties
         ]
-        solid = _check_status(Manifold.batch_boolean([solid] + placed, Op.Add), "kernel")
+        # One batch union of the ties among themselves (they may touch inside a wall, so no
+        # compose), then one union with the body: ~2x faster than one batch over both.
+        solid = _check_status(solid + Manifold.batch_boolean(placed, Op.Add), "kernel")
     return Part(design=design, manifold=solid, segments=segments, estimated_triangles=estimate)
 
 

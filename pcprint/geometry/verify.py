@@ -25,6 +25,10 @@ from pcprint.design import Design
 from pcprint.errors import GeometryError
 from pcprint.geometry.analytic import cavity_analytic, polygon_factor, sagitta_mm
 
+#: manifold3d's CrossSection (Clipper2) rounds coordinates to 8 decimals: a vertex moves
+#: by up to sqrt(2)/2 * 1e-8 mm.
+CROSS_SECTION_GRID_MM = 1e-8
+
 
 def split_components(solid) -> tuple[list, list]:
     """(positive-volume bodies, negative-volume components) of ``decompose()``."""
@@ -103,7 +107,8 @@ def verify_part(design: Design, part) -> None:
     extents = [_radial_extent(h) for h in holes]
     z0, z1 = design.cavity_z_mm
     assigned: dict[int, list[int]] = {layer.number: [] for layer in design.layers}
-    kernel_tol = max(solid.get_tolerance(), 1e-9 * design.outer_radius_mm)
+    # the kernel's vertex tolerance, and the 1e-8 mm grid CrossSection stores coordinates on
+    kernel_tol = max(solid.get_tolerance(), CROSS_SECTION_GRID_MM)
     for k, (rmin, rmax, zmin, zmax) in enumerate(extents):
         match = None
         for layer in design.layers:
