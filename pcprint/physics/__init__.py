@@ -1,0 +1,31 @@
+"""The frequency model (model.md): lumped elements, the ladder network, the response.
+
+Kept light: the submodules (numpy only, never scipy, geometry meshes or matplotlib)
+are imported when first used.
+"""
+
+from __future__ import annotations
+
+
+def respond(design, freq_hz=None):
+    """Frequency response of one design: see :func:`pcprint.physics.response.respond`."""
+    from pcprint.physics.response import respond as _respond
+
+    return _respond(design, freq_hz=freq_hz)
+
+
+def respond_many(designs, freq_hz=None):
+    """Responses of many designs, vectorised: see :func:`pcprint.physics.sweep.respond_many`."""
+    from pcprint.physics.sweep import respond_many as _respond_many
+
+    return _respond_many(designs, freq_hz=freq_hz)
+
+
+def network_elements(design):
+    """Per-layer elements and core terms: see :func:`pcprint.physics.elements.network_elements`."""
+    from pcprint.physics.elements import network_elements as _ne
+
+    return _ne(design)
+
+
+__all__ = ["respond", "respond_many", "network_elements"]

@@ -1,0 +1,523 @@
+"""Lumped elements of the corpuscle network (model.md sections 3-5), in SI.
+
+Everything here is computed for a *batch* of designs at once (numpy arrays of shape
+``(designs, layers)``); a single design is a batch of one, so the vectorised sweep
+and a single ``pcprint response`` run exactly the same code.
+
+Geometry arrives in mm (the :class:`pcprint.design.Design` contract) and is converted
+to metres in exactly one place, :func:`_si_rows` (``MM_TO_M``). Materials are SI
+already.
+
+Conventions (model.md section 3) come from :class:`pcprint.design.ModelOptions`; each
+design in a batch may use its own options.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from pcprint.design import Design
+
+MM_TO_M = 1e-3  # the one unit conversion of the physics
+
+ASSUMPTIONS = (
+    "resin Poisson ratio, cured resin density and liquid resin density are the spec's "
+    "values (model.md: 0.45, 1150 kg/m3, 1100 kg/m3 are assumed, not sourced)",
+    "core damping ratio is model.core.damping_ratio (0.05 by default, assumed)",
+    "the core is an elastic tube of lamella material (plane-strain Michell solution); "
+    "its own ends are not modelled",
+)
+
+_FORMULAS = ("corrected", "paper")
+_RADIUS = ("lamella_mid", "gap_mid")
+_AREA = ("per_layer", "common")
+_MASS = ("series", "node", "none")
+_LENGTH = ("part", "cavity_span")
+
+
+# --------------------------------------------------------------------------------------
+# The elastic core: exact plane-strain solution for a tube under p cos(2 theta)
+# --------------------------------------------------------------------------------------
+def tube_stiffness_factor(bore_ratio, poisson_ratio) -> np.ndarray:
+    """Dimensionless radial compliance of a hollow cylinder (plane strain).
+
+    Returns ``U_hat = 2 G u / (p b)`` for the amplitude ``u`` of the inward radial
+    displacement at ``r = b`` when the outer surface carries the normal traction
+    ``sigma_rr = -p cos 2theta`` with no shear and the bore ``r = a`` is traction-free.
+    Then ``k_c = p / u = 2 G / (b U_hat)``.
+
+    Airy stress function ``phi = (C1 r^2 + C2 r^4 + C3 r^-2 + C4) cos 2theta`` (Michell);
+    with ``b = 1``, ``p = 1`` and the scaled unknowns ``C3 = D3 beta^4``,
+    ``C4 = D4 beta^2`` (``beta = a/b``) the 4x4 system stays well conditioned as the
+    bore closes (beta -> 0), where it tends to the solid cylinder,
+    ``U_hat = 1 - 2 nu / 3``.
+
+    Stresses (per cos 2theta / sin 2theta)::
+
+        sigma_rr  = -(2 C1 + 6 C3 r^-4 + 4 C4 r^-2)
+        sigma_rth =   2 C1 + 6 C2 r^2 - 6 C3 r^-4 - 2 C4 r^-2
+    Displacement (plane strain, kappa = 3 - 4 nu)::
+
+        2 G u_r = -2 C1 r + (kappa - 3) C2 r^3 + 2 C3 r^-3 + (kappa + 1) C4 r^-1
+
+    Vectorised: ``bore_ratio`` and ``poisson_ratio`` broadcast to one shape.
+    """
+    beta, nu = np.broadcast_arrays(np.asarray(bore_ratio, float), np.asarray(poisson_ratio, float))
+    shape = beta.shape
+    beta = beta.ravel()
+    nu = nu.ravel()
+    kappa = 3.0 - 4.0 * nu
+    b2, b4 = beta**2, beta**4
+    n = beta.size
+    A = np.zeros((n, 4, 4))
+    rhs = np.zeros((n, 4))
+    # unknowns x = (C1, C2, D3, D4)
+    # r = b (=1): sigma_rr = -1  ->  2C1 + 6 D3 beta^4 + 4 D4 beta^2 = 1
+    A[:, 0] = np.stack([np.full(n, 2.0), np.zeros(n), 6.0 * b4, 4.0 * b2], axis=1)
+    rhs[:, 0] = 1.0
+    # r = b: no shear        ->  2C1 + 6C2 - 6 D3 beta^4 - 2 D4 beta^2 = 0
+    A[:, 1] = np.stack([np.full(n, 2.0), np.full(n, 6.0), -6.0 * b4, -2.0 * b2], axis=1)
+    # r = a: sigma_rr = 0    ->  2C1 + 6 D3 + 4 D4 = 0        (C3 a^-4 = D3, C4 a^-2 = D4)
+    A[:, 2] = np.stack([np.full(n, 2.0), np.zeros(n), np.full(n, 6.0), np.full(n, 4.0)], axis=1)
+    # r = a: no shear        ->  2C1 + 6 C2 beta^2 - 6 D3 - 2 D4 = 0
+    A[:, 3] = np.stack([np.full(n, 2.0), 6.0 * b2, np.full(n, -6.0), np.full(n, -2.0)], axis=1)
+    x = np.linalg.solve(A, rhs[..., None])[..., 0]
+    c1, c2, d3, d4 = x.T
+    two_g_u = -2.0 * c1 + (kappa - 3.0) * c2 + 2.0 * d3 * b4 + (kappa + 1.0) * d4 * b2
+    return (-two_g_u).reshape(shape)  # inward displacement is positive
+
+
+def solid_core_stiffness_pa_per_m(radius_m, modulus_pa, poisson_ratio):
+    """Closed form for the solid cylinder (model.md section 4): k_c = 2G / (b (1 - 2 nu/3))."""
+    g = np.asarray(modulus_pa) / (2.0 * (1.0 + np.asarray(poisson_ratio)))
+    return 2.0 * g / (np.asarray(radius_m) * (1.0 - 2.0 * np.asarray(poisson_ratio) / 3.0))
+
+
+def tube_core_stiffness_pa_per_m(outer_radius_m, bore_radius_m, modulus_pa, poisson_ratio):
+    """Pressure per inward radial displacement of the tube (plane strain), Pa/m."""
+    b = np.asarray(outer_radius_m, float)
+    g = np.asarray(modulus_pa) / (2.0 * (1.0 + np.asarray(poisson_ratio)))
+    u_hat = tube_stiffness_factor(np.asarray(bore_radius_m) / b, poisson_ratio)
+    return 2.0 * g / (b * u_hat)
+
+
+def _f_factor(length_m, radius_m):
+    return 1.0 + 4.0 * length_m**2 / (math.pi**2 * radius_m**2)
+
+
+# --------------------------------------------------------------------------------------
+# Result containers
+# --------------------------------------------------------------------------------------
+@dataclass
+class NetworkBatch:
+    """Element arrays for a batch of designs with the same layer count.
+
+    The evaluable network (what :mod:`pcprint.physics.network` needs):
+
+    * ``Ms`` (D, N): inertance in the series branch (lamella mass when
+      ``lamella_mass: series`` plus fluid inertance when on) [kg]
+    * ``B`` (D, N) [N s/m], ``K_M`` (D, N) [N/m]: the rest of the series branch
+    * ``K_L`` (D, N) [N/m] and ``Mn`` (D, N) [kg]: node to ground (lamella stiffness,
+      lamella mass when ``lamella_mass: node``)
+    * core (D,): ``K_pc``, ``B_sc``, ``M_c``, ``K_sc`` (``inf`` = no series spring)
+
+    Plus the descriptive arrays reported per layer and per design (``info``).
+    """
+
+    Ms: np.ndarray
+    B: np.ndarray
+    K_M: np.ndarray
+    K_L: np.ndarray
+    Mn: np.ndarray
+    K_pc: np.ndarray
+    B_sc: np.ndarray
+    M_c: np.ndarray
+    K_sc: np.ndarray
+    layer_arrays: dict[str, np.ndarray] = field(default_factory=dict)
+    core_arrays: dict[str, np.ndarray] = field(default_factory=dict)
+    info: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def n_designs(self) -> int:
+        return self.B.shape[0]
+
+    @property
+    def n_layers(self) -> int:
+        return self.B.shape[1]
+
+    def take(self, idx) -> "NetworkBatch":
+        """A sub-batch (designs ``idx``), same layer count."""
+        idx = np.atleast_1d(np.asarray(idx))
+        return NetworkBatch(
+            **{k: getattr(self, k)[idx] for k in ("Ms", "B", "K_M", "K_L", "Mn", "K_pc", "B_sc", "M_c", "K_sc")},
+            layer_arrays={k: v[idx] for k, v in self.layer_arrays.items()},
+            core_arrays={k: v[idx] for k, v in self.core_arrays.items()},
+            info=[self.info[i] for i in idx],
+        )
+
+    def scaled(self, factor: float) -> "NetworkBatch":
+        """Every K, B and M times ``factor`` (T must not change: model.md section 3)."""
+        f = float(factor)
+        return NetworkBatch(
+            Ms=self.Ms * f, B=self.B * f, K_M=self.K_M * f, K_L=self.K_L * f, Mn=self.Mn * f,
+            K_pc=self.K_pc * f, B_sc=self.B_sc * f, M_c=self.M_c * f, K_sc=self.K_sc * f,
+            layer_arrays=self.layer_arrays, core_arrays=self.core_arrays, info=self.info,
+        )
+
+
+@dataclass
+class Network:
+    """The elements of one design (a batch of one, with per-layer/core dicts)."""
+
+    batch: NetworkBatch
+
+    @property
+    def n_layers(self) -> int:
+        return self.batch.n_layers
+
+    def layers(self) -> list[dict[str, Any]]:
+        """Per layer, SI: radii and areas used, K_L, B, K_M, M (+ M_f, bending term)."""
+        b = self.batch
+        info = b.info[0]
+        out = []
+        for i in range(b.n_layers):
+            row: dict[str, Any] = {"layer": i + 1}
+            for key, arr in b.layer_arrays.items():
+                row[key] = float(arr[0, i])
+            row["K_M_derivation"] = info["K_M_derivation"]
+            out.append(row)
+        return out
+
+    def core(self) -> dict[str, Any]:
+        b = self.batch
+        info = b.info[0]
+        k_sc = float(b.K_sc[0])
+        out: dict[str, Any] = {
+            "K_pc": float(b.K_pc[0]),
+            "B_sc": float(b.B_sc[0]),
+            "M_c": float(b.M_c[0]),
+            "K_sc": k_sc if math.isfinite(k_sc) else None,
+            "K_sc_infinite": not math.isfinite(k_sc),
+            "derivation": dict(info["core_derivation"]),
+        }
+        for key, arr in b.core_arrays.items():
+            out[key] = float(arr[0])
+        return out
+
+    def options(self) -> dict[str, Any]:
+        return dict(self.batch.info[0]["model"])
+
+
+# --------------------------------------------------------------------------------------
+# Design -> arrays
+# --------------------------------------------------------------------------------------
+def _check_options(d: Design) -> None:
+    from pcprint.errors import SpecError
+
+    m = d.model
+    for path, value, allowed in (
+        ("model.formulas", m.formulas, _FORMULAS),
+        ("model.radius", m.radius, _RADIUS),
+        ("model.area", m.area, _AREA),
+        ("model.lamella_mass", m.lamella_mass, _MASS),
+        ("model.mechanical_length", m.mechanical_length, _LENGTH),
+    ):
+        if value not in allowed:
+            line, col = d.location(path) or (None, None)
+            raise SpecError(
+                f"unknown value {value!r}", file=d.source, line=line, col=col, path=path,
+                expected="one of " + ", ".join(allowed),
+            )
+    if not d.layers:
+        raise SpecError("no layers", file=d.source, path="layers", expected="at least one layer")
+
+
+def _tie_factor(d: Design, length_m: float, z0_mm: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per layer: sum_j cos^2(2(theta_j - alpha)) sin^2(pi z_j / L) over the ties built,
+    and each layer's tie count, from :meth:`Design.tie_positions`."""
+    n = len(d.layers)
+    s = np.zeros(n)
+    count = np.zeros(n)
+    alpha = math.radians(d.model.load_angle_deg)
+    for tie in d.tie_positions():
+        z_m = (tie.z_mm - z0_mm) * MM_TO_M
+        s[tie.layer - 1] += math.cos(2.0 * (math.radians(tie.angle_deg) - alpha)) ** 2 * math.sin(
+            math.pi * z_m / length_m
+        ) ** 2
+        count[tie.layer - 1] += 1
+    return s, count
+
+
+def _tie_key(d: Design):
+    """Everything the tie angles and heights depend on (not the radii): designs of a
+    sweep that share it share one :meth:`Design.tie_positions` evaluation."""
+    return (d.ties, len(d.layers), d.end_cap_mm, d.length_mm, d.model.mechanical_length, d.model.load_angle_deg)
+
+
+def _si_rows(designs: Sequence[Design]) -> dict[str, np.ndarray]:
+    """Pull the plain numbers out of the designs; mm -> m happens here and only here."""
+    lay = np.array(
+        [[(la.gap_mm, la.wall_mm, la.gap_inner_radius_mm) for la in d.layers] for d in designs], float
+    ) * MM_TO_M
+    mm = np.array(
+        [
+            (
+                d.length_mm,
+                d.cavity_span_mm,
+                d.end_cap_mm,
+                d.core_radius_mm,
+                d.bore_radius_mm,
+                d.ties.diameter_mm if d.ties is not None else 0.0,
+            )
+            for d in designs
+        ],
+        float,
+    ) * MM_TO_M
+    si = np.array(
+        [
+            (
+                d.lamella.modulus_pa,
+                d.lamella.density_kg_m3,
+                d.lamella.poisson_ratio,
+                d.fluid.viscosity_pa_s,
+                d.fluid.density_kg_m3,
+                d.matrix_modulus_pa if d.matrix_modulus_pa is not None else 0.0,
+            )
+            for d in designs
+        ],
+        float,
+    )
+    out = {"gap": lay[..., 0], "wall": lay[..., 1], "r_gap_inner": lay[..., 2]}
+    out.update(zip(("length", "span", "end_cap", "core_b", "core_a", "tie_d"), mm.T))
+    out.update(zip(("E", "rho", "nu", "mu", "rho_f", "E_M"), si.T))
+    return out
+
+
+def _describe(d: Design, tube: bool, km_how: str, length_m: float) -> dict[str, Any]:
+    """How each term was obtained and every model option with its value."""
+    cm = d.model.core
+    shape = "tube" if tube else "solid cylinder"
+    how = {
+        "K_pc": "override"
+        if cm.parallel_stiffness_n_per_m is not None
+        else f"derived: {shape} (exact plane-strain Michell solution, k_c = p/u_r) + axial membrane term, times A_c",
+        "M_c": "override" if cm.mass_kg is not None else f"derived: {shape}, rho pi (b^2 - a^2) L",
+        "B_sc": "override"
+        if cm.damping_n_s_per_m is not None
+        else f"derived: 2 zeta sqrt(K_pc M_c), zeta = {cm.damping_ratio:g}",
+        "K_sc": "override" if cm.series_stiffness_n_per_m is not None else "default: infinite (no series core spring)",
+    }
+    m = d.model
+    return {
+        "K_M_derivation": km_how,
+        "core_derivation": how,
+        "model": {
+            "formulas": m.formulas,
+            "radius": m.radius,
+            "area": m.area,
+            "lamella_mass": m.lamella_mass,
+            "fluid_inertance": bool(m.fluid_inertance),
+            "lamella_bending": bool(m.lamella_bending),
+            "mechanical_length": m.mechanical_length,
+            "mechanical_length_m": length_m,
+            "load_angle_deg": float(m.load_angle_deg),
+            "core": {
+                "damping_ratio": cm.damping_ratio,
+                "parallel_stiffness_n_per_m": cm.parallel_stiffness_n_per_m,
+                "damping_n_s_per_m": cm.damping_n_s_per_m,
+                "mass_kg": cm.mass_kg,
+                "series_stiffness_n_per_m": cm.series_stiffness_n_per_m,
+            },
+            "assumptions": list(ASSUMPTIONS),
+            "label": "corrected (model.md)"
+            if m.formulas == "corrected"
+            else "PAPER'S PRINTED FORMULAS (R, H instead of R^2, H^3): dimensionally inconsistent, comparison only",
+        },
+    }
+
+
+def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
+    """Elements of many designs with the same layer count, vectorised over designs."""
+    designs = list(designs)
+    if not designs:
+        raise ValueError("no designs")
+    n_layers = len(designs[0].layers)
+    checked: set[int] = set()
+    for d in designs:
+        if id(d.model) not in checked or not d.layers:
+            _check_options(d)
+            checked.add(id(d.model))
+        if len(d.layers) != n_layers:
+            raise ValueError("network_elements_batch needs designs with the same layer count")
+    v = _si_rows(designs)
+    D = len(designs)
+
+    # options as boolean columns; one row per distinct ModelOptions object (a sweep
+    # shares one), so 10,000 designs cost a dictionary lookup each
+    rows: dict[int, tuple] = {}
+
+    def opt_row(m):
+        r = rows.get(id(m))
+        if r is None:
+            c = m.core
+            r = rows[id(m)] = (
+                m.formulas == "paper", m.radius == "gap_mid", m.area == "common",
+                m.lamella_mass == "series", m.lamella_mass == "node", bool(m.fluid_inertance),
+                bool(m.lamella_bending), m.mechanical_length == "cavity_span",
+                c.parallel_stiffness_n_per_m is not None, c.mass_kg is not None,
+                c.damping_n_s_per_m is not None, c.series_stiffness_n_per_m is not None,
+            ) + tuple(
+                np.nan if x is None else float(x)
+                for x in (c.parallel_stiffness_n_per_m, c.mass_kg, c.damping_n_s_per_m, c.series_stiffness_n_per_m)
+            ) + (float(c.damping_ratio),)
+        return r
+
+    opts = np.array([opt_row(d.model) for d in designs], float)
+    flags = opts[:, :12] > 0.5
+    paper, gap_radius = flags[:, 0, None], flags[:, 1, None]
+    common_area = flags[:, 2]
+    mass_series, mass_node = flags[:, 3, None], flags[:, 4, None]
+    inertance, bending = flags[:, 5, None], flags[:, 6, None]
+    use_span = flags[:, 7]
+
+    L = np.where(use_span, v["span"], v["length"])  # (D,)
+    Lc = L[:, None]
+    H = v["gap"]
+    T = v["wall"]
+    R_lam = v["r_gap_inner"] + H + 0.5 * T  # lamella mid-surface
+    R_gmid = v["r_gap_inner"] + 0.5 * H
+    R_fl = np.where(gap_radius, R_gmid, R_lam)  # radius for B, K_M (and M_f)
+    # Area: per layer 2 pi R L; "common": one area for every element - the outer
+    # lamella's (any common choice gives the same T, model.md section 3).
+    A_common = 2.0 * math.pi * R_lam[:, -1] * L  # (D,)
+    A_lam = np.where(common_area[:, None], A_common[:, None], 2.0 * math.pi * R_lam * Lc)
+    A_fl = np.where(common_area[:, None], A_common[:, None], 2.0 * math.pi * R_fl * Lc)
+    F_lam = _f_factor(Lc, R_lam)
+    F_fl = _f_factor(Lc, R_fl)
+    E = v["E"][:, None]
+    nu = v["nu"][:, None]
+
+    # K_L = E T A / (R^2 F^2)  [paper: R instead of R^2 - wrong units, comparison only]
+    K_L = np.where(paper, E * T * A_lam / (R_lam * F_lam**2), E * T * A_lam / (R_lam**2 * F_lam**2))
+    # Morley bending term D (lambda^2 + 3)^2 / R^4 per unit area (off by default)
+    lam = math.pi * R_lam / Lc
+    D_b = E * T**3 / (12.0 * (1.0 - nu**2))
+    K_bend = np.where(bending, A_lam * D_b * (lam**2 + 3.0) ** 2 / R_lam**4, 0.0)
+    K_L = K_L + K_bend
+    # B = 12 mu L^2 A / (pi^2 H^3 F)  [paper: H instead of H^3]
+    mu = v["mu"][:, None]
+    B = np.where(
+        paper,
+        12.0 * mu * Lc**2 * A_fl / (math.pi**2 * H * F_fl),
+        12.0 * mu * Lc**2 * A_fl / (math.pi**2 * H**3 * F_fl),
+    )
+    M_lam = v["rho"][:, None] * T * A_lam
+    M_f = np.where(inertance, 1.2 * v["rho_f"][:, None] * A_fl * Lc**2 / (math.pi**2 * H * F_fl), 0.0)
+    Ms = np.where(mass_series, M_lam, 0.0) + M_f
+    Mn = np.where(mass_node, M_lam, 0.0)
+
+    # K_M: ties actually built (printed), else the matrix modulus (biological), else 0
+    tie_sum = np.zeros((D, n_layers))
+    tie_count = np.zeros((D, n_layers))
+    has_ties = np.zeros(D, bool)
+    has_matrix = np.zeros(D, bool)
+    km_how = []
+    cache: dict[Any, tuple[np.ndarray, np.ndarray]] = {}
+    for i, d in enumerate(designs):
+        if d.ties is not None and d.ties.per_ring > 0 and d.ties.rings > 0:
+            key = _tie_key(d)
+            if key not in cache:
+                z0 = d.end_cap_mm if d.model.mechanical_length == "cavity_span" else 0.0
+                cache[key] = _tie_factor(d, float(L[i]), z0)
+            tie_sum[i], tie_count[i] = cache[key]
+            has_ties[i] = True
+            how = (
+                f"ties: 4 k_tie sum cos^2(2(theta-alpha)) sin^2(pi z/L) over the "
+                f"{d.ties.per_ring * d.ties.rings} ties per gap built (k_tie = E pi d^2/(4H))"
+            )
+            if d.matrix_modulus_pa is not None:
+                how += "; matrix_modulus_pa ignored (ties present)"
+        elif d.matrix_modulus_pa is not None:
+            has_matrix[i] = True
+            how = "matrix: E_M A / H"
+        else:
+            how = "none: no ties and no matrix, K_M = 0 (static transmittance is 0)"
+        km_how.append(how)
+    # each tie spans its gap (Tie.length_mm = the gap): k_tie = E_r pi d^2 / (4 H)
+    k_tie = np.where(has_ties[:, None], E * math.pi * v["tie_d"][:, None] ** 2 / (4.0 * H), 0.0)
+    K_M = np.where(
+        has_ties[:, None],
+        4.0 * k_tie * tie_sum,
+        np.where(has_matrix[:, None], v["E_M"][:, None] * A_fl / H, 0.0),
+    )
+
+    # ---- core ---------------------------------------------------------------------
+    b, a = v["core_b"], v["core_a"]
+    Ec, nuc = v["E"], v["nu"]
+    k_plane = tube_core_stiffness_pa_per_m(b, a, Ec, nuc)
+    k_solid = solid_core_stiffness_pa_per_m(b, Ec, nuc)
+    R_m = 0.5 * (a + b)
+    k_axial = Ec * (b - a) / (R_m**2 * _f_factor(L, R_m) ** 2)
+    k_c = k_plane + k_axial
+    A_c = np.where(common_area, A_common, 2.0 * math.pi * b * L)
+    M_c_derived = v["rho"] * math.pi * (b**2 - a**2) * L
+    K_pc_derived = k_c * A_c
+
+    has_kpc, has_mc, has_bsc, has_ksc = flags[:, 8], flags[:, 9], flags[:, 10], flags[:, 11]
+    kpc_o, mc_o, bsc_o, ksc_o, zeta_c = opts[:, 12], opts[:, 13], opts[:, 14], opts[:, 15], opts[:, 16]
+    K_pc = np.where(has_kpc, kpc_o, K_pc_derived)
+    M_c = np.where(has_mc, mc_o, M_c_derived)
+    B_sc = np.where(has_bsc, bsc_o, 2.0 * zeta_c * np.sqrt(K_pc * M_c))
+    K_sc = np.where(has_ksc, ksc_o, math.inf)
+
+    # Descriptions: one dict per distinct (options, core shape, K_M source), shared by
+    # the designs of a sweep that have the same (they are read-only).
+    info = []
+    described: dict[Any, dict[str, Any]] = {}
+    for i, d in enumerate(designs):
+        key = (d.model, bool(a[i] > 0), km_how[i], float(L[i]))
+        if key not in described:
+            described[key] = _describe(d, bool(a[i] > 0), km_how[i], float(L[i]))
+        info.append(described[key])
+
+    layer_arrays = {
+        "R_m": R_lam,
+        "R_fluid_m": R_fl,
+        "A_m2": A_lam,
+        "A_fluid_m2": A_fl,
+        "T_m": T,
+        "H_m": H,
+        "F": F_lam,
+        "K_L": K_L,
+        "K_bending": K_bend,
+        "B": B,
+        "K_M": K_M,
+        "M": M_lam,
+        "M_f": M_f,
+        "k_tie": k_tie,
+        "ties": tie_count,
+        "tie_mode_sum": tie_sum,
+    }
+    core_arrays = {
+        "b_m": b,
+        "a_m": a,
+        "A_c_m2": A_c,
+        "k_c_pa_per_m": k_c,
+        "k_c_plane_strain_pa_per_m": k_plane,
+        "k_c_axial_pa_per_m": k_axial,
+        "k_c_solid_pa_per_m": k_solid,
+        "solid_over_tube": k_solid / k_plane,
+    }
+    return NetworkBatch(
+        Ms=Ms, B=B, K_M=K_M, K_L=K_L, Mn=Mn, K_pc=K_pc, B_sc=B_sc, M_c=M_c, K_sc=K_sc,
+        layer_arrays=layer_arrays, core_arrays=core_arrays, info=info,
+    )
+
+
+def network_elements(design: Design) -> Network:
+    """Per-layer elements and core terms of one design (model.md sections 3-5), SI."""
+    return Network(network_elements_batch([design]))

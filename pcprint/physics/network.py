@@ -1,0 +1,259 @@
+"""The ladder network of model.md section 2, vectorised over designs and frequency.
+
+Per layer i (1 = innermost)::
+
+    Z_s,i = M_i s^2 + B_i s + K_M,i                 series branch
+    G_0   = 1/K_sc + 1/(M_c s^2 + B_sc s + K_pc)    core compliance
+    G_i   = 1 / (K_L,i + 1/(G_s,i + G_{i-1}))
+    X_{i-1}/X_i = G_{i-1} / (G_s,i + G_{i-1}),  T = prod_i X_{i-1}/X_i
+
+evaluated without dividing by Z_s (it vanishes at s = 0 when K_M = 0) through
+``W = Z_s G_{i-1}``: ``X_{i-1}/X_i = W/(1+W)`` and ``1/(G_s + G_{i-1}) = Z_s/(1+W)``.
+With ``lamella_mass: node`` the lamella mass sits on the node (``K_L + M s^2``).
+
+Also here, for tests and for the resonances:
+
+* :func:`nodal_transmittance` - an independent direct solve of the nodal (force
+  balance) equations, one dense linear system per frequency;
+* :func:`poles` - eigenvalues of the network with the outer lamella held.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pcprint.physics.elements import NetworkBatch
+
+#: resonances are reported for poles with a damping ratio below this
+RESONANCE_ZETA_MAX = 0.2
+
+
+def _omega(freq_hz) -> np.ndarray:
+    w = 2.0 * math.pi * np.asarray(freq_hz, float)
+    return w[None, :] if w.ndim == 1 else w  # (1, F) shared, or (D, F) per design
+
+
+#: designs x frequencies evaluated per block: small enough to stay in cache
+BLOCK_POINTS = 1 << 15
+
+
+def transmittance(net: NetworkBatch, freq_hz, *, stages: bool = False):
+    """T(j 2 pi f) for every design: shape (D, F).
+
+    ``freq_hz`` is (F,) shared by all designs or (D, F) per design. With
+    ``stages=True`` also returns the per-stage transmittances X_{i-1}/X_i, shape
+    (D, N, F) (stage index 0 = layer 1).
+
+    Evaluated in impedance form (Z = 1/G), which needs one complex reciprocal per
+    layer and never divides by Z_s (zero at f = 0 when K_M = 0)::
+
+        Z_0 = (1/K_sc + 1/Z_core)^-1
+        t_i = Z_s,i / (Z_s,i + Z_{i-1})        (= G_{i-1} / (G_s,i + G_{i-1}))
+        Z_i = K_L,i [+ M_i s^2] + Z_{i-1} t_i  (= K_L,i + 1/(G_s,i + G_{i-1}))
+
+    On s = j w every mass term is real (-M w^2), so branch impedances are built from
+    real and imaginary parts. Large batches are evaluated in blocks of designs that fit
+    in cache (``BLOCK_POINTS``), which is several times faster than whole-array passes."""
+    w = _omega(freq_hz)
+    n_f = w.shape[1]
+    step = max(1, BLOCK_POINTS // max(n_f, 1))
+    D = net.n_designs
+    out = np.empty((D, n_f), complex)
+    st = np.empty((D, net.n_layers, n_f), complex) if stages else None
+    for lo in range(0, D, step):
+        hi = min(D, lo + step)
+        w_blk = w if w.shape[0] == 1 else w[lo:hi]
+        _block(net, lo, hi, w_blk, out[lo:hi], st[lo:hi] if stages else None)
+    if stages:
+        return out, st
+    return out
+
+
+def _block(net: NetworkBatch, lo: int, hi: int, w: np.ndarray, out: np.ndarray, st) -> None:
+    sl = slice(lo, hi)
+    w2 = w * w
+    shape = out.shape
+    z = np.empty(shape, complex)
+    z.real = net.K_pc[sl, None] - net.M_c[sl, None] * w2
+    z.imag = net.B_sc[sl, None] * w
+    k_sc = net.K_sc[sl]
+    finite = np.isfinite(k_sc)
+    if finite.any():
+        k = np.where(finite, k_sc, 1.0)[:, None]
+        z = np.where(finite[:, None], z * k / (z + k), z)
+    any_node_mass = bool(np.any(net.Mn[sl]))
+    zs = np.empty(shape, complex)
+    t = np.empty(shape, complex)
+    out[...] = 1.0
+    for i in range(net.n_layers):
+        zs.real = net.K_M[sl, i, None] - net.Ms[sl, i, None] * w2
+        zs.imag = net.B[sl, i, None] * w
+        np.add(zs, z, out=t)
+        np.divide(zs, t, out=t)
+        z *= t
+        z += net.K_L[sl, i, None]
+        if any_node_mass:
+            z -= net.Mn[sl, i, None] * w2
+        out *= t
+        if st is not None:
+            st[:, i] = t
+
+
+def static_transmittance(net: NetworkBatch) -> np.ndarray:
+    """Closed form of T at f = 0: the spring network alone (real arithmetic), shape (D,).
+
+    ``T(0) = prod_i K_M,i g_{i-1} / (1 + K_M,i g_{i-1})`` with
+    ``g_0 = 1/K_sc + 1/K_pc`` and ``g_i = 1/(K_L,i + K_M,i/(1 + K_M,i g_{i-1}))``;
+    exactly 0 when any layer has K_M = 0 (nothing holds the layers together)."""
+    g = 1.0 / net.K_pc + 1.0 / net.K_sc
+    t = np.ones(net.n_designs)
+    for i in range(net.n_layers):
+        km = net.K_M[:, i]
+        w = km * g
+        t = t * (w / (1.0 + w))
+        g = 1.0 / (net.K_L[:, i] + km / (1.0 + w))
+    return t
+
+
+def assemble(net: NetworkBatch, with_series_core_node: bool | None = None):
+    """Nodal mass, damping and stiffness matrices of every design, shape (D, n, n).
+
+    Nodes 0..N are the core surface and the lamellae (N = outer, driven); node N+1 is
+    the core's inner node, present when a finite series spring K_sc is (all designs of
+    the batch must agree: ``with_series_core_node``, default from the batch). Each
+    branch (series: node i to node i-1; K_L and node mass: node i to ground; the core:
+    its node to ground) adds its m, b, k to the usual 2x2 stencil."""
+    n = net.n_layers
+    finite = np.isfinite(net.K_sc)
+    if with_series_core_node is None:
+        with_series_core_node = bool(finite.any())
+    if with_series_core_node and not finite.all():
+        raise ValueError("assemble: mixed finite and infinite K_sc in one batch")
+    n_nodes = n + 2 if with_series_core_node else n + 1
+    shape = (net.n_designs, n_nodes, n_nodes)
+    mats = (np.zeros(shape), np.zeros(shape), np.zeros(shape))
+
+    def branch(a, b, vals):
+        for mat, val in zip(mats, vals):
+            mat[:, a, a] += val
+            if b is not None:
+                mat[:, b, b] += val
+                mat[:, a, b] -= val
+                mat[:, b, a] -= val
+
+    core_node = 0
+    if with_series_core_node:
+        core_node = n + 1
+        zero = np.zeros(net.n_designs)
+        branch(0, core_node, (zero, zero, net.K_sc))
+    branch(core_node, None, (net.M_c, net.B_sc, net.K_pc))
+    for i in range(n):
+        branch(i + 1, i, (net.Ms[:, i], net.B[:, i], net.K_M[:, i]))
+        branch(i + 1, None, (net.Mn[:, i], np.zeros(net.n_designs), net.K_L[:, i]))
+    return mats
+
+
+def nodal_transmittance(net: NetworkBatch, freq_hz, design: int = 0) -> np.ndarray:
+    """Direct solve of the nodal equations of one design: X_0 / X_N with X_N = 1.
+
+    Independent of the recursion: the force balance ``(M s^2 + B s + K) x = 0`` at every
+    free node, assembled branch by branch (:func:`assemble`), one dense linear system
+    per frequency."""
+    one = net.take([design])
+    m, b, k = (x[0] for x in assemble(one))
+    n = net.n_layers
+    s = 2j * math.pi * np.asarray(freq_hz, float)
+    z = m[None] * (s**2)[:, None, None] + b[None] * s[:, None, None] + k[None]
+    free = [j for j in range(m.shape[0]) if j != n]
+    a_ff = z[:, free][:, :, free]
+    rhs = -z[:, free, n]
+    x = np.linalg.solve(a_ff, rhs[..., None])[..., 0]
+    return x[:, free.index(0)]
+
+
+def held_matrices(net: NetworkBatch, with_series_core_node: bool | None = None):
+    """(M, B, K) of every design with the outer lamella held (its row/column removed)."""
+    m, b, k = assemble(net, with_series_core_node)
+    free = [j for j in range(m.shape[1]) if j != net.n_layers]
+    ix = np.ix_(range(m.shape[0]), free, free)
+    return m[ix], b[ix], k[ix]
+
+
+# Shift of the inverted pencil, in scaled units: a passive network has no pole with a
+# positive real part, so +1 is never a pole and the arithmetic stays real.
+_SIGMA = 1.0
+
+
+def poles(net: NetworkBatch) -> np.ndarray:
+    """Finite poles (rad/s) of every design's network with the outer lamella held.
+
+    Returns a complex array (D, P), NaN where a slot holds no finite pole.
+
+    The quadratic eigenproblem ``det(M s^2 + B s + K) = 0`` in first-order form
+    ``A v = s E v`` with ``A = [[0, I], [-K, -B]]``, ``E = [[I, 0], [0, M]]``. M may be
+    singular (massless nodes), so instead of a generalised eigensolver (scipy, too heavy
+    to import on the build path) the pencil is shift-inverted about a regular point
+    sigma: ``(A - sigma E)^-1 E v = v / (s - sigma)``; the eigenvalue 0 of that matrix is
+    the pencil's infinite eigenvalue and is dropped. Each design is scaled first (time by
+    ``sqrt(max m / max k)``, forces by ``max k``) so its eigenproblem is O(1).
+    Vectorised: one stacked solve and eigenvalue call per group of designs."""
+    finite = np.isfinite(net.K_sc)
+    width = 2 * (net.n_layers + (1 if finite.any() else 0))
+    out = np.full((net.n_designs, width), np.nan + 0j)
+    for flag in (False, True):
+        idx = np.nonzero(finite == flag)[0]
+        if idx.size == 0:
+            continue
+        sub = net.take(idx)
+        m, b, k = held_matrices(sub, flag)
+        diag = np.arange(m.shape[1])
+        k_s = np.max(np.abs(k[:, diag, diag]), axis=1)
+        m_s = np.max(np.abs(m[:, diag, diag]), axis=1)
+        ok = (k_s > 0) & (m_s > 0)
+        if not ok.any():
+            continue
+        m, b, k = m[ok], b[ok], k[ok]
+        k_s, m_s = k_s[ok], m_s[ok]
+        w0 = np.sqrt(k_s / m_s)
+        n = m.shape[1]
+        a_mat = np.zeros((m.shape[0], 2 * n, 2 * n))
+        e_mat = np.zeros_like(a_mat)
+        eye = np.eye(n)
+        a_mat[:, :n, n:] = eye
+        a_mat[:, n:, :n] = -k / k_s[:, None, None]
+        a_mat[:, n:, n:] = -b * (w0 / k_s)[:, None, None]
+        e_mat[:, :n, :n] = eye
+        e_mat[:, n:, n:] = m / m_s[:, None, None]
+        mu = np.linalg.eigvals(np.linalg.solve(a_mat - _SIGMA * e_mat, e_mat))
+        scale = np.max(np.abs(mu), axis=1, keepdims=True)
+        keep = np.abs(mu) > 1e-9 * np.maximum(scale, 1e-300)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s_hat = np.where(keep, _SIGMA + 1.0 / np.where(keep, mu, 1.0), np.nan)
+        s_hat = np.where(np.abs(s_hat) < 1e7, s_hat, np.nan)  # tiny mu: defective infinite eigenvalue
+        out[idx[ok], : 2 * n] = s_hat * w0[:, None]
+    return out
+
+
+def resonances_batch(pole_array: np.ndarray, zeta_max: float = RESONANCE_ZETA_MAX) -> list[list[dict[str, float]]]:
+    """Lightly damped pole pairs (0 <= zeta < zeta_max) of every design, [{f_n_hz, zeta}]
+    sorted by frequency (one entry per conjugate pair: the one with Im > 0)."""
+    p = pole_array
+    with np.errstate(invalid="ignore", divide="ignore"):
+        wn = np.abs(p)
+        zeta = -p.real / wn
+        sel = np.isfinite(p) & (p.imag > 0) & (zeta < zeta_max) & (zeta > -1e-9)
+    out: list[list[dict[str, float]]] = [[] for _ in range(p.shape[0])]
+    for d in np.nonzero(sel.any(axis=1))[0]:
+        rows = sorted(
+            ({"f_n_hz": float(wn[d, j] / (2.0 * math.pi)), "zeta": float(max(zeta[d, j], 0.0))} for j in np.nonzero(sel[d])[0]),
+            key=lambda r: r["f_n_hz"],
+        )
+        out[d] = rows
+    return out
+
+
+def finite_poles(row: np.ndarray) -> np.ndarray:
+    """One design's poles without the NaN padding, sorted."""
+    return np.sort_complex(row[np.isfinite(row)])
