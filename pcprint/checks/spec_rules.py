@@ -528,7 +528,7 @@ def cups(ctx: Context) -> Iterator[Finding]:
         unit="mm2",
         data={
             "cups": len(d.layers),
-            "areas_mm2": [round(a, 6) for a in areas],
-            "total_mm2": round(total, 6),
+            "areas_mm2": areas,
+            "total_mm2": total,
         },
     )
