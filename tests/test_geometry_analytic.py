@@ -17,7 +17,7 @@ from pcprint.geometry.analytic import (
     segments_for_radius,
     tie_volume_mm3,
 )
-from tests.conftest import make_design
+from conftest import make_design
 
 
 def _quad_tie_volume(d, r_a, r_b):

@@ -209,9 +209,10 @@ class Part:
         solids = []
         for comp in self._cavity_solids:
             mesh = comp.to_mesh64()
-            verts = np.ascontiguousarray(np.asarray(mesh.vert_properties)[:, :3], dtype=np.float64)
-            tris = np.ascontiguousarray(np.asarray(mesh.tri_verts)[:, ::-1], dtype=np.uint64)
-            solid = m3d.Manifold(m3d.Mesh64(vert_properties=verts, tri_verts=tris))
+            # fresh C-ordered copies: the binding refuses views
+            verts = np.array(np.asarray(mesh.vert_properties)[:, :3], dtype=np.float64, order="C")
+            tris = np.array(np.asarray(mesh.tri_verts)[:, ::-1], dtype=np.uint64, order="C")
+            solid = m3d.Manifold(m3d.Mesh64(verts, tris))
             if solid.status() != m3d.Error.NoError or not solid.volume() > 0:
                 raise GeometryError("fluid", f"could not turn a cavity into a solid ({solid.status()})")
             solids.append(solid)
