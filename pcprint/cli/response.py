@@ -1,0 +1,129 @@
+"""``pcprint response SPEC...``: frequency response, -3 dB point, plots and tables."""
+
+from __future__ import annotations
+
+import functools
+from typing import Callable
+
+import click
+
+from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, spec_options
+
+
+def grid_options(fn: Callable) -> Callable:
+    """``--fmin/--fmax/--points``: the log-spaced frequency grid (shared with ``sweep``)."""
+    from pcprint.physics.response import DEFAULT_FMAX_HZ, DEFAULT_FMIN_HZ, DEFAULT_POINTS
+
+    fn = click.option("--points", type=click.IntRange(2, 1_000_000), default=DEFAULT_POINTS, show_default=True,
+                      help="Number of log-spaced grid points.")(fn)
+    fn = click.option("--fmax", "fmax_hz", type=float, default=DEFAULT_FMAX_HZ, show_default=True,
+                      help="Highest frequency of the grid [Hz].")(fn)
+    fn = click.option("--fmin", "fmin_hz", type=float, default=DEFAULT_FMIN_HZ, show_default=True,
+                      help="Lowest frequency of the grid [Hz].")(fn)
+    return fn
+
+
+def make_grid(fmin_hz: float, fmax_hz: float, points: int):
+    import math
+
+    from pcprint.physics.response import frequency_grid
+
+    if not (math.isfinite(fmin_hz) and fmin_hz > 0):
+        raise click.BadParameter(f"{fmin_hz:g} (expected a positive frequency in Hz)", param_hint="'--fmin'")
+    if not (math.isfinite(fmax_hz) and fmax_hz > fmin_hz):
+        raise click.BadParameter(f"{fmax_hz:g} (expected a frequency above --fmin {fmin_hz:g} Hz)", param_hint="'--fmax'")
+    return frequency_grid(fmin_hz, fmax_hz, points)
+
+
+def _fmt(x, spec: str = ".4g", unit: str = "") -> str:
+    return "-" if x is None else f"{x:{spec}}{unit}"
+
+
+def summary_lines(reports: list[dict]) -> list[str]:
+    """The human table (stderr): one row per spec."""
+    head = f"{'name':<14} {'-3 dB [Hz]':>11} {'static [dB]':>11} {'peak [dB]':>9} {'at [Hz]':>9} {'roll-off [Hz]':>13} {'fluid [mL]':>10}"
+    rows = [head]
+    for rep in reports:
+        r = rep["response"]
+        fluid = rep.get("fluid", {}).get("total_ml")
+        rows.append(
+            f"{rep['name']:<14} {_fmt(r['corner_hz']):>11} {_fmt(r['static_db'], '.1f'):>11} "
+            f"{_fmt(r['peak_db'], '.2f'):>9} {_fmt(r['peak_hz']):>9} {_fmt(r['upper_corner_hz']):>13} "
+            f"{_fmt(fluid, '.4g'):>10}"
+        )
+        for res in r["resonances"]:
+            rows.append(f"{'':<14} resonance {res['f_n_hz']:.4g} Hz, zeta {res['zeta']:.3g}")
+    rows.append(f"reference: {reports[0]['response']['reference']}" if reports else "")
+    return rows
+
+
+@click.command("response", epilog=EXIT_CODES_HELP)
+@click.argument("spec_refs", metavar="SPEC...", nargs=-1, required=True)
+@click.option("--csv", "csv_path", type=click.Path(dir_okay=False, path_type=str), default=None,
+              help="Write freq_hz and, per SPEC, magnitude, dB and phase to this CSV file.")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=str), default=None,
+              help="Write a Bode plot (.png, .svg or .pdf): one curve per SPEC, -3 dB points and the 5 Hz-1 kHz band marked.")
+@click.option("--phase", is_flag=True, help="Add the phase to the plot.")
+@click.option("--json", "json_out", is_flag=True,
+              help="Print a JSON list on stdout, one report object per SPEC (response, layers, core, model, fluid).")
+@grid_options
+@spec_options
+@guard
+def command(spec_refs, csv_path, plot_path, phase, json_out, fmin_hz, fmax_hz, points, overrides, preset_dirs) -> None:
+    """Predict how SPEC filters vibration: the transmittance X0/XN of the lumped network of
+    model.md, its -3 dB point (|T| rising through 1/sqrt(2) of the locked-fluid limit),
+    static level, peak, roll-off and lightly damped resonances.
+
+    Several SPECs are overlaid in one plot and one CSV (like the paper's Fig. 4). The
+    summary table goes to stderr; --set applies to every SPEC."""
+    from pcprint import api
+    from pcprint.io.jsonio import dumps
+
+    grid = make_grid(fmin_hz, fmax_hz, points)
+    designs = [load_design(ref, overrides, preset_dirs) for ref in spec_refs]
+    responses = [api.respond(d, freq_hz=grid) for d in designs]
+    reports = [api.report(d, response=r) for d, r in zip(designs, responses)]
+
+    # render everything before writing anything
+    files = []
+    if csv_path:
+        from pcprint.io.tables import response_csv
+
+        files.append((csv_path, "csv", response_csv(responses)))
+    if plot_path:
+        from pcprint.io.plots import bode
+
+        title = "compression transmittance X0/XN"
+        files.append((plot_path, "plot", bode(responses, phase=phase, title=title)["figure"]))
+    _write(files)
+
+    for line in summary_lines(reports):
+        info(line)
+    for path, kind, _ in files:
+        info(f"wrote {path}")
+    if json_out:
+        click.echo(dumps(reports), nl=False)
+
+
+def _write(files) -> None:
+    from pcprint.io.atomic import atomic_write
+    from pcprint.io.plots import _SAVE_META
+
+    # check plot types first so a bad --plot name does not leave a CSV behind
+    for path, kind, _ in files:
+        if kind == "plot":
+            from pathlib import Path
+
+            from pcprint.errors import SpecError
+
+            ext = Path(path).suffix.lower()
+            if ext not in _SAVE_META:
+                raise SpecError(f"unsupported plot type '{ext or '(none)'}'", file=path,
+                                expected="a file name ending in .png, .svg or .pdf")
+    for path, kind, payload in files:
+        if kind == "csv":
+            atomic_write(path, payload)
+        else:
+            from pcprint.io.plots import save_figure
+
+            save_figure(payload, path)

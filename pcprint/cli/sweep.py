@@ -1,0 +1,55 @@
+"""``pcprint sweep SPEC --vary path=v1,v2,...``: one parameter varied, responses overlaid."""
+
+from __future__ import annotations
+
+import click
+
+from pcprint.cli.common import EXIT_CODES_HELP, guard, info, preset_dirs_from, spec_options
+from pcprint.cli.response import _fmt, _write, grid_options, make_grid
+
+
+@click.command("sweep", epilog=EXIT_CODES_HELP)
+@click.argument("spec_ref", metavar="SPEC")
+@click.option("--vary", required=True, metavar="PATH=V1,V2,...",
+              help="The spec field to vary and its values, e.g. fluid.viscosity_pa_s=1,2.25,4.5,9,18 "
+              "(each value is validated like a value in the file, and wins over it).")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=str), default=None,
+              help="Write the overlaid Bode curves and the -3 dB point against the value (.png, .svg or .pdf).")
+@click.option("--csv", "csv_path", type=click.Path(dir_okay=False, path_type=str), default=None,
+              help="Write the table value, corner_hz, upper_corner_hz, static_db, peak_db, peak_hz.")
+@click.option("--json", "json_out", is_flag=True, help="Print the sweep table as JSON on stdout.")
+@grid_options
+@spec_options
+@guard
+def command(spec_ref, vary, plot_path, csv_path, json_out, fmin_hz, fmax_hz, points, overrides, preset_dirs) -> None:
+    """Vary one field of SPEC and compare the responses (like the paper's Fig. 2b-d).
+
+    All designs are evaluated in one vectorised batch. The table goes to stderr."""
+    from pcprint.io.jsonio import dumps
+    from pcprint.physics.sweep import sweep
+
+    grid = make_grid(fmin_hz, fmax_hz, points)
+    sw = sweep(spec_ref, vary, freq_hz=grid, overrides=overrides, preset_dirs=preset_dirs_from(preset_dirs))
+
+    files = []
+    if csv_path:
+        from pcprint.io.tables import sweep_csv
+
+        files.append((csv_path, "csv", sweep_csv(sw)))
+    if plot_path:
+        from pcprint.io.plots import sweep_plot
+
+        files.append((plot_path, "plot", sweep_plot(sw)["figure"]))
+    _write(files)
+
+    info(f"{sw.path:>24} {'-3 dB [Hz]':>11} {'static [dB]':>11} {'peak [dB]':>9} {'at [Hz]':>9} {'roll-off [Hz]':>13}")
+    for row in sw.table():
+        info(
+            f"{str(row['value']):>24} {_fmt(row['corner_hz']):>11} {_fmt(row['static_db'], '.1f'):>11} "
+            f"{_fmt(row['peak_db'], '.2f'):>9} {_fmt(row['peak_hz']):>9} {_fmt(row['upper_corner_hz']):>13}"
+        )
+    info(f"reference: {sw.responses[0].reference}")
+    for path, _, _ in files:
+        info(f"wrote {path}")
+    if json_out:
+        click.echo(dumps(sw.to_dict()), nl=False)

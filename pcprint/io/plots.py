@@ -1,0 +1,148 @@
+"""Bode and sweep plots of computed responses (matplotlib, imported here only).
+
+Compute and plot are separate (as python-control does it): these functions take
+:class:`pcprint.physics.response.Response` objects, draw into a given ``ax`` (or a new
+figure) and return the handles. No pyplot and no global backend switch: figures are
+``matplotlib.figure.Figure`` objects rendered by the Agg canvas, so plotting never
+changes state for anyone else in the process.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+#: the paper's band of Pacinian sensitivity, shaded on every Bode plot
+PC_BAND_HZ = (5.0, 1000.0)
+DB_3 = 20.0 * math.log10(1.0 / math.sqrt(2.0))
+
+_SAVE_META = {
+    ".png": {"Software": None},
+    ".svg": {"Date": None, "Creator": None},
+    ".pdf": {"CreationDate": None, "Producer": None, "Creator": None},
+}
+
+
+def _figure(rows: int = 1, *, height: float = 4.0, width: float = 7.0):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height * rows), layout="constrained")
+    axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
+    return fig, list(axes)
+
+
+def _labels(responses, labels):
+    if labels is not None:
+        if len(labels) != len(responses):
+            raise ValueError("one label per response")
+        return list(labels)
+    return [r.name for r in responses]
+
+
+def bode(
+    responses: Sequence[Any],
+    *,
+    ax=None,
+    phase: bool = False,
+    labels: Sequence[str] | None = None,
+    band_hz: tuple[float, float] | None = PC_BAND_HZ,
+    mark_corner: bool = True,
+    title: str | None = None,
+) -> dict[str, Any]:
+    """Bode magnitude (dB over log Hz), optionally phase, one curve per response.
+
+    ``ax``: an Axes for the magnitude, or with ``phase=True`` a pair (magnitude, phase).
+    Returns ``{"figure", "axes", "lines", "corners", "band"}`` handles."""
+    if ax is None:
+        fig, axes = _figure(2 if phase else 1, height=3.2 if phase else 4.0)
+    else:
+        axes = list(ax) if isinstance(ax, (list, tuple, np.ndarray)) else [ax]
+        if phase and len(axes) != 2:
+            raise ValueError("phase=True needs two axes (magnitude, phase)")
+        fig = axes[0].figure
+    mag_ax = axes[0]
+    names = _labels(responses, labels)
+    lines, corners, phase_lines = [], [], []
+    band = None
+    if band_hz is not None:
+        band = mag_ax.axvspan(*band_hz, color="0.85", alpha=0.5, lw=0, label=f"{band_hz[0]:g} Hz - {band_hz[1]:g} Hz (PC band)")
+    mag_ax.axhline(DB_3, color="0.4", lw=0.8, ls=":", label="-3 dB (1/sqrt(2) of the locked-fluid limit)")
+    for r, name in zip(responses, names):
+        label = name
+        if mark_corner:
+            label += f" (-3 dB at {r.corner_hz:.4g} Hz)" if r.corner_hz is not None else " (no -3 dB crossing)"
+        (line,) = mag_ax.semilogx(r.freq_hz, r.db, lw=1.6, label=label)
+        lines.append(line)
+        if mark_corner and r.corner_hz is not None:
+            (pt,) = mag_ax.semilogx([r.corner_hz], [DB_3], "o", color=line.get_color(), ms=5, label="_nolegend_")
+            corners.append(pt)
+        if phase:
+            (pl,) = axes[1].semilogx(r.freq_hz, r.phase_deg, lw=1.4, color=line.get_color(), label=name)
+            phase_lines.append(pl)
+    mag_ax.set_ylabel("|T| = |X0/XN| [dB]")
+    mag_ax.grid(True, which="both", lw=0.3, alpha=0.6)
+    finite = [r.db[np.isfinite(r.db)] for r in responses]
+    lo = min((float(np.min(x)) for x in finite if x.size), default=-60.0)
+    hi = max((float(np.max(x)) for x in finite if x.size), default=0.0)
+    mag_ax.set_ylim(max(lo, -120.0) - 3.0, max(hi, 0.0) + 3.0)
+    mag_ax.legend(fontsize="small", loc="lower right", framealpha=0.85)
+    if title:
+        mag_ax.set_title(title)
+    if phase:
+        axes[1].set_ylabel("phase [deg]")
+        axes[1].grid(True, which="both", lw=0.3, alpha=0.6)
+    axes[-1].set_xlabel("frequency [Hz]")
+    return {"figure": fig, "axes": axes, "lines": lines, "corners": corners, "phase_lines": phase_lines, "band": band}
+
+
+def sweep_plot(sweep, *, axes=None, band_hz: tuple[float, float] | None = PC_BAND_HZ) -> dict[str, Any]:
+    """Overlaid Bode magnitudes of a sweep, and the -3 dB point against the varied value."""
+    if axes is None:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(7.0, 7.5), layout="constrained")
+        axes = list(fig.subplots(2, 1, squeeze=False)[:, 0])
+    else:
+        fig = axes[0].figure
+    labels = [f"{sweep.path} = {v}" for v in sweep.values]
+    curves = bode(sweep.responses, ax=axes[0], labels=labels, band_hz=band_hz, title=f"sweep of {sweep.path}")
+    ax = axes[1]
+    values = sweep.values
+    numeric = all(isinstance(v, (int, float)) for v in values)
+    y = [np.nan if r.corner_hz is None else r.corner_hz for r in sweep.responses]
+    x = values if numeric else list(range(len(values)))
+    (line,) = ax.plot(x, y, "o-")
+    if numeric and all(v > 0 for v in values) and len(values) > 1 and max(values) / min(values) > 10:
+        ax.set_xscale("log")
+    if not numeric:
+        ax.set_xticks(x, [str(v) for v in values])
+    if np.any(np.isfinite(y)):
+        ax.set_yscale("log")
+    ax.set_xlabel(sweep.path)
+    ax.set_ylabel("-3 dB point [Hz]")
+    ax.grid(True, which="both", lw=0.3, alpha=0.6)
+    missing = [str(v) for v, c in zip(values, y) if not np.isfinite(c)]
+    if missing:
+        ax.set_title("no -3 dB crossing for: " + ", ".join(missing), fontsize="small")
+    return {"figure": fig, "axes": axes, "curves": curves, "corner_line": line}
+
+
+def save_figure(fig, path: str) -> None:
+    """Write a figure atomically; the extension (.png, .svg, .pdf) picks the format.
+    Metadata that would change between runs (software version, dates) is left out."""
+    from pathlib import Path
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from pcprint.errors import SpecError
+    from pcprint.io.atomic import atomic_write
+
+    ext = Path(path).suffix.lower()
+    if ext not in _SAVE_META:
+        raise SpecError(
+            f"unsupported plot type '{ext or '(none)'}'", file=str(path), expected="a file name ending in .png, .svg or .pdf"
+        )
+    FigureCanvasAgg(fig)
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format=ext[1:], dpi=150, metadata=_SAVE_META[ext]))
