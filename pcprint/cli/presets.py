@@ -34,7 +34,7 @@ def format_table(rows: list[dict]) -> str:
             str(r["layers"]),
             r["size"],
             _num(r["fluid_ml"], 3),
-            _num(r["corner_hz"], 3),
+            _num(r["corner_hz"], 4),
             "✓" if r["rules"] == "pass" else "✗",
             ", ".join(r["tags"]),
         ]
