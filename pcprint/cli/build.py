@@ -24,6 +24,21 @@ def _kind(path: str, option: str) -> str:
     return ext
 
 
+def _preflight(paths: list[str]) -> None:
+    """Make every target folder (and refuse directories) before the first file is written,
+    so a bad --report path cannot leave the STL written and the report missing."""
+    from pcprint.errors import OutputError
+
+    for path in paths:
+        target = Path(path)
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OutputError(f"cannot create folder {target.parent}: {exc.strerror or exc}") from exc
+        if target.is_dir():
+            raise OutputError(f"{target} is a directory (expected a file name)")
+
+
 def _mesh_bytes(ext: str, vertices, faces, design) -> bytes:
     if ext == ".stl":
         from pcprint.io.stl import stl_bytes
@@ -81,6 +96,7 @@ def command(spec_ref, output, json_out, report_path, fluid_out, overrides, prese
     text = dumps(report)
     if report_path:
         files.append((report_path, text))
+    _preflight([path for path, _ in files])
     for path, data in files:
         atomic_write(path, data)
 
