@@ -81,7 +81,18 @@ def worst_exit_code(checks: Sequence[SpecCheck]) -> int:
 
 def error_fields(err: PcprintError) -> dict:
     """The parts of an error a report needs (file/line/col/path when it is a SpecError)."""
-    out = {"message": err.one_line(), "exit_code": err.exit_code, "file": None, "line": None, "col": None, "path": None}
+    out = {
+        "message": err.one_line(),
+        "detail": err.one_line(),  # the message without its FILE:LINE:COL prefix
+        "exit_code": err.exit_code,
+        "file": None,
+        "line": None,
+        "col": None,
+        "path": None,
+    }
     if isinstance(err, SpecError):
-        out.update(file=display_path(err.file), line=err.line, col=err.col, path=err.path, message=err.one_line())
+        detail = (f"{err.path}: " if err.path else "") + err.message + (f" ({err.expected})" if err.expected else "")
+        out.update(
+            file=display_path(err.file), line=err.line, col=err.col, path=err.path, detail=" ".join(detail.split())
+        )
     return out

@@ -118,7 +118,7 @@ def github_lines(checks: Sequence[SpecCheck]) -> list[str]:
         if c.result is None:
             e = error_fields(c.error)
             title = "bad input" if c.exit_code == 2 else "could not finish"
-            out.append(_gh("error", e["file"] or c.file, e["line"], e["col"], f"pcprint {title}", e["message"]))
+            out.append(_gh("error", e["file"] or c.file, e["line"], e["col"], f"pcprint {title}", e["detail"]))
             continue
         for f in c.result.findings:
             out.append(
