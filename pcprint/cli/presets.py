@@ -76,7 +76,7 @@ def group() -> None:
     later one). Any command that takes a SPEC accepts a preset name."""
 
 
-@group.command("list")
+@group.command("list", short_help="Table (or JSON) of every preset; --gallery writes the gallery page.")
 @_PRESET_DIR
 @click.option("--json", "as_json", is_flag=True, help="Print the summaries as JSON on stdout.")
 @click.option(
@@ -108,7 +108,7 @@ def list_cmd(preset_dirs: tuple[str, ...], as_json: bool, gallery: str | None) -
         click.echo(format_table(rows), nl=False)
 
 
-@group.command("show")
+@group.command("show", short_help="A preset's YAML, comments included, then its computed summary.")
 @click.argument("name")
 @_PRESET_DIR
 @guard
@@ -142,7 +142,7 @@ def renamed_copy(text: str, preset: str, new_name: str) -> str:
     return header + text
 
 
-@group.command("copy")
+@group.command("copy", short_help="Copy a preset to a new spec file to start a design.")
 @click.argument("name")
 @click.argument("dest", type=click.Path(path_type=str))
 @_PRESET_DIR
