@@ -64,8 +64,14 @@ def test_section_through_ties_subtracts_the_cut_ties():
     # a tie's polygon may be narrower than its circle by its own sagitta
     tie_tol = cut_ties * 2.0 * 0.8 * (1 - math.cos(math.pi / 16))
     assert abs(sec.fluid_area_mm2 - expected) <= _tess_bound(d, 0.0) + tie_tol
+    # the ties split every gap, on both sides of the axis, into rings + 1 pieces ...
+    assert len(sec.fluid) == 2 * 2 * (3 + 1)
+    for poly in sec.fluid:  # ... that end exactly at the tie surfaces (z_ring -+ d/2)
+        zs = {round(z, 6) for z in (poly[:, 1].min(), poly[:, 1].max())}
+        assert zs <= {1.0, 19.0, 5.1, 5.9, 9.6, 10.4, 14.1, 14.9}, zs
     # off the ties, the cut shows the full gaps: the ties are really in the mesh
     off = S.section_of_part(d, _build(d), 22.5)
+    assert len(off.fluid) == 2 * 2
     assert off.fluid_area_mm2 - sec.fluid_area_mm2 == pytest.approx(cut_ties * 0.8 * 2.0, abs=tie_tol + 2 * _tess_bound(d, 0))
 
 
