@@ -20,7 +20,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from dataclasses import dataclass
 from typing import Any, Sequence
 
 from pcprint.design import CoreModel, MeshSettings, ModelOptions, PrintSettings
@@ -109,7 +108,34 @@ def _with_unit(text: str, unit: str | None) -> str:
 # ---- value types ----------------------------------------------------------------------------
 
 
-class Type:
+class _Record:
+    """A tiny immutable record. Not a dataclass on purpose: defining ~15 dataclasses costs
+    ~10 ms of import time, and the spec layer is on the path of every ``pcprint build``."""
+
+    __slots__: tuple[str, ...] = ()
+    _defaults: dict[str, Any] = {}
+
+    def __init__(self, *args: Any, **kw: Any):
+        names = self.__slots__
+        vals = dict(self._defaults)
+        vals.update(zip(names, args))
+        vals.update(kw)
+        for n in names:
+            object.__setattr__(self, n, vals[n])
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"{type(self).__name__} is immutable")
+
+    def __eq__(self, other: object) -> bool:
+        return type(self) is type(other) and all(getattr(self, n) == getattr(other, n) for n in self.__slots__)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(" + ", ".join(f"{n}={getattr(self, n)!r}" for n in self.__slots__) + ")"
+
+
+class Type(_Record):
     """A value type with constraints: validates, describes itself, and emits JSON Schema."""
 
     def check(self, v: Any, path: str, ctx: Ctx, unit: str | None) -> Any:  # pragma: no cover
@@ -125,12 +151,9 @@ class Type:
         return ()
 
 
-@dataclass(frozen=True)
 class Number(Type):
-    gt: float | None = None
-    ge: float | None = None
-    lt: float | None = None
-    le: float | None = None
+    __slots__ = ("gt", "ge", "lt", "le")
+    _defaults = {"gt": None, "ge": None, "lt": None, "le": None}
 
     def _bounds(self) -> list[str]:
         out = []
@@ -170,10 +193,9 @@ class Number(Type):
         return s
 
 
-@dataclass(frozen=True)
 class Integer(Type):
-    ge: int | None = None
-    le: int | None = None
+    __slots__ = ("ge", "le")
+    _defaults = {"ge": None, "le": None}
 
     def expected(self, unit):
         b = [f"{op} {lim}" for op, lim in ((">=", self.ge), ("<=", self.le)) if lim is not None]
@@ -199,11 +221,9 @@ class Integer(Type):
         return s
 
 
-@dataclass(frozen=True)
 class String(Type):
-    pattern: str | None = None
-    what: str = "a string"
-    nonempty: bool = False
+    __slots__ = ("pattern", "what", "nonempty")
+    _defaults = {"pattern": None, "what": "a string", "nonempty": False}
 
     def expected(self, unit):
         return self.what
@@ -226,9 +246,8 @@ class String(Type):
         return s
 
 
-@dataclass(frozen=True)
 class Enum(Type):
-    choices: tuple[str, ...]
+    __slots__ = ("choices",)
 
     def expected(self, unit):
         return "one of: " + ", ".join(self.choices)
@@ -244,8 +263,9 @@ class Enum(Type):
         return {"type": "string", "enum": list(self.choices)}
 
 
-@dataclass(frozen=True)
 class Boolean(Type):
+    __slots__ = ()
+
     def expected(self, unit):
         return "true or false"
 
@@ -258,8 +278,9 @@ class Boolean(Type):
         return {"type": "boolean"}
 
 
-@dataclass(frozen=True)
 class Version(Type):
+    __slots__ = ()
+
     def expected(self, unit):
         return f"pcprint: {FORMAT_VERSION}"
 
@@ -273,9 +294,8 @@ class Version(Type):
         return {"const": FORMAT_VERSION}
 
 
-@dataclass(frozen=True)
 class ListOf(Type):
-    item: Type
+    __slots__ = ("item",)
 
     def expected(self, unit):
         return f"a list of {self.item.expected(unit).removeprefix('a ').removeprefix('an ')}s"
@@ -289,11 +309,10 @@ class ListOf(Type):
         return {"type": "array", "items": self.item.schema(unit)}
 
 
-@dataclass(frozen=True)
 class Range(Type):
     """``[lo, hi]`` with lo <= hi (an expected interval)."""
 
-    item: Number
+    __slots__ = ("item",)
 
     def expected(self, unit):
         return f"[lo, hi], two numbers{' in ' + unit if unit else ''} with lo <= hi"
@@ -312,15 +331,11 @@ class Range(Type):
         return {"type": "array", "items": self.item.schema(unit), "minItems": 2, "maxItems": 2}
 
 
-@dataclass(frozen=True)
-class Field:
+class Field(_Record):
     """One row of the field table."""
 
-    name: str
-    type: Type
-    description: str
-    unit: str | None = None
-    default: Any = REQUIRED
+    __slots__ = ("name", "type", "description", "unit", "default")
+    _defaults = {"unit": None, "default": REQUIRED}
 
     @property
     def nullable(self) -> bool:
@@ -346,11 +361,10 @@ class Field:
         return s
 
 
-@dataclass(frozen=True)
 class Block(Type):
     """A mapping with a fixed set of fields; unknown keys are errors (with did-you-mean)."""
 
-    fields: tuple[Field, ...]
+    __slots__ = ("fields",)
 
     def children(self):
         return self.fields
@@ -410,11 +424,10 @@ def suggest(key: str, names: Sequence[str], path: str) -> str:
     return "expected one of: " + ", ".join(names)
 
 
-@dataclass(frozen=True)
 class Profile(Type):
     """A number, or a linear profile ``{from: a, to: b}`` across the layers of a shorthand."""
 
-    number: Number
+    __slots__ = ("number",)
 
     def _block(self) -> Block:
         return Block(
@@ -441,7 +454,6 @@ class Profile(Type):
         return {"oneOf": [self.number.schema(unit), self._block().schema(unit)]}
 
 
-@dataclass(frozen=True)
 class Layers(Type):
     """Explicit list of layers, innermost first, or the shorthand ``{count, gap_mm, wall_mm}``.
 
@@ -449,8 +461,7 @@ class Layers(Type):
     Layer i (0-based) of n in a shorthand gets ``a + (b - a) * i / (n - 1)`` from a profile
     ``{from: a, to: b}``; a single layer takes ``from``."""
 
-    layer: Block
-    shorthand: Block
+    __slots__ = ("layer", "shorthand")
 
     def children(self):
         return self.layer.fields + tuple(f for f in self.shorthand.fields if f.name == "count")
@@ -493,11 +504,10 @@ class Layers(Type):
         }
 
 
-@dataclass(frozen=True)
 class Ties(Type):
     """The tie block, or the string ``none``."""
 
-    block: Block
+    __slots__ = ("block",)
 
     def children(self):
         return self.block.fields
