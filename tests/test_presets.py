@@ -88,7 +88,10 @@ def test_presets_list_json_keys_and_values(listed):
     assert three["size"] == "26 x 20 mm"
     assert three["rules"] == "pass" and three["rule_errors"] == 0
     assert "paper" in three["tags"]
+    assert three["failed_rules"] == []
     assert by["biological"]["rules"] == "fail" and by["biological"]["rule_errors"] > 0
+    # why it is not printable: micron lamellae and gaps
+    assert {"wall.lamella_min", "gap.sealed_min"} <= set(by["biological"]["failed_rules"])
     assert by["biological"]["layers"] == 30
     # fluid is analytic: 3 annuli of the paper design, minus 24 ties each (~2 %)
     import math
@@ -120,6 +123,14 @@ def test_presets_show_prints_yaml_verbatim_then_summary():
     assert "# layers:   3" in tail and "Hz" in tail and "mL" in tail
     # every line of the summary is a YAML comment: the output is still a valid spec
     assert all(ln.startswith("#") for ln in tail.strip().splitlines())
+
+
+def test_presets_show_says_why_biological_is_not_printable():
+    res = _run("presets", "show", "biological")
+    assert res.exit_code == 0, res.output
+    failed = [ln for ln in res.stdout.splitlines() if ln.startswith("# failed:")]
+    assert len(failed) == 1 and "wall.lamella_min" in failed[0]
+    assert "# rules:    fail" in res.stdout
 
 
 def test_presets_show_unknown_is_exit_2_with_suggestion():

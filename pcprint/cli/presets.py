@@ -61,6 +61,7 @@ def summary_comment(row: dict) -> str:
         f"# fluid:    {_num(row['fluid_ml'])} mL (analytic, ties subtracted)",
         f"# -3 dB:    {_num(row['corner_hz'])} Hz" if row["corner_hz"] is not None else "# -3 dB:    none (no crossing)",
         f"# rules:    {row['rules']} ({row['rule_errors']} errors, {row['rule_warnings']} warnings; spec rules only)",
+        *([f"# failed:   {', '.join(row['failed_rules'])} (pcprint check for details)"] if row["failed_rules"] else []),
         f"# tags:     {', '.join(row['tags'])}",
         f"# file:     {row['path']}",
     ]
