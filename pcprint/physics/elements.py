@@ -346,25 +346,25 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
     if not designs:
         raise ValueError("no designs")
     n_layers = len(designs[0].layers)
-    checked: set[int] = set()
+    checked: set = set()
     for d in designs:
-        if id(d.model) not in checked or not d.layers:
+        if d.model not in checked or not d.layers:
             _check_options(d)
-            checked.add(id(d.model))
+            checked.add(d.model)
         if len(d.layers) != n_layers:
             raise ValueError("network_elements_batch needs designs with the same layer count")
     v = _si_rows(designs)
     D = len(designs)
 
-    # options as boolean columns; one row per distinct ModelOptions object (a sweep
+    # options as boolean columns; one row per distinct ModelOptions value (a sweep
     # shares one), so 10,000 designs cost a dictionary lookup each
-    rows: dict[int, tuple] = {}
+    rows: dict[Any, tuple] = {}
 
     def opt_row(m):
-        r = rows.get(id(m))
+        r = rows.get(m)
         if r is None:
             c = m.core
-            r = rows[id(m)] = (
+            r = rows[m] = (
                 m.formulas == "paper", m.radius == "gap_mid", m.area == "common",
                 m.lamella_mass == "series", m.lamella_mass == "node", bool(m.fluid_inertance),
                 bool(m.lamella_bending), m.mechanical_length == "cavity_span",

@@ -31,10 +31,10 @@ def parse_vary(text: str) -> tuple[str, list[str]]:
     items = [v.strip() for v in values.split(",")] if eq else []
     if not eq or not path or not items or any(not v for v in items):
         raise SpecError(
-            f"cannot parse {text!r}", path="--vary", expected="PATH=V1,V2,... e.g. fluid.viscosity_pa_s=1,2.25,4.5"
+            f"cannot parse {text!r}", file="--vary", expected="PATH=V1,V2,... e.g. fluid.viscosity_pa_s=1,2.25,4.5"
         )
     if len(set(items)) != len(items):
-        raise SpecError(f"repeated value in {text!r}", path="--vary", expected="distinct values")
+        raise SpecError(f"repeated value in {text!r}", file="--vary", expected="distinct values")
     return path, items
 
 
@@ -55,7 +55,18 @@ def vary_designs(
     """One design per value: the spec plus ``overrides`` plus ``path=value`` (last wins)."""
     from pcprint import api
 
-    return [api.load(spec_ref, overrides=[*overrides, f"{path}={v}"], preset_dirs=preset_dirs) for v in values]
+    out = []
+    for v in values:
+        item = f"{path}={v}"
+        try:
+            out.append(api.load(spec_ref, overrides=[*overrides, item], preset_dirs=preset_dirs))
+        except SpecError as exc:
+            if exc.file != f"--set {item}":
+                raise
+            # the loader names the override it was given; name the option the user typed
+            raise SpecError(exc.message, file=f"--vary {item}", line=exc.line, col=exc.col, path=exc.path,
+                            expected=exc.expected) from None
+    return out
 
 
 @dataclass

@@ -1,0 +1,169 @@
+"""The paper's statements (model.md section 7) as tests - checks, not tuning targets.
+
+Every design here uses the documented defaults (model.md, tests/conftest.py). Each
+claim runs on designs built in Python (``make_design``) and, when the preset files and
+the spec loader are there, on the presets ``2layer``, ``3layer`` and ``biological``.
+
+Where the model under the defaults does not support a statement, the test asserts what
+the model does give and the paper's statement is an ``xfail(strict=True)`` with the
+numbers in its reason.
+
+Numbers under the defaults (for the record): 1-5 layers: -3 dB at 945, 1164, 1270,
+1336, 1383 Hz; 3-layer over mu = 1..18 Pa s: 1953 -> 419 Hz; over E = 1..22 MPa:
+291 -> 3398 Hz; biological (30 layers): 206 Hz.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from conftest import make_design
+from pcprint.design import Fluid, Material
+from pcprint.physics.response import respond
+from pcprint.physics.sweep import respond_many
+
+
+def biological_design():
+    """model.md section 7 / paper Table 1: 30 layers, E 1 kPa, mu 3 mPa s, walls
+    0.1 -> 0.4 um and gaps 1 -> 8 um growing linearly outward, core radius 15 um (solid,
+    assumed: lamella material), length 1 mm, E_M = 1 Pa, no ties."""
+    n = 30
+    d = make_design(
+        n,
+        [float(x) for x in np.linspace(0.001, 0.008, n)],
+        [float(x) for x in np.linspace(0.0001, 0.0004, n)],
+        core_radius_mm=0.015,
+        bore_diameter_mm=0.0,
+        length_mm=1.0,
+        end_cap_mm=0.001,
+        ties=None,
+        matrix_modulus_pa=1.0,
+        name="biological",
+    )
+    return dataclasses.replace(d, lamella=Material(1000.0, 1150.0, 0.45), fluid=Fluid(0.003, 1100.0))
+
+
+def _preset(name):
+    try:
+        from pcprint import api
+
+        return api.load(name)
+    except Exception as exc:  # preset file or spec loader not there (yet)
+        pytest.skip(f"preset {name!r} not loadable: {exc}")
+
+
+def _printed(source, n_layers):
+    if source == "python":
+        return make_design(n_layers, name=f"{n_layers}layer")
+    return _preset(f"{n_layers}layer")
+
+
+def _bio(source):
+    return biological_design() if source == "python" else _preset("biological")
+
+
+SOURCES = ["python", "preset"]
+
+
+def _with(d, *, mu=None, e=None):
+    if mu is not None:
+        d = dataclasses.replace(d, fluid=dataclasses.replace(d.fluid, viscosity_pa_s=mu))
+    if e is not None:
+        d = dataclasses.replace(d, lamella=dataclasses.replace(d.lamella, modulus_pa=e))
+    return d
+
+
+# ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("source", SOURCES)
+def test_two_and_three_layer_corner_near_1_3_khz_two_layer_lower(source):
+    c2 = respond(_printed(source, 2)).corner_hz
+    c3 = respond(_printed(source, 3)).corner_hz
+    # model: 1164 Hz and 1270 Hz; "near 1.3 kHz" read as within 20 %
+    assert 0.8 * 1300 <= c2 <= 1.2 * 1300
+    assert 0.8 * 1300 <= c3 <= 1.2 * 1300
+    assert c2 < c3
+
+
+@pytest.mark.parametrize("source", SOURCES)
+def test_higher_viscosity_lowers_the_corner(source):
+    base = _printed(source, 3)
+    corners = [r.corner_hz for r in respond_many([_with(base, mu=m) for m in (1, 2.25, 4.5, 9, 18)])]
+    assert all(c is not None for c in corners)
+    assert all(a > b for a, b in zip(corners, corners[1:])), corners
+
+
+@pytest.mark.parametrize("source", SOURCES)
+def test_higher_modulus_raises_the_corner(source):
+    base = _printed(source, 3)
+    corners = [r.corner_hz for r in respond_many([_with(base, e=e) for e in (1e6, 2.75e6, 5.5e6, 11e6, 22e6)])]
+    assert all(c is not None for c in corners)
+    assert all(a < b for a, b in zip(corners, corners[1:])), corners
+
+
+@pytest.mark.parametrize("source", SOURCES)
+def test_more_layers_raise_the_corner(source):
+    corners = [r.corner_hz for r in respond_many([_printed(source, n) for n in range(1, 6)])]
+    assert all(a < b for a, b in zip(corners, corners[1:])), corners
+
+
+# ---------------------------------------------------------------------------------------
+# removing ties / matrix
+# ---------------------------------------------------------------------------------------
+def _tie_free_difference(d, removed):
+    a, b = respond(d), respond(removed)
+    diff = np.abs(a.db - b.db)
+    return a, b, diff
+
+
+@pytest.mark.parametrize("source", SOURCES)
+def test_removing_the_matrix_changes_only_the_very_low_frequency_level_biological(source):
+    d = _bio(source)
+    a, b, diff = _tie_free_difference(d, dataclasses.replace(d, matrix_modulus_pa=None))
+    assert a.static_db is not None and b.static_db is None  # T(0): -66.5 dB vs 0 (-inf dB)
+    assert np.max(diff[a.freq_hz >= 5.0]) < 0.05  # model: 0.004 dB above 5 Hz
+    assert b.corner_hz == pytest.approx(a.corner_hz, rel=1e-3)
+
+
+@pytest.mark.parametrize("source", SOURCES)
+def test_removing_ties_changes_the_low_frequency_level_printed(source):
+    """What the model gives for the printed designs (0.8 mm ties): the static level drops
+    from -22.7 dB (2 layers) / -27.2 dB (3 layers) to nothing, the pass band (above the
+    corner) moves by less than 1 dB, and the -3 dB point by 6-8 %."""
+    for n in (2, 3):
+        d = _printed(source, n)
+        a, b, diff = _tie_free_difference(d, dataclasses.replace(d, ties=None))
+        assert a.static_db is not None and b.static_db is None
+        assert np.max(diff[a.freq_hz >= a.corner_hz]) < 1.0
+        assert np.max(diff[a.freq_hz <= 10.0]) > 10.0
+        assert 0.9 * a.corner_hz < b.corner_hz < a.corner_hz
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="paper: removing the matrix has 'no significant effect' in the functional range. "
+    "Not so for the printed designs with the library's 0.8 mm ties under the defaults: "
+    "|dB difference| is 3.5 dB (2 layers) / 3.0 dB (3 layers) at 100 Hz and ~20 dB at 10 Hz, "
+    "and the -3 dB point moves 1164 -> 1069 Hz and 1270 -> 1188 Hz. (The biological design "
+    "does satisfy it: 0.004 dB above 5 Hz.)",
+)
+def test_paper_claim_ties_no_significant_effect_in_5hz_1khz_printed():
+    for n in (2, 3):
+        d = make_design(n)
+        a, b, diff = _tie_free_difference(d, dataclasses.replace(d, ties=None))
+        band = (a.freq_hz >= 5.0) & (a.freq_hz <= 1000.0)
+        assert np.max(diff[band]) < 1.0
+
+
+# ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("source", SOURCES)
+def test_biological_pass_band_rises_within_5hz_to_1khz(source):
+    r = respond(_bio(source))
+    assert 5.0 < r.corner_hz < 1000.0  # model: 206 Hz
+    band = (r.freq_hz >= 5.0) & (r.freq_hz <= 1000.0)
+    db = r.db[band]
+    assert np.all(np.diff(db) > 0)  # rising across the whole band
+    assert db[-1] - db[0] > 20.0  # model: -32 dB at 5 Hz to -0.2 dB at 1 kHz
+    assert r.db[r.freq_hz <= 5.0].max() < -20.0 and db[-1] > -1.0
