@@ -109,3 +109,12 @@ def test_index_into_the_shorthand_is_explained():
 def test_override_through_load_design():
     d = load_design(str(DATA / "3layer.yaml"), ["layers.2.gap_mm=1.5", "name=custom"])
     assert d.layers[2].gap_mm == 1.5 and d.name == "custom" and d.outer_radius_mm == 12.5
+
+
+def test_layer_index_when_the_file_has_no_layers():
+    text = replace(MINI, "layers:\n  - {gap_mm: 2, wall_mm: 1}\n  - {gap_mm: 2, wall_mm: 1}\n", "")
+    assert spec_error(text, overrides=["layers.0.gap_mm=1"]) == (
+        "--set layers.0.gap_mm=1: layers.0: no such layer (the spec has no layers; set layers=[...] or layers={count: ...})"
+    )
+    d = parse_design(text, "t.yaml", ["layers=[{gap_mm: 1, wall_mm: 1}]"])
+    assert len(d.layers) == 1 and "layers" not in d.locations

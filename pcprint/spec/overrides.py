@@ -54,6 +54,8 @@ def apply_override(tree: Tree, text: str) -> None:
             key: Any = idx
         elif isinstance(node, dict):
             key = part
+            if here == "layers" and part.isdigit() and not node:
+                raise error(origin, join(here, part), "no such layer", "the spec has no layers; set layers=[...] or layers={count: ...}")
             if here == "layers" and part.isdigit():
                 raise error(
                     origin,

@@ -1,0 +1,41 @@
+"""Spec loading cost: pcprint's loader (positions, validation, defaults, Design, feasibility)
+against a bare ``ruamel.yaml`` safe load of the same text, measured in the same run.
+
+    python bench/bench_spec.py [SPEC ...]      # default: the 5layer and biological presets
+
+Prints the per-load time of each and the ratio (pcprint / bare)."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+
+def _best(fn, repeat: int = 7, number: int = 20) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / number)
+    return best
+
+
+def main(argv: list[str]) -> int:
+    from ruamel.yaml import YAML
+
+    from pcprint.spec import parse_design
+    from pcprint.spec.presets import find_preset
+
+    refs = argv or ["5layer", "biological"]
+    for ref in refs:
+        path = find_preset(ref) or ref
+        text = open(path, encoding="utf-8").read()
+        bare = _best(lambda: YAML(typ="safe", pure=True).load(text))
+        ours = _best(lambda: parse_design(text, str(path)))
+        print(f"{ref}: bare ruamel safe load {bare * 1e3:.2f} ms, pcprint parse_design {ours * 1e3:.2f} ms, ratio {ours / bare:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
