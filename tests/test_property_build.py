@@ -1,0 +1,90 @@
+"""Property: every valid design builds to one body with one sealed cavity per layer and
+volumes matching closed form - or is refused with a SpecError. Never another exception."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+from conftest import make_design
+from pcprint.design import MeshSettings, TieLayout
+from pcprint.errors import SpecError
+from pcprint.geometry import build_part, verify_part
+from pcprint.geometry.analytic import polygon_factor, segments_for_radius, tie_volume_mm3
+
+# Small enough that the suite stays fast; larger designs exercise the budget refusal.
+BUDGET = 120_000
+
+
+def profile(draw, n, lo, hi):
+    a = draw(st.floats(lo, hi))
+    b = draw(st.one_of(st.just(a), st.floats(lo, hi)))  # uniform or graded (linear)
+    return [a + (b - a) * i / max(1, n - 1) for i in range(n)]
+
+
+@st.composite
+def designs(draw):
+    n = draw(st.integers(1, 60))
+    gaps = profile(draw, n, 0.05, 3.0)
+    walls = profile(draw, n, 0.05, 2.0)
+    core = draw(st.floats(0.3, 6.0))
+    bore = draw(st.one_of(st.just(0.0), st.floats(0.05, 1.9 * core)))
+    length = draw(st.floats(2.0, 30.0))
+    cap = min(draw(st.floats(0.05, 3.0)), draw(st.floats(0.05, 0.45)) * length)
+    ties = draw(
+        st.one_of(
+            st.none(),
+            st.builds(
+                TieLayout,
+                per_ring=st.integers(1, 12),
+                rings=st.integers(1, 4),
+                diameter_mm=st.floats(0.05, 1.5),
+                stagger_deg=st.floats(0.0, 45.0),
+            ),
+        )
+    )
+    tol = draw(st.sampled_from([0.002, 0.005, 0.01, 0.02, 0.05]))
+    d = make_design(n, gaps, walls, core_radius_mm=core, bore_diameter_mm=bore, length_mm=length,
+                    end_cap_mm=cap, ties=ties)
+    return replace(d, mesh=MeshSettings(chord_tolerance_mm=tol, max_triangles=BUDGET))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(designs())
+def test_every_design_builds_sealed_or_is_refused(d):
+    try:
+        part = build_part(d)
+        verify_part(d, part)
+    except SpecError as exc:
+        event(f"refused: {exc.path}")
+        assert exc.exit_code == 2 and exc.path and "\n" not in exc.one_line()
+        return
+    g = part.geometry
+    n = len(d.layers)
+    event("built " + ("with ties" if d.ties else "without ties") + (" >20 layers" if n > 20 else ""))
+    assert g["bodies"] == 1 and g["cavities"] == n and len(part.cavities) == n
+    assert g["triangles"] <= d.mesh.max_triangles
+    ties = d.tie_positions()
+    assert g["genus"] == (1 if d.has_bore else 0) + len(ties) == part.manifold.genus()
+    tol = d.mesh.chord_tolerance_mm
+    span = d.cavity_span_mm
+    for c, layer in zip(part.cavities, d.layers):
+        r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
+        assert c["layer"] == layer.number
+        poly = math.pi * span * (
+            r_b**2 * polygon_factor(segments_for_radius(r_b, tol)) - r_a**2 * polygon_factor(segments_for_radius(r_a, tol))
+        )
+        k = sum(1 for t in ties if t.layer == layer.number)
+        if k == 0:
+            # exact up to CrossSection's 1e-8 mm coordinate grid (the bound is that times the area)
+            assert abs(c["volume_mm3"] - poly) <= c["bound_mm3"] <= 1e-6 * poly
+        else:
+            expected = poly - k * tie_volume_mm3(d.ties.diameter_mm, r_a, r_b)
+            assert abs(c["volume_mm3"] - expected) <= c["bound_mm3"]
+            assert c["bound_mm3"] < 0.5 * k * tie_volume_mm3(d.ties.diameter_mm, r_a, r_b)  # a lost tie shows
+        # against the exact value: the polygons lose at most 2 pi r t per unit length
+        exact = c["analytic_mm3"]
+        assert abs(c["volume_mm3"] - exact) <= 2 * math.pi * tol * r_b * span + c["bound_mm3"] + 1e-9 * exact
