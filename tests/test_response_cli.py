@@ -1,0 +1,150 @@
+"""`pcprint response` and `pcprint sweep`: outputs, JSON keys, files, errors and exit codes."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from pcprint.cli import main
+
+
+def run(*args, cwd: Path):
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        return CliRunner().invoke(main, list(args))
+    finally:
+        os.chdir(old)
+
+
+def files_under(path: Path) -> list[str]:
+    return sorted(str(p.relative_to(path)) for p in path.rglob("*") if p.is_file())
+
+
+GRID = ("--fmin", "1", "--fmax", "1e5", "--points", "121")
+
+
+def test_response_json_has_the_public_keys(tmp_path):
+    res = run("response", "3layer", "--json", *GRID, cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    assert isinstance(out, list) and len(out) == 1
+    rep = out[0]
+    assert rep["name"] == "3layer"
+    r = rep["response"]
+    for key in ("corner_hz", "reference", "static_db", "peak_db", "peak_hz", "upper_corner_hz", "resonances"):
+        assert key in r
+    assert r["reference"] == "|T| = 1 (locked-fluid limit); -3 dB = 1/sqrt(2)"
+    assert 1000 < r["corner_hz"] < 1600
+    assert r["grid"] == {"fmin_hz": 1.0, "fmax_hz": 1e5, "points": 121, "spacing": "log"}
+    assert [la["layer"] for la in rep["layers"]] == [1, 2, 3]
+    assert all({"K_L", "B", "K_M", "M"} <= set(la) for la in rep["layers"])
+    assert {"K_pc", "B_sc", "M_c", "K_sc", "derivation"} <= set(rep["core"])
+    assert rep["model"]["formulas"] == "corrected" and rep["model"]["lamella_mass"] == "series"
+    assert rep["fluid"]["total_ml"] > 0
+    assert files_under(tmp_path) == []  # no files unless asked
+    # the human table is on stderr, not mixed into the data
+    assert "-3 dB [Hz]" in res.stderr and "3layer" in res.stderr and "reference:" in res.stderr
+
+
+def test_response_overlay_writes_csv_and_plot(tmp_path):
+    res = run("response", "2layer", "3layer", "--csv", "out/r.csv", "--plot", "out/r.png", "--phase", *GRID, cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    assert files_under(tmp_path) == ["out/r.csv", "out/r.png"]
+    assert (tmp_path / "out/r.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    lines = (tmp_path / "out/r.csv").read_text().splitlines()
+    assert lines[0] == ("freq_hz,2layer_magnitude,2layer_db,2layer_phase_deg,"
+                        "3layer_magnitude,3layer_db,3layer_phase_deg")
+    assert len(lines) == 1 + 121
+    table = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]])
+    assert table[0, 0] == 1.0 and table[-1, 0] == pytest.approx(1e5)
+    np.testing.assert_allclose(table[:, 2], 20 * np.log10(table[:, 1]), rtol=1e-12)
+    assert "wrote out/r.csv" in res.stderr and "wrote out/r.png" in res.stderr
+
+
+def test_response_outputs_are_deterministic(tmp_path):
+    for sub in ("a", "b"):
+        (tmp_path / sub).mkdir()
+        res = run("response", "3layer", "--csv", "r.csv", "--plot", "r.png", *GRID, cwd=tmp_path / sub)
+        assert res.exit_code == 0, res.output
+    for name in ("r.csv", "r.png"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+
+
+def test_response_set_override_applies(tmp_path):
+    base = json.loads(run("response", "3layer", "--json", *GRID, cwd=tmp_path).stdout)[0]
+    thick = json.loads(run("response", "3layer", "--json", "--set", "fluid.viscosity_pa_s=9", *GRID, cwd=tmp_path).stdout)[0]
+    assert thick["response"]["corner_hz"] < base["response"]["corner_hz"]
+
+
+def test_response_bad_inputs_are_one_line_exit_2_and_write_nothing(tmp_path):
+    res = run("response", "nope", "--csv", "r.csv", cwd=tmp_path)
+    assert res.exit_code == 2
+    assert res.stderr.startswith("Error: nope: ") and res.stderr.count("\n") == 1
+    assert "Traceback" not in res.output
+    # a bad plot name is refused before the CSV is written
+    res = run("response", "3layer", "--csv", "r.csv", "--plot", "r.gif", *GRID, cwd=tmp_path)
+    assert res.exit_code == 2
+    assert res.stderr == "Error: r.gif: unsupported plot type '.gif' (a file name ending in .png, .svg or .pdf)\n"
+    res = run("response", "3layer", "--fmin", "10", "--fmax", "5", cwd=tmp_path)
+    assert res.exit_code == 2 and "--fmax" in res.stderr
+    res = run("response", "3layer", "--set", "fluid.viscosity_pa_s=-1", "--csv", "r.csv", cwd=tmp_path)
+    assert res.exit_code == 2 and res.stderr.startswith("Error: --set fluid.viscosity_pa_s=-1: ")
+    assert files_under(tmp_path) == []
+
+
+def test_sweep_table_csv_json_and_plot(tmp_path):
+    res = run("sweep", "3layer", "--vary", "fluid.viscosity_pa_s=1,4.5,18", "--csv", "mu.csv", "--plot", "mu.png",
+              "--json", *GRID, cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    assert out["path"] == "fluid.viscosity_pa_s" and out["name"] == "3layer"
+    rows = out["rows"]
+    assert [r["value"] for r in rows] == [1, 4.5, 18]
+    corners = [r["corner_hz"] for r in rows]
+    assert corners[0] > corners[1] > corners[2]
+    lines = (tmp_path / "mu.csv").read_text().splitlines()
+    assert lines[0] == "value,corner_hz,upper_corner_hz,static_db,peak_db,peak_hz"
+    assert [ln.split(",")[0] for ln in lines[1:]] == ["1", "4.5", "18"]
+    assert [float(ln.split(",")[1]) for ln in lines[1:]] == corners
+    assert (tmp_path / "mu.png").read_bytes()[:4] == b"\x89PNG"
+    # the sweep's 4.5 Pa s row is the plain response of the preset
+    single = json.loads(run("response", "3layer", "--json", *GRID, cwd=tmp_path).stdout)[0]
+    assert corners[1] == single["response"]["corner_hz"]
+
+
+def test_sweep_over_layer_count_mixes_layer_counts_in_one_batch(tmp_path):
+    res = run("sweep", "3layer", "--vary", "layers.count=1,2,3,4,5", "--json", *GRID, cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    corners = [r["corner_hz"] for r in json.loads(res.stdout)["rows"]]
+    assert all(a < b for a, b in zip(corners, corners[1:]))
+
+
+def test_sweep_bad_vary_is_one_line_exit_2(tmp_path):
+    res = run("sweep", "3layer", "--vary", "viscosity", cwd=tmp_path)
+    assert res.exit_code == 2
+    assert res.stderr == ("Error: --vary: cannot parse 'viscosity' "
+                          "(PATH=V1,V2,... e.g. fluid.viscosity_pa_s=1,2.25,4.5)\n")
+    res = run("sweep", "3layer", "--vary", "fluid.viscosity_pa_s=1,1", cwd=tmp_path)
+    assert res.exit_code == 2 and "repeated value" in res.stderr
+    res = run("sweep", "3layer", "--vary", "fluid.viscosity_pa_s=1,-2", "--csv", "x.csv", cwd=tmp_path)
+    assert res.exit_code == 2
+    assert res.stderr.startswith("Error: --vary fluid.viscosity_pa_s=-2: fluid.viscosity_pa_s: ")
+    assert res.stderr.count("\n") == 1
+    assert files_under(tmp_path) == []
+
+
+def test_help_documents_options_and_exit_codes(tmp_path):
+    for cmd in ("response", "sweep"):
+        res = run(cmd, "--help", cwd=tmp_path)
+        assert res.exit_code == 0
+        for opt in ("--csv", "--plot", "--json", "--fmin", "--fmax", "--points", "--set", "--preset-dir"):
+            assert opt in res.output
+        assert "Exit codes" in res.output
+    assert "--phase" in run("response", "--help", cwd=tmp_path).output
+    assert "--vary" in run("sweep", "--help", cwd=tmp_path).output
