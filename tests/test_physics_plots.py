@@ -1,0 +1,82 @@
+"""Plots and tables of responses: handles returned, things marked, tables exact."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import make_design
+from pcprint.physics.response import frequency_grid, respond
+from pcprint.physics.sweep import Sweep, respond_many
+
+pytest.importorskip("matplotlib")
+
+
+def _responses():
+    f = frequency_grid(1, 1e5, 80)
+    return [respond(make_design(n, name=f"{n}L"), f) for n in (2, 3)]
+
+
+def test_bode_draws_one_curve_per_response_with_corner_and_band():
+    from pcprint.io.plots import DB_3, PC_BAND_HZ, bode
+
+    rs = _responses()
+    h = bode(rs, phase=True)
+    assert len(h["lines"]) == 2 and len(h["phase_lines"]) == 2 and len(h["axes"]) == 2
+    for line, r in zip(h["lines"], rs):
+        np.testing.assert_array_equal(line.get_xdata(), r.freq_hz)
+        np.testing.assert_allclose(line.get_ydata(), r.db)
+        assert f"-3 dB at {r.corner_hz:.4g} Hz" in line.get_label()
+    for pt, r in zip(h["corners"], rs):
+        assert pt.get_xdata()[0] == r.corner_hz and pt.get_ydata()[0] == pytest.approx(DB_3)
+    band = h["band"]  # a Rectangle spanning the band in data x
+    assert band.get_x() == PC_BAND_HZ[0] and band.get_x() + band.get_width() == pytest.approx(PC_BAND_HZ[1])
+    assert h["axes"][0].get_xscale() == "log"
+
+
+def test_bode_draws_into_a_given_axes():
+    from matplotlib.figure import Figure
+
+    from pcprint.io.plots import bode
+
+    fig = Figure()
+    ax = fig.subplots()
+    h = bode(_responses()[:1], ax=ax, band_hz=None)
+    assert h["figure"] is fig and h["axes"] == [ax] and h["band"] is None
+    with pytest.raises(ValueError):
+        bode(_responses(), ax=ax, phase=True)  # phase needs two axes
+
+
+def test_sweep_plot_and_table():
+    from pcprint.io.plots import sweep_plot
+    from pcprint.io.tables import sweep_csv
+
+    import dataclasses
+
+    from pcprint.design import Fluid
+
+    base = make_design(2)
+    values = [1, 4.5, 18]
+    ds = [dataclasses.replace(base, fluid=Fluid(v, 1100.0)) for v in values]
+    sw = Sweep(path="fluid.viscosity_pa_s", values=values, designs=ds, responses=respond_many(ds, frequency_grid(1, 1e5, 60)))
+    h = sweep_plot(sw)
+    ys = h["corner_line"].get_ydata()
+    assert list(h["corner_line"].get_xdata()) == values
+    assert list(ys) == [r.corner_hz for r in sw.responses]
+    rows = sweep_csv(sw).splitlines()
+    assert rows[0] == "value,corner_hz,upper_corner_hz,static_db,peak_db,peak_hz"
+    assert rows[1].split(",")[:2] == ["1", repr(sw.responses[0].corner_hz)]
+
+
+def test_response_csv_refuses_mixed_grids_and_marks_missing_crossings():
+    from pcprint.io.tables import response_csv, sweep_csv
+
+    a = respond(make_design(1), frequency_grid(1, 500, 10))
+    b = respond(make_design(1), frequency_grid(1, 1e4, 10))
+    with pytest.raises(ValueError):
+        response_csv([a, b])
+    text = response_csv([a, a])  # same name twice: columns kept apart
+    assert text.splitlines()[0].startswith("freq_hz,test_magnitude,test_db,test_phase_deg,test#2_magnitude")
+    none = Sweep(path="x", values=["p"], designs=[], responses=[a])  # no crossing below 500 Hz (it is at 945 Hz)
+    assert a.corner_hz is None
+    assert sweep_csv(none).splitlines()[1].startswith("p,,")
