@@ -22,7 +22,7 @@ from typing import Iterator
 from pcprint.checks.findings import Finding, above, below
 from pcprint.checks.registry import Context, rule
 
-N_ANGLES = 16  # radial rays per height
+N_ANGLES = 12  # radial rays per height (12 x 12 rays: the ray casts are most of the check's cost)
 N_HEIGHTS = 12  # candidate heights across the cavity span
 N_CAP_ANGLES = 4  # axial rays per gap (end caps)
 _DUP = 1e-7  # hits closer than this (mm) along a ray are one crossing
@@ -44,7 +44,7 @@ def analytic_cavity_mm3(design) -> list[float]:
     return [float(c["analytic_mm3"]) for c in cavity_analytic(design)]
 
 
-def cavity_volume_tolerance_mm3(design, layer) -> float:
+def cavity_volume_tolerance_mm3(design, layer, ties=None) -> float:
     """Bound on |mesh - exact| for one cavity from tessellation alone.
 
     A circle of radius r drawn as a polygon whose sagitta is at most delta (the chord
@@ -55,7 +55,8 @@ def cavity_volume_tolerance_mm3(design, layer) -> float:
     k = 4.0 * math.pi / 3.0 * delta
     ri, ro = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
     b = k * (ri + ro) * design.cavity_span_mm
-    n_ties = sum(1 for t in design.tie_positions() if t.layer == layer.number)
+    ties = design.tie_positions() if ties is None else ties
+    n_ties = sum(1 for t in ties if t.layer == layer.number)
     if design.ties is not None:
         b += n_ties * k * 0.5 * design.ties.diameter_mm * layer.gap_mm
     return 2.0 * b + 1e-6
@@ -70,6 +71,8 @@ class Ray:
     z_mm: float
     solid: list[tuple[float, float]]  # intervals (start, end) in mm along the ray
     empty: list[tuple[float, float]]
+    walls: list[float] = field(default_factory=list)  # measured width of each expected wall
+    gaps: list[float] = field(default_factory=list)  # measured width of each expected gap
 
 
 @dataclass
@@ -91,10 +94,12 @@ def _intervals(hits, origin, direction, length: float, start_inside: bool):
     Distances are taken from the hit positions projected on the ray (mm), and each
     hit is classified as entering or leaving the solid by its face normal."""
     cross = []
+    ox, oy, oz = origin
+    ux, uy, uz = direction
     for h in hits:
         p, n = h.position, h.normal
-        d = sum((float(p[i]) - origin[i]) * direction[i] for i in range(3))
-        entering = sum(float(n[i]) * direction[i] for i in range(3)) < 0.0
+        d = (p[0] - ox) * ux + (p[1] - oy) * uy + (p[2] - oz) * uz
+        entering = (n[0] * ux + n[1] * uy + n[2] * uz) < 0.0
         if cross and abs(cross[-1][0] - d) < _DUP and cross[-1][1] == entering:
             continue  # the same crossing reported by two faces (edge or vertex hit)
         cross.append((d, entering))
@@ -127,7 +132,7 @@ def _ray_angles() -> list[float]:
     return [360.0 * (k + 0.5) / N_ANGLES + 0.37 for k in range(N_ANGLES)]
 
 
-def _tie_clear_mask(design, angles_deg, heights_mm, margin: float):
+def _tie_clear_mask(ties, angles_deg, heights_mm, margin: float):
     """Boolean [height, angle] mask: True where a radial ray misses every tie.
 
     A ray at angle a and height z passes a tie (axis at angle t, height z_t, radius
@@ -135,7 +140,6 @@ def _tie_clear_mask(design, angles_deg, heights_mm, margin: float):
     at best (for |a - t| < 90 deg); the ray is clear when that exceeds rho + margin."""
     import numpy as np
 
-    ties = design.tie_positions()
     ang = np.radians(np.asarray(angles_deg, float))
     z = np.asarray(heights_mm, float)
     clear = np.ones((len(z), len(ang)), bool)
@@ -152,13 +156,18 @@ def _tie_clear_mask(design, angles_deg, heights_mm, margin: float):
     return ~near.any(axis=2)
 
 
-def _cap_angles(design, layer_number: int) -> list[float]:
-    ties = [t for t in design.tie_positions() if t.layer == layer_number and t.ring == 0] if design.ties else []
+def _cap_angles(all_ties, layer_number: int) -> list[float]:
+    ties = [t for t in all_ties if t.layer == layer_number and t.ring == 0]
     if not ties:
         return [360.0 * k / N_CAP_ANGLES + 0.37 for k in range(N_CAP_ANGLES)]
     step = 360.0 / len(ties)
     # half-way between ties of this gap; they run the full height, so stay clear of all rings
     return [(ties[k * len(ties) // N_CAP_ANGLES].angle_deg + 0.5 * step) % 360.0 for k in range(min(N_CAP_ANGLES, len(ties)))]
+
+
+def _ties(ctx: Context):
+    """The design's tie positions, computed once per check."""
+    return ctx.cached("ties", ctx.design.tie_positions)
 
 
 def _bbox_radius(bb) -> float:
@@ -215,18 +224,23 @@ def _analysis(ctx: Context) -> Analysis:
         r_end = d.outer_radius_mm + 1.0
         margin = 2.0 * d.mesh.chord_tolerance_mm + 0.02
         heights, angles = _ray_heights(d), _ray_angles()
-        clear = _tie_clear_mask(d, angles, heights, margin)
+        ties = _ties(ctx)
+        clear = _tie_clear_mask(ties, angles, heights, margin)
+        wall_ranges = [(lo, hi) for _, _, lo, hi in _expected_walls(d)]
+        gap_ranges = [(l.gap_inner_radius_mm, l.gap_outer_radius_mm) for l in d.layers]
         for iz, z in enumerate(heights):
             for ia, ang in enumerate(angles):
                 if not clear[iz, ia]:
                     continue
                 c, s = math.cos(math.radians(ang)), math.sin(math.radians(ang))
                 solid, empty = _ray(man, (0.0, 0.0, z), (r_end * c, r_end * s, z), start_inside=not d.has_bore)
-                a.radial.append(Ray(ang, z, solid, empty))
+                a.radial.append(
+                    Ray(ang, z, solid, empty, _measure_all(solid, wall_ranges), _measure_all(empty, gap_ranges))
+                )
         # axial rays through the middle of each gap: the end caps
         for layer in d.layers:
             r = layer.gap_mid_radius_mm
-            for ang in _cap_angles(d, layer.number):
+            for ang in _cap_angles(ties, layer.number):
                 c, s = math.cos(math.radians(ang)), math.sin(math.radians(ang))
                 solid, empty = _ray(man, (r * c, r * s, -1.0), (r * c, r * s, d.length_mm + 1.0), start_inside=False)
                 # shift to z coordinates (the ray starts at z = -1)
@@ -247,6 +261,25 @@ def _analysis(ctx: Context) -> Analysis:
 
 def _overlap(a: tuple[float, float], b: tuple[float, float]) -> float:
     return min(a[1], b[1]) - max(a[0], b[0])
+
+
+def _measure_all(intervals, ranges) -> list[float]:
+    """:func:`_measure` for sorted, disjoint ``ranges`` over sorted, disjoint intervals
+    in one merge pass (an interval spanning several ranges counts for each)."""
+    out, j, n = [], 0, len(intervals)
+    for lo, hi in ranges:
+        while j < n and intervals[j][1] <= lo:
+            j += 1
+        best = length = 0.0
+        k = j
+        while k < n and intervals[k][0] < hi:
+            s, e = intervals[k]
+            ov = (e if e < hi else hi) - (s if s > lo else lo)
+            if ov > best:
+                best, length = ov, e - s
+            k += 1
+        out.append(length)
+    return out
 
 
 def _measure(intervals, lo: float, hi: float) -> float:
@@ -348,7 +381,7 @@ def cavity_volume(ctx: Context) -> Iterator[Finding]:
             continue  # mesh.cavities reports it
         got = -a.voids[vi][0]
         exp = expected[i]
-        tol = cavity_volume_tolerance_mm3(d, layer)
+        tol = cavity_volume_tolerance_mm3(d, layer, _ties(ctx))
         if abs(got - exp) > tol:
             yield Finding(
                 message=f"cavity {layer.number} holds {_fmt(got)} mm3, the spec gives {_fmt(exp)} mm3 "
@@ -385,7 +418,7 @@ def genus(ctx: Context) -> Iterator[Finding]:
                 limit=want,
                 unit="genus",
             )
-    ties = d.tie_positions()
+    ties = _ties(ctx)
     for i, layer in enumerate(d.layers):
         vi = a.matched.get(layer.number)
         if vi is None:
@@ -429,10 +462,10 @@ def wall_thickness(ctx: Context) -> Iterator[Finding]:
     d = ctx.design
     lim = ctx.lim("wall_supported_min")
     slack = d.mesh.chord_tolerance_mm
-    for path, what, lo, hi in _expected_walls(d):
+    for w, (path, what, lo, hi) in enumerate(_expected_walls(d)):
         worst = None
         for ray in a.radial:
-            t = _measure(ray.solid, lo, hi)
+            t = ray.walls[w]
             if worst is None or t < worst[0]:
                 worst = (t, ray)
         if worst is not None and below(worst[0] + slack, lim):
@@ -488,7 +521,7 @@ def gap_thickness(ctx: Context) -> Iterator[Finding]:
         lo, hi = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
         worst = None
         for ray in a.radial:
-            g = _measure(ray.empty, lo, hi)
+            g = ray.gaps[i]
             if worst is None or g < worst[0]:
                 worst = (g, ray)
         if worst is not None and below(worst[0] + slack, lim):
