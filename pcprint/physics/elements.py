@@ -187,7 +187,7 @@ class Network:
         for i in range(b.n_layers):
             row: dict[str, Any] = {"layer": i + 1}
             for key, arr in b.layer_arrays.items():
-                row[key] = float(arr[0, i])
+                row[key] = int(arr[0, i]) if key == "ties" else float(arr[0, i])
             row["K_M_derivation"] = info["K_M_derivation"]
             out.append(row)
         return out
