@@ -185,6 +185,32 @@ def test_yaml_syntax_error_has_line_and_column():
     assert msg.startswith("t.yaml:5:") and "YAML syntax error: while parsing a flow mapping" in msg
 
 
+def test_only_yaml_1_2():
+    assert spec_error("%YAML 1.1\n---\n" + MINI) == (
+        "t.yaml:1:1: unsupported directive '%YAML 1.1' (YAML 1.2 (no directive, or %YAML 1.2))"
+    )
+    assert parse_design("%YAML 1.2\n---\n" + MINI + "description: yes\n", "t.yaml").description == "yes"
+
+
+def test_unreadable_file_even_as_root(tmp_path, monkeypatch):
+    import builtins
+
+    import pcprint.spec.yamltree as yt
+
+    p = tmp_path / "secret.yaml"
+    p.write_text(MINI)
+
+    def deny(path, *a, **k):
+        if str(path) == str(p):
+            raise PermissionError(13, "Permission denied", str(path))
+        return builtins.open(path, *a, **k)
+
+    monkeypatch.setattr(yt, "open", deny, raising=False)
+    with pytest.raises(SpecError) as info:
+        load_design(str(p))
+    assert info.value.one_line() == f"{p}: cannot read the file: permission denied (a readable spec file)"
+
+
 def test_control_character():
     assert spec_error("pcprint: 1\nname: a\x07b\n") == "t.yaml:2:8: YAML syntax error: unacceptable character #x07 (printable text)"
 

@@ -128,6 +128,11 @@ def compose_value(text: str, label: str, fallback: Where, *, fixed: Where | None
     from ruamel.yaml.error import MarkedYAMLError, YAMLError
     from ruamel.yaml.reader import ReaderError
 
+    for i, ln in enumerate(text.splitlines()):
+        # A %YAML 1.1 directive would switch ruamel to 1.1 scalars (`yes` a boolean, 010 octal).
+        if ln.startswith("%YAML") and ln.split()[1:2] != ["1.2"]:
+            where = fixed or Where(label, i + 1, 1)
+            raise error(where, None, f"unsupported directive {ln.strip()!r}", "YAML 1.2 (no directive, or %YAML 1.2)")
     yaml = YAML(typ="rt", pure=True)
     try:
         with warnings.catch_warnings():
