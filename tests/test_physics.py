@@ -448,3 +448,22 @@ def test_bad_frequency_grid_is_refused():
         respond(make_design(1), [10.0, 5.0])
     with pytest.raises(ValueError):
         frequency_grid(0, 10, 10)
+
+
+def test_physics_path_imports_no_heavy_modules():
+    """`pcprint build` pays for the response: it must not pull in scipy (0.3 s),
+    matplotlib, trimesh or the geometry's mesh code."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.path.insert(0, 'tests'); from conftest import make_design; "
+        "from pcprint import api; r = api.respond(make_design(2)); r.report_sections(); "
+        "print(sorted(m for m in ('scipy', 'matplotlib', 'trimesh', 'manifold3d', 'pcprint.geometry') "
+        "if m in sys.modules))"
+    )
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=root, check=True)
+    assert out.stdout.strip() == "[]"
