@@ -74,6 +74,8 @@ def _descend(node: dict, part: str, path: str) -> dict:
 def test_units_are_in_the_names():
     for path, field in iter_fields():
         name = path.rsplit(".", 1)[-1]
+        if name in ("from", "to"):  # a profile's ends carry the unit of the profiled field
+            name = path.rsplit(".", 2)[-2]
         if field.unit == "mm":
             assert name.endswith("_mm"), path
         if field.unit == "Pa":
@@ -122,3 +124,18 @@ def test_schema_command_prints_sorted_json_and_writes_atomically(tmp_path):
     res = runner.invoke(main, ["schema", "-o", str(out)])
     assert res.exit_code == 0 and out.read_text() == dumps(json_schema())
     assert res.stderr == f"wrote {out}\n"
+
+
+def test_markdown_field_reference_lists_every_field():
+    from pcprint.cli import main
+    from pcprint.spec.schema import field_reference_markdown
+
+    md = field_reference_markdown()
+    rows = [ln for ln in md.splitlines()[2:]]
+    paths = [p for p, _ in iter_fields()]
+    assert [r.split("|")[1].strip().strip("`") for r in rows] == paths
+    assert "| `layers.gap_mm.from` | a number in mm, > 0 | mm | required |" in md
+    assert "| `mesh.chord_tolerance_mm` | a number in mm, > 0 | mm | `0.005` |" in md
+    assert "| `model.core.series_stiffness_n_per_m` | a number in N/m, > 0 or null | N/m | null |" in md
+    res = CliRunner().invoke(main, ["schema", "--format", "markdown"])
+    assert res.exit_code == 0 and res.stdout == md

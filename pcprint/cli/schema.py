@@ -16,13 +16,27 @@ from pcprint.cli.common import guard, info
     help="Write the schema to this file (atomically) instead of stdout, "
     "e.g. docs/spec.schema.json.",
 )
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["json", "markdown"]),
+    default="json",
+    show_default=True,
+    help="json: the JSON Schema (sorted keys); markdown: a table of every field with its "
+    "type, unit, default and description.",
+)
 @guard
-def command(output: str | None) -> None:
-    """Print the JSON Schema of the spec format (sorted keys)."""
+def command(output: str | None, fmt: str) -> None:
+    """Print the JSON Schema of the spec format (sorted keys), or a field reference."""
     from pcprint import spec
     from pcprint.io.jsonio import dumps
 
-    text = dumps(spec.json_schema())
+    if fmt == "markdown":
+        from pcprint.spec.schema import field_reference_markdown
+
+        text = field_reference_markdown()
+    else:
+        text = dumps(spec.json_schema())
     if output:
         from pcprint.io.atomic import atomic_write
 

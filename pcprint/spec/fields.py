@@ -427,13 +427,14 @@ def suggest(key: str, names: Sequence[str], path: str) -> str:
 class Profile(Type):
     """A number, or a linear profile ``{from: a, to: b}`` across the layers of a shorthand."""
 
-    __slots__ = ("number",)
+    __slots__ = ("number", "unit")
+    _defaults = {"unit": None}
 
     def _block(self) -> Block:
         return Block(
             (
-                Field("from", self.number, "Value for layer 1 (innermost)."),
-                Field("to", self.number, "Value for the last layer (outermost)."),
+                Field("from", self.number, "Value for layer 1 (innermost).", self.unit),
+                Field("to", self.number, "Value for the last layer (outermost).", self.unit),
             )
         )
 
@@ -553,8 +554,8 @@ _LAYER_FIELDS = (
 _LAYER_SHORTHAND = Block(
     (
         Field("count", Integer(ge=1, le=MAX_LAYERS), "Number of identical or graded layers."),
-        Field("gap_mm", Profile(POS), "Fluid gap width: one value for every layer, or {from, to} graded linearly from layer 1 to the last.", "mm"),
-        Field("wall_mm", Profile(POS), "Lamella thickness: one value for every layer, or {from, to} graded linearly from layer 1 to the last.", "mm"),
+        Field("gap_mm", Profile(POS, "mm"), "Fluid gap width: one value for every layer, or {from, to} graded linearly from layer 1 to the last.", "mm"),
+        Field("wall_mm", Profile(POS, "mm"), "Lamella thickness: one value for every layer, or {from, to} graded linearly from layer 1 to the last.", "mm"),
     )
 )
 

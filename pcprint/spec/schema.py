@@ -24,3 +24,54 @@ def json_schema() -> dict[str, Any]:
     # Cross-field rule (also enforced by the loader): a matrix only without ties.
     out["allOf"] = [{"if": {"required": ["matrix"]}, "then": {"properties": {"ties": {"const": "none"}}}}]
     return out
+
+
+def _default_text(field) -> str:
+    from pcprint.spec.fields import FILL, OMIT, REQUIRED, STEM
+
+    d = field.default
+    if d is REQUIRED:
+        return "required"
+    if d is OMIT:
+        return "optional"
+    if d is FILL:
+        return "defaults below"
+    if d is STEM:
+        return "file stem"
+    if d is None:
+        return "null"
+    if isinstance(d, bool):
+        return "true" if d else "false"
+    if isinstance(d, str):
+        return f"`{d}`" if d else '`""`'
+    return f"`{d:g}`" if isinstance(d, float) else f"`{d}`"
+
+
+def field_rows() -> list[dict[str, str]]:
+    """One row per field of the table (``layers.N.*`` for list items), for references."""
+    from pcprint.spec.fields import iter_fields
+
+    return [
+        {
+            "path": path,
+            "type": f.expected(),
+            "unit": f.unit or "",
+            "default": _default_text(f),
+            "description": f.description,
+        }
+        for path, f in iter_fields()
+    ]
+
+
+def field_reference_markdown() -> str:
+    """The spec format as a markdown table (for the README), generated from the field table."""
+
+    def cell(s: str) -> str:
+        return s.replace("|", "\\|").replace("\n", " ")
+
+    lines = ["| field | type | unit | default | description |", "|---|---|---|---|---|"]
+    for r in field_rows():
+        lines.append(
+            f"| `{r['path']}` | {cell(r['type'])} | {cell(r['unit'])} | {cell(r['default'])} | {cell(r['description'])} |"
+        )
+    return "\n".join(lines) + "\n"
