@@ -249,3 +249,54 @@ def test_form3_profile_is_data_only():
     r = run_checks(make_design(3, wall_mm=0.3), printer="form3")
     assert r.printer == "form3" and r.fired() == set()  # Form 3 walls go down to 0.2 mm
     assert run_checks(make_design(3, wall_mm=0.3)).fired() == {"wall.lamella_min"}
+
+
+# ---- property: the findings agree with the numbers, for any design ----------------------
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    layers=st.lists(
+        st.tuples(st.floats(0.05, 25.0), st.floats(0.05, 3.0)), min_size=1, max_size=8
+    ),
+    tie_d=st.one_of(st.none(), st.floats(0.1, 2.0)),
+    per_ring=st.integers(1, 9),
+    bore=st.floats(0.0, 7.5),
+    cap=st.floats(0.1, 3.0),
+)
+def test_findings_agree_with_limits(layers, tie_d, per_ring, bore, cap):
+    from pcprint.io.jsonio import dumps
+
+    design = make_design(
+        len(layers),
+        gap_mm=[g for g, _ in layers],
+        wall_mm=[w for _, w in layers],
+        bore_diameter_mm=bore,
+        end_cap_mm=cap,
+        ties=None if tie_d is None else TieLayout(per_ring=per_ring, rings=3, diameter_mm=tie_d),
+    )
+    r = run_checks(design)
+    fired = r.fired()
+    by_rule = {}
+    for f in r.findings:
+        by_rule.setdefault(f.rule_id, []).append(f)
+    thin = [i for i, (_, w) in enumerate(layers) if below(w, 0.4)]
+    assert [f.path for f in by_rule.get("wall.lamella_min", [])] == [f"layers.{i}.wall_mm" for i in thin]
+    narrow = [i for i, (g, _) in enumerate(layers) if below(g, 1.0)]
+    assert [f.path for f in by_rule.get("gap.sealed_min", [])] == [f"layers.{i}.gap_mm" for i in narrow]
+    band = [i for i, (g, _) in enumerate(layers) if not below(g, 1.0) and below(g, 1.5)]
+    assert [f.path for f in by_rule.get("gap.sealed_warn", [])] == [f"layers.{i}.gap_mm" for i in band]
+    assert ("wall.end_cap_min" in fired) == below(cap, 0.4)
+    assert ("bore.hole_min" in fired) == (bore > 0 and below(bore, 0.8))
+    assert ("ties.missing" in fired) == (tie_d is None)
+    assert ("ties.load_direction" in fired) == (tie_d is not None and per_ring in (1, 2, 4))
+    assert ("cavity.ceiling_bridge" in fired) == any(above(g, 21.0) for g, _ in layers)
+    for f in r.findings:
+        assert f.severity == RULES[f.rule_id].severity and f.message
+        if f.measured is not None and f.limit is not None and f.severity == "error" and f.rule_id != "build.volume":
+            # errors for minimum rules sit below their limit, maximum rules above it
+            assert f.measured != f.limit
+    assert r.exit_code == (1 if r.errors else 0)
+    dumps(r.to_dict())  # always serialisable (no NaN, no objects)
