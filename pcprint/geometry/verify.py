@@ -45,7 +45,12 @@ def _radial_extent(comp) -> tuple[float, float, float, float]:
 
 
 def cavity_volume_bound(
-    design: Design, layer_index: int, segments: dict[float, int], surface_area_mm2: float, kernel_tol_mm: float
+    design: Design,
+    layer_index: int,
+    segments: dict[float, int],
+    surface_area_mm2: float,
+    kernel_tol_mm: float,
+    analytic: list[dict[str, Any]] | None = None,
 ) -> tuple[float, float]:
     """(expected mesh volume, bound) for one cavity, from the segment counts.
 
@@ -68,7 +73,7 @@ def cavity_volume_bound(
     n_a, n_b = segments[r_a], segments[r_b]
     span = design.cavity_span_mm
     annulus_poly = math.pi * span * (r_b**2 * polygon_factor(n_b) - r_a**2 * polygon_factor(n_a))
-    cav = cavity_analytic(design)[layer_index]
+    cav = (analytic if analytic is not None else cavity_analytic(design))[layer_index]
     expected = annulus_poly - cav["ties"] * cav["tie_volume_mm3"]
     bound = kernel_tol_mm * surface_area_mm2
     if cav["ties"]:
@@ -185,7 +190,7 @@ def verify_part(design: Design, part) -> None:
     for g, layer in enumerate(design.layers):
         hole = holes[assigned[layer.number][0]]
         measured = -hole.volume()
-        expected, bound = cavity_volume_bound(design, g, segs, hole.surface_area(), kernel_tol)
+        expected, bound = cavity_volume_bound(design, g, segs, hole.surface_area(), kernel_tol, analytic)
         exact = analytic[g]["analytic_mm3"]
         if not abs(measured - expected) <= bound:
             raise GeometryError(
