@@ -27,7 +27,7 @@ from pcprint.errors import SpecError
 from pcprint.spec import feasibility
 from pcprint.spec.fields import SPEC, Ctx, Version
 from pcprint.spec.overrides import apply_overrides
-from pcprint.spec.presets import find_preset, looks_like_file, preset_names
+from pcprint.spec.presets import find_preset, looks_like_file, preset_hint
 from pcprint.spec.yamltree import Tree, error, join, parse_tree, read_text
 
 
@@ -49,23 +49,13 @@ def load_design(ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[s
     else:
         found = find_preset(ref, preset_dirs)
         if found is None:
-            raise SpecError("neither a file nor a preset", file=ref, expected=_preset_hint(ref, preset_dirs))
+            raise SpecError("neither a file nor a preset", file=ref, expected=preset_hint(ref, preset_dirs))
         path = str(found)
         text = read_text(path)
     return parse_design(text, path, overrides)
 
 
-def _preset_hint(ref: str, preset_dirs: Sequence[str]) -> str:
-    import difflib
-
-    names = preset_names(preset_dirs)
-    if not names:
-        return "a spec file path or a preset name; no presets found"
-    close = difflib.get_close_matches(ref, names, n=3, cutoff=0.5)
-    listing = ", ".join(names)
-    if close:
-        return f"did you mean {' or '.join(repr(c) for c in close)}? presets: {listing}"
-    return f"a spec file path or one of the presets: {listing}"
+_preset_hint = preset_hint  # old private name (pcprint.library uses it)
 
 
 def parse_design(text: str, filename: str, overrides: Sequence[str] = ()) -> Design:

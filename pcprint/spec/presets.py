@@ -54,6 +54,20 @@ def preset_names(preset_dirs: Sequence[str | Path] = ()) -> list[str]:
     return [p.stem for p in list_preset_paths(preset_dirs)]
 
 
+def preset_hint(ref: str, preset_dirs: Sequence[str | Path] = ()) -> str:
+    """The '(expected ...)' text for an unknown preset: close names, then every name."""
+    import difflib
+
+    names = preset_names(preset_dirs)
+    if not names:
+        return "a spec file path or a preset name; no presets found"
+    close = difflib.get_close_matches(ref, names, n=3, cutoff=0.5)
+    listing = ", ".join(names)
+    if close:
+        return f"did you mean {' or '.join(repr(c) for c in close)}? presets: {listing}"
+    return f"a spec file path or one of the presets: {listing}"
+
+
 def looks_like_file(ref: str) -> bool:
     """A ref is a file if it exists, has a YAML suffix, or contains a path separator."""
     import os
