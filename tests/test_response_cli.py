@@ -148,3 +148,13 @@ def test_help_documents_options_and_exit_codes(tmp_path):
         assert "Exit codes" in res.output
     assert "--phase" in run("response", "--help", cwd=tmp_path).output
     assert "--vary" in run("sweep", "--help", cwd=tmp_path).output
+
+
+def test_paper_formulas_are_labelled_in_the_summary_and_the_report(tmp_path):
+    res = run("response", "3layer", "--set", "model.formulas=paper", "--json", *GRID, cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    assert "NOTE: the paper's printed formulas" in res.stderr
+    model = json.loads(res.stdout)[0]["model"]
+    assert model["formulas"] == "paper" and "comparison only" in model["label"]
+    default = json.loads(run("response", "3layer", "--json", *GRID, cwd=tmp_path).stdout)[0]
+    assert default["model"]["formulas"] == "corrected"

@@ -53,6 +53,9 @@ def summary_lines(reports: list[dict]) -> list[str]:
         )
         for res in r["resonances"]:
             rows.append(f"{'':<14} resonance {res['f_n_hz']:.4g} Hz, zeta {res['zeta']:.3g}")
+        if rep.get("model", {}).get("formulas") == "paper":
+            rows.append(f"{'':<14} NOTE: the paper's printed formulas (R, H for R^2, H^3): "
+                        "dimensionally inconsistent, comparison only")
     rows.append(f"reference: {reports[0]['response']['reference']}" if reports else "")
     return rows
 
