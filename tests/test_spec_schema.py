@@ -139,3 +139,21 @@ def test_markdown_field_reference_lists_every_field():
     assert "| `model.core.series_stiffness_n_per_m` | a number in N/m, > 0 or null | N/m | null |" in md
     res = CliRunner().invoke(main, ["schema", "--format", "markdown"])
     assert res.exit_code == 0 and res.stdout == md
+
+
+def test_schema_defaults_are_what_the_loader_fills_in():
+    from pcprint.spec import parse_design
+    from pcprint.spec.fields import _Marker
+
+    spec = parse_design(MINI, "t.yaml").spec
+    checked = 0
+    for path, field in iter_fields():
+        if isinstance(field.default, _Marker) or ".N." in path or path.startswith(("layers.", "meta.", "expect.")):
+            continue
+        node = spec
+        for part in path.split("."):
+            node = node[part]
+        assert node == field.default and type(node) is type(field.default), path
+        assert _schema_node(json_schema(), path)["default"] == field.default
+        checked += 1
+    assert checked >= 20
