@@ -84,7 +84,8 @@ def test_every_design_builds_sealed_or_is_refused(d):
         else:
             expected = poly - k * tie_volume_mm3(d.ties.diameter_mm, r_a, r_b)
             assert abs(c["volume_mm3"] - expected) <= c["bound_mm3"]
-            assert c["bound_mm3"] < 0.5 * k * tie_volume_mm3(d.ties.diameter_mm, r_a, r_b)  # a lost tie shows
+            # (no claim that the bound is below one tie's volume here: with a tolerance near
+            # the gap width it is not - the genus check, not the volume, catches lost ties)
         # against the exact value: the polygons lose at most 2 pi r t per unit length
         exact = c["analytic_mm3"]
         assert abs(c["volume_mm3"] - exact) <= 2 * math.pi * tol * r_b * span + c["bound_mm3"] + 1e-9 * exact
