@@ -10,6 +10,22 @@ already.
 
 Conventions (model.md section 3) come from :class:`pcprint.design.ModelOptions`; each
 design in a batch may use its own options.
+
+Choices model.md leaves open, and where this module goes beyond it:
+
+* ``area: common`` uses one area for every element, the outer lamella's 2 pi R_N L
+  (any common choice gives the same T); the core's A_c becomes it too, and the
+  tie-derived K_M keeps its stiffness per area (K_M / A of its own layer).
+* ``radius: gap_mid`` moves B, K_M and the fluid inertance M_f (the fluid elements) to
+  the gap mid-radius; K_L and M stay on the lamella mid-surface.
+* ``formulas: paper`` changes only K_L (R for R^2) and B (H for H^3); the paper gives no
+  core formulas, so the core is the same tube in both variants.
+* ties present *and* a matrix modulus: the ties are used (the matrix is for designs
+  without ties) and the derivation string says so.
+* ``lamella_mass: node`` on the outer lamella has no effect: its displacement is the
+  input X_N.
+* the axial membrane term of the core uses the same F factor with R_m = (a + b) / 2
+  and the core's wall b - a as its thickness (model.md section 4).
 """
 
 from __future__ import annotations
@@ -395,7 +411,8 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
     # lamella's (any common choice gives the same T, model.md section 3).
     A_common = 2.0 * math.pi * R_lam[:, -1] * L  # (D,)
     A_lam = np.where(common_area[:, None], A_common[:, None], 2.0 * math.pi * R_lam * Lc)
-    A_fl = np.where(common_area[:, None], A_common[:, None], 2.0 * math.pi * R_fl * Lc)
+    A_fl_own = 2.0 * math.pi * R_fl * Lc
+    A_fl = np.where(common_area[:, None], A_common[:, None], A_fl_own)
     F_lam = _f_factor(Lc, R_lam)
     F_fl = _f_factor(Lc, R_fl)
     E = v["E"][:, None]
@@ -451,7 +468,9 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
     k_tie = np.where(has_ties[:, None], E * math.pi * v["tie_d"][:, None] ** 2 / (4.0 * H), 0.0)
     K_M = np.where(
         has_ties[:, None],
-        4.0 * k_tie * tie_sum,
+        # the ties give a modal stiffness on the layer's own area; with `area: common`
+        # it is carried over as the same stiffness per area (K_M/A), like every element
+        4.0 * k_tie * tie_sum * (A_fl / A_fl_own),
         np.where(has_matrix[:, None], v["E_M"][:, None] * A_fl / H, 0.0),
     )
 

@@ -9,6 +9,23 @@ The -3 dB point follows the bandwidth contract of python-control: a stated refer
 -3.0103 dB = 1/sqrt(2)), a bracket on the log grid, then bisection in log frequency to
 ``CORNER_RTOL``. The refinement is plain numpy on purpose: ``import scipy.optimize``
 would add 0.3 s to every ``pcprint build``.
+
+Definitions (where model.md leaves room):
+
+* ``corner_hz``: the lowest grid interval where |T| goes from below 1/sqrt(2) to at or
+  above it, refined; None when |T| never rises through it on the grid (including a
+  design that already passes at f_min, e.g. very stiff ties on a soft core).
+* ``upper_corner_hz``: the first fall back below 1/sqrt(2) above the corner (or above
+  f_min when the design already passes there); None when there is none on the grid. A
+  lightly damped resonance can lift |T| above the level again after it; the peak is
+  still reported.
+* ``peak_hz`` / ``peak_db``: the grid maximum refined by golden-section search in log f,
+  and also searched around every resonance (a sharp one can peak between grid points);
+  ``peak_at_grid_edge`` when the maximum is at an end of the grid (then not refined).
+* ``static_db``: the closed form at f = 0 (:func:`pcprint.physics.network.static_transmittance`),
+  None when it is 0 (no ties and no matrix).
+* ``resonances``: poles of the network with the outer lamella held whose damping ratio
+  is below ``RESONANCE_ZETA_MAX`` (0.2), one per conjugate pair, by frequency.
 """
 
 from __future__ import annotations
