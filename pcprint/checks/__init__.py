@@ -4,6 +4,26 @@
 ``part`` (a built :class:`pcprint.geometry.Part`, or a bare manifold3d.Manifold) is
 given, every mesh rule, against a printer profile (``printer``: a name or a
 :class:`~pcprint.printers.PrinterProfile`; default ``design.printer``).
+
+Decisions where the issue or the reference leaves room (each is also on its rule):
+
+* A value exactly at a limit passes; comparisons allow a relative 1e-9
+  (:data:`REL_TOL`), so YAML's 0.4 against a 0.4 limit passes and 0.39999 fails.
+  Mesh measurements get one chord tolerance of slack (a polygon lies inside its circle).
+* No ties (with or without ``matrix``) is a *warning* (``ties.missing``): the part
+  prints, held by its end caps, but its K_M is 0; a matrix is physics only.
+* No resin named: the layer height is checked against the union of every resin's
+  allowed heights (``print.layer_height``); an unknown resin code is an error
+  (``print.resin_known``). A profile without a resin table (form3) skips both.
+* Axial sizes on the layer grid: ``length_mm`` and ``end_cap_mm`` (tie-ring heights
+  are the centres of horizontal cylinders, not layer boundaries, so they are not checked).
+* Cavity ceilings: an axis-vertical ceiling is supported on both edges, so the
+  bridge rule is the error (``cavity.ceiling_bridge``); its half-width against the
+  unsupported-overhang length is a *warning* (``cavity.ceiling_overhang``).
+* In-plane features vs the laser spot: two rules, ``inplane.spot_min`` (error, < 1
+  spot) and ``inplane.spot_warn`` (warning, 1-2 spots), so each has one severity.
+* ``z_overcure_allowance`` is carried in the profile (value, source, confidence) for
+  the physics/report; no rule uses it, since no published number makes it a limit.
 """
 
 from __future__ import annotations
