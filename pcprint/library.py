@@ -102,10 +102,9 @@ def list_presets(preset_dirs: Sequence[str] = ()) -> list[dict[str, Any]]:
 def preset_path(name: str, preset_dirs: Sequence[str] = ()) -> Path:
     """The file a preset name resolves to (exit 2 with a did-you-mean when unknown)."""
     from pcprint.errors import SpecError
-    from pcprint.spec.loader import _preset_hint  # the loader's own did-you-mean, reused
-    from pcprint.spec.presets import find_preset
+    from pcprint.spec.presets import find_preset, preset_hint  # the loader's own did-you-mean
 
     found = find_preset(name, tuple(preset_dirs))
     if found is None:
-        raise SpecError("not a preset", file=name, expected=_preset_hint(name, tuple(preset_dirs)))
+        raise SpecError("not a preset", file=name, expected=preset_hint(name, tuple(preset_dirs)))
     return Path(found)
