@@ -467,3 +467,13 @@ def test_physics_path_imports_no_heavy_modules():
     root = Path(__file__).resolve().parent.parent
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=root, check=True)
     assert out.stdout.strip() == "[]"
+
+
+@FAST
+@given(designs())
+def test_locked_fluid_limit_is_the_reference_level_one(d):
+    """The reference of the -3 dB point: as the fluid locks (mu -> inf) every series
+    branch becomes rigid and T -> 1 at any frequency above zero."""
+    locked = dataclasses.replace(d, fluid=Fluid(1e12, 1100.0))
+    t = respond(locked, frequency_grid(10.0, 1e4, 20)).transmittance
+    np.testing.assert_allclose(t, 1.0, atol=1e-3)
