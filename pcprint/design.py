@@ -235,6 +235,7 @@ def make_layers(core_radius_mm: float, gaps_walls: list[tuple[float, float]]) ->
     layers = []
     r = core_radius_mm
     for i, (gap, wall) in enumerate(gaps_walls):
-        layers.append(Layer(number=i + 1, gap_mm=gap, wall_mm=wall, gap_inner_radius_mm=r))
-        r += gap + wall
+        layer = Layer(number=i + 1, gap_mm=gap, wall_mm=wall, gap_inner_radius_mm=r)
+        layers.append(layer)
+        r = layer.wall_outer_radius_mm  # exactly the previous surface, no re-summed rounding
     return tuple(layers)
