@@ -196,3 +196,32 @@ def test_rules_command_lists_every_rule():
     assert all(rid in text for rid in RULES)
     assert invoke("rules", "--printer", "form3", "--json").exit_code == 0
     assert invoke("rules", "--printer", "nope").exit_code == 2
+
+
+def test_could_not_finish_is_exit_3_and_others_still_checked(files, monkeypatch):
+    from pcprint import api
+    from pcprint.errors import GeometryError
+
+    real_build = api.build
+
+    def flaky(design):
+        if design.name == "thin":
+            raise GeometryError("cavities", "2 sealed cavities found, expected 3")
+        return real_build(design)
+
+    monkeypatch.setattr(api, "build", flaky)
+    r = invoke("check", "good.yaml", "thin.yaml", "--json")
+    assert r.exit_code == 3
+    good, thin = json.loads(r.stdout)
+    assert good["exit_code"] == 0 and good["drc"]["mesh_checked"] is True
+    assert thin["exit_code"] == 3 and thin["drc"] is None
+    assert thin["error"]["message"] == "geometry verification failed at stage 'cavities': 2 sealed cavities found, expected 3"
+
+
+def test_finding_lines_for_one_result(files):
+    from pcprint import api
+    from pcprint.io.drc_formats import finding_lines
+
+    design = api.load("thin.yaml")
+    lines = finding_lines(api.check(design))
+    assert lines[0].startswith("thin.yaml:9:26: error wall.lamella_min: lamella of layer 2 is 0.3 mm thick")

@@ -222,3 +222,17 @@ def test_mesh_rules_on_real_presets_geometry_pass():
         d = make_design(n)
         r = run_checks(d, real(d))
         assert r.fired() == set(), n
+
+
+def test_dense_ties_still_measured():
+    # 14 rings of 24 ties, 1 mm thick: every one of the 12 x 12 standard rays would hit
+    # a tie, so the check samples 4x more heights and measures between the rings
+    d = make_design(1, ties=TieLayout(per_ring=24, rings=14, diameter_mm=1.0))
+    from pcprint.checks.registry import Context
+    from pcprint.checks.mesh_rules import _analysis
+    from pcprint.printers import load_profile
+
+    part = real(d)
+    a = _analysis(Context(d, load_profile("form2"), part))
+    assert len(a.radial) >= 12
+    assert run_checks(d, part).fired() == set()

@@ -226,6 +226,11 @@ def _analysis(ctx: Context) -> Analysis:
         heights, angles = _ray_heights(d), _ray_angles()
         ties = _ties(ctx)
         clear = _tie_clear_mask(ties, angles, heights, margin)
+        if clear.sum() < N_ANGLES and d.layers:
+            # ties so dense that few rays pass between them: sample 4x more heights
+            z0, z1 = d.cavity_z_mm
+            heights = [z0 + (z1 - z0) * (k + 0.5) / (4 * N_HEIGHTS) for k in range(4 * N_HEIGHTS)]
+            clear = _tie_clear_mask(ties, angles, heights, margin)
         wall_ranges = [(lo, hi) for _, _, lo, hi in _expected_walls(d)]
         gap_ranges = [(l.gap_inner_radius_mm, l.gap_outer_radius_mm) for l in d.layers]
         for iz, z in enumerate(heights):
@@ -462,6 +467,9 @@ def wall_thickness(ctx: Context) -> Iterator[Finding]:
     d = ctx.design
     lim = ctx.lim("wall_supported_min")
     slack = d.mesh.chord_tolerance_mm
+    if not a.radial and _expected_walls(d):
+        yield Finding(message="no radial ray passes between the ties: wall thickness could not be measured")
+        return
     for w, (path, what, lo, hi) in enumerate(_expected_walls(d)):
         worst = None
         for ray in a.radial:

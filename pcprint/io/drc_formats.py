@@ -75,6 +75,14 @@ def text_lines(checks: Sequence[SpecCheck], per_rule: int | None = TEXT_PER_RULE
     return out
 
 
+def finding_lines(result, file: str | None = None, per_rule: int | None = TEXT_PER_RULE) -> list[str]:
+    """:func:`text_lines` for one CheckResult (e.g. ``pcprint build`` explaining a refusal)."""
+    from pcprint.checks.batch import display_path
+
+    shown = display_path(file or result.source) or result.design_name
+    return text_lines([SpecCheck(shown, shown, result.design_name, result, None, result.exit_code)], per_rule)
+
+
 def summary_line(c: SpecCheck) -> str:
     if c.result is None:
         return f"{c.file or c.spec}: not checked (exit {c.exit_code})"
