@@ -213,3 +213,14 @@ def test_extra_preset_folder_shadows_builtin(extra_dir, how, tmp_path):
     res = _run("presets", "copy", "mine", str(dest), *args, env=env)
     assert res.exit_code == 0, res.output
     assert "name: copied" in dest.read_text()
+
+
+def test_broken_preset_in_extra_folder_is_one_line_exit_2(tmp_path):
+    d = tmp_path / "broken"
+    d.mkdir()
+    (d / "oops.yaml").write_text("pcprint: 1\nlength_mm: [1, 2\n")
+    res = _run("presets", "list", "--preset-dir", str(d))
+    assert res.exit_code == 2
+    assert res.stderr.startswith(f"Error: {d / 'oops.yaml'}:")
+    assert len(res.stderr.splitlines()) == 1 and "Traceback" not in res.output
+    assert res.stdout == ""
