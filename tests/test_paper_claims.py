@@ -143,10 +143,11 @@ def test_removing_ties_changes_the_low_frequency_level_printed(source):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="paper: removing the matrix has 'no significant effect' in the functional range. "
-    "Not so for the printed designs with the library's 0.8 mm ties under the defaults: "
-    "|dB difference| is 3.5 dB (2 layers) / 3.0 dB (3 layers) at 100 Hz and ~20 dB at 10 Hz, "
-    "and the -3 dB point moves 1164 -> 1069 Hz and 1270 -> 1188 Hz. (The biological design "
+    reason="paper: removing the interlamellar matrix (for a printed part: its ties) has 'no "
+    "significant effect' in the functional range. Not so for the printed designs with the "
+    "library's 0.8 mm ties under the defaults: the level changes by 28.6/30.5 dB at 5 Hz, "
+    "20.9/20.0 dB at 10 Hz, 3.5/3.0 dB at 100 Hz and 0.6/0.5 dB at 1 kHz (2/3 layers), and "
+    "the -3 dB point moves 1164 -> 1069 Hz and 1270 -> 1188 Hz. (The biological design "
     "does satisfy it: 0.004 dB above 5 Hz.)",
 )
 def test_paper_claim_ties_no_significant_effect_in_5hz_1khz_printed():
