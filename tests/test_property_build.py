@@ -66,7 +66,7 @@ def test_every_design_builds_sealed_or_is_refused(d):
     n = len(d.layers)
     event("built " + ("with ties" if d.ties else "without ties") + (" >20 layers" if n > 20 else ""))
     assert g["bodies"] == 1 and g["cavities"] == n and len(part.cavities) == n
-    assert g["triangles"] <= d.mesh.max_triangles
+    assert g["triangles"] <= part.estimated_triangles <= d.mesh.max_triangles  # the estimate is an upper bound
     ties = d.tie_positions()
     assert g["genus"] == (1 if d.has_bore else 0) + len(ties) == part.manifold.genus()
     tol = d.mesh.chord_tolerance_mm
