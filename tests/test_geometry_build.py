@@ -290,3 +290,32 @@ def test_report_fluid_block_uses_the_mesh():
     assert f["measured_mm3"] == pytest.approx(sum(c["volume_mm3"] for c in rep["cavities"]), rel=1e-15)
     assert f["total_mm3"] == f["measured_mm3"]
     assert f["total_mm3"] == pytest.approx(f["analytic_mm3"], rel=1e-3)
+
+
+def test_blocked_axis_with_intact_topology_is_caught_by_the_bore_stage():
+    import manifold3d as m3d
+
+    d = make_design(2, ties=None)
+    part = build_part(d)
+    # a plate welded across the bore, pierced off-axis: the bore stays a through hole
+    # (genus unchanged) but is no longer open along the axis
+    plate = m3d.Manifold.cylinder(0.5, 1.6, circular_segments=64) - m3d.Manifold.cylinder(
+        2.0, 0.3, circular_segments=16
+    ).translate((1.0, 0.0, -0.5))
+    part.manifold = part.manifold + plate.translate((0, 0, 10))
+    with pytest.raises(GeometryError) as exc:
+        verify_part(d, part)
+    assert exc.value.stage == "bore"
+    assert "the bore is not open end to end" in exc.value.message
+
+
+def test_ties_of_the_wrong_size_are_caught_by_the_volume_stage():
+    from dataclasses import replace
+
+    d = make_design(2)
+    part = build_part(d)  # 0.8 mm ties
+    claimed = replace(d, ties=TieLayout(per_ring=8, rings=3, diameter_mm=0.7))
+    with pytest.raises(GeometryError) as exc:
+        verify_part(claimed, part)
+    assert exc.value.stage == "volume"
+    assert exc.value.message.startswith("layer 1's cavity is ")

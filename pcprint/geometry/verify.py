@@ -24,6 +24,7 @@ import numpy as np
 from pcprint.design import Design
 from pcprint.errors import GeometryError
 from pcprint.geometry.analytic import cavity_analytic, polygon_factor, sagitta_mm
+from pcprint.geometry.build import segment_table
 
 #: manifold3d's CrossSection (Clipper2) rounds coordinates to 8 decimals: a vertex moves
 #: by up to sqrt(2)/2 * 1e-8 mm.
@@ -108,7 +109,8 @@ def verify_part(design: Design, part) -> None:
 
     # ---- cavities: one per layer, identified by radius -----------------------------------------
     n_layers = len(design.layers)
-    segs = part.segments
+    # what the design implies (not what the part says it used): an independent expectation
+    segs = segment_table(design)
     extents = [_radial_extent(h) for h in holes]
     z0, z1 = design.cavity_z_mm
     assigned: dict[int, list[int]] = {layer.number: [] for layer in design.layers}
