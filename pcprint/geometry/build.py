@@ -1,18 +1,25 @@
 """Design -> printable solid with manifold3d.
 
-Why cylinders and not one revolved half-section (issue 2 suggests ``revolve``):
-``Manifold.revolve`` takes a single segment count for the whole section, so every circle
-would get the count the outermost one needs. Built from cylinders, each radius gets its
-own count at the same chord tolerance, which is both more faithful (every surface is
-within the tolerance) and much lighter (the inner circles and the ties need far fewer
-segments). The solid is::
+Deviation from issue 2 / the brief, and why: not one revolved half-section, and not a
+batch of cylinder booleans either.
 
-    outer cylinder - bore (longer than the part) - one annular tube per layer
-        (outer-radius cylinder minus a taller inner-radius cylinder: no coplanar faces)
+* ``Manifold.revolve`` takes one segment count for the whole section, so every circle
+  (and every tie) would get the count the outermost circle needs. Here each radius gets
+  its own count at the same chord tolerance (:func:`segment_table`): every surface is
+  within the tolerance, and the inner circles and the ties need far fewer segments.
+* Cylinder booleans (outer - bore - one tube per layer, each tube a cylinder minus a
+  taller one) do that too, but the kernel is slow with dozens of nested operands whose
+  bounding boxes all overlap (~1 s for 60 layers). Instead two sections are drawn as
+  inscribed polygons and extruded once each: the cap section (outside minus bore) over
+  the whole length, and the cavity section (every gap as an annulus, even-odd) over the
+  cavity span. The body is ONE boolean, ``outer - cavities``, with no coplanar faces
+  (the cavities end inside the caps, the bore runs through the caps).
+* The ties (radial cylinders with their own segment count, sunk min(d/2, half the wall)
+  into both walls) are unioned among themselves with one ``batch_boolean(Add)`` and then
+  with the body: about twice as fast as one batch over the body and all ties.
 
-as one ``batch_boolean(Subtract)``, then every tie (a radial cylinder with its own
-segment count, sunk into both walls) as one ``batch_boolean(Add)``. Segment counts are
-always passed explicitly; the module-level setters of manifold3d are global state.
+Segment counts are always passed explicitly; manifold3d's module-level setters are
+global state and are never called.
 """
 
 from __future__ import annotations
@@ -25,7 +32,7 @@ import numpy as np
 
 from pcprint.design import Design
 from pcprint.errors import GeometryError, SpecError
-from pcprint.geometry.analytic import sagitta_mm, segments_for_radius
+from pcprint.geometry.analytic import segments_for_radius
 
 # Triangle-count estimate (see estimate_triangles): every circular surface of n segments
 # costs 2n side triangles plus its share of the two annular caps (n each); a tie of n
@@ -320,6 +327,3 @@ def build_part(design: Design) -> Part:
         solid = _check_status(solid + Manifold.batch_boolean(placed, Op.Add), "kernel")
     return Part(design=design, manifold=solid, segments=segments, estimated_triangles=estimate)
 
-
-def max_sagitta_mm(segments: dict[float, int]) -> float:
-    return max(sagitta_mm(r, n) for r, n in segments.items())
