@@ -42,7 +42,7 @@ def test_default_outputs_stl_and_report(tmp_path):
     assert [c["layer"] for c in rep["cavities"]] == [1]
     assert rep["fluid"]["basis"] == "mesh"
     assert res.stdout == ""  # data only with --json
-    assert re.match(r"minimal: 1 body, 1 sealed cavities, fluid [0-9.]+ mL, resin [0-9.]+ mL, [0-9,]+ triangles\n"
+    assert re.match(r"minimal: 1 body, 1 sealed cavity, fluid [0-9.]+ mL, resin [0-9.]+ mL, [0-9,]+ triangles\n"
                     r"wrote out/minimal.stl, out/minimal.json\n$", res.stderr)
 
 

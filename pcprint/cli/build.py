@@ -102,7 +102,8 @@ def command(spec_ref, output, json_out, report_path, fluid_out, overrides, prese
 
     g, fl = report["geometry"], report["fluid"]
     info(
-        f"{design.name}: {g['bodies']} body, {g['cavities']} sealed cavities, fluid {fl['total_ml']:.4g} mL, "
+        f"{design.name}: {g['bodies']} body, {g['cavities']} sealed {'cavity' if g['cavities'] == 1 else 'cavities'}, "
+        f"fluid {fl['total_ml']:.4g} mL, "
         f"resin {g['resin_ml']:.4g} mL, {g['triangles']:,} triangles"
     )
     info("wrote " + ", ".join(path for path, _ in files))
