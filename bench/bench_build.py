@@ -53,6 +53,31 @@ def timed(cmd: list[str], cwd: str) -> float:
     return dt
 
 
+def stages(spec: str) -> str:
+    """In-process time of each stage of one build (after imports), to see where it goes."""
+    from pcprint import api
+    from pcprint.geometry import build_part, verify_part
+    from pcprint.io.jsonio import dumps
+    from pcprint.io.stl import stl_bytes
+
+    out = []
+    t0 = time.perf_counter()
+    design = api.load(spec)
+    t1 = time.perf_counter()
+    part = build_part(design)
+    part.manifold.num_tri()  # the kernel evaluates lazily
+    t2 = time.perf_counter()
+    verify_part(design, part)
+    t3 = time.perf_counter()
+    stl_bytes(*part.mesh_arrays())
+    t4 = time.perf_counter()
+    dumps(api.report(design, part=part))
+    t5 = time.perf_counter()
+    for name, dt in (("load", t1 - t0), ("build", t2 - t1), ("verify", t3 - t2), ("mesh+STL", t4 - t3), ("report", t5 - t4)):
+        out.append(f"{name} {dt * 1e3:.0f} ms")
+    return ", ".join(out)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("spec", nargs="?", default=str(ROOT / "presets" / "5layer.yaml"))
@@ -72,10 +97,12 @@ def main(argv=None) -> int:
         print(f"bare manifold3d script (5-layer, one segment count): median {mb:.3f} s over {a.repeat}")
         print(f"pcprint build {Path(a.spec).name} (verified, per-radius segments): median {mp:.3f} s over {a.repeat}")
         print(f"ratio pcprint / bare: {mp / mb:.2f}  (target <= 1.5)")
+        print(f"  in-process stages of {Path(a.spec).name}: {stages(a.spec)}")
         if a.stack:
             stack = build_args(a.stack) + ["-o", "stack.stl"]
             ts = [timed(stack, tmp) for _ in range(max(3, a.repeat // 3))]
             print(f"pcprint build {Path(a.stack).name} (60 layers): median {statistics.median(ts):.3f} s over {len(ts)}")
+            print(f"  in-process stages of {Path(a.stack).name}: {stages(a.stack)}")
     return 0
 
 
