@@ -62,6 +62,10 @@ def test_preset_builds_checks_and_predicts_as_its_expect_says(path, tmp_path):
         res = CliRunner().invoke(main, ["build", str(path), "-o", str(out)])
         assert res.exit_code == 1, res.output
         assert "Traceback" not in res.output
+        # the rules that fail are named, with where they are in the spec
+        for rule in spec_check.fired():
+            assert rule in res.stderr
+        assert f"{path.name}:" in res.stderr
         assert not out.exists()
 
 
