@@ -228,3 +228,13 @@ def test_broken_preset_in_extra_folder_is_one_line_exit_2(tmp_path):
     assert res.stderr.startswith(f"Error: {d / 'oops.yaml'}:")
     assert len(res.stderr.splitlines()) == 1 and "Traceback" not in res.output
     assert res.stdout == ""
+
+
+def test_renamed_copy_keeps_comments_and_only_touches_the_top_level_name():
+    from pcprint.cli.presets import renamed_copy
+
+    text = "pcprint: 1\nname: 3layer   # the preset's name\nmeta:\n  name: nested\n"
+    out = renamed_copy(text, "3layer", "mine")
+    assert out.splitlines()[1:] == ["pcprint: 1", "name: mine   # the preset's name", "meta:", "  name: nested"]
+    # no name line: the file stem is the default name, nothing to rewrite
+    assert renamed_copy("pcprint: 1\n", "x", "y").splitlines()[1:] == ["pcprint: 1"]
