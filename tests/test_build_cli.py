@@ -43,7 +43,38 @@ def test_default_outputs_stl_and_report(tmp_path):
     assert rep["fluid"]["basis"] == "mesh"
     assert res.stdout == ""  # data only with --json
     assert re.match(r"minimal: 1 body, 1 sealed cavity, fluid [0-9.]+ mL, resin [0-9.]+ mL, [0-9,]+ triangles\n"
+                    r"-3 dB point [0-9.]+ Hz \(\|T\| = 1 \(locked-fluid limit\); -3 dB = 1/sqrt\(2\)\); "
+                    r"design rules: passed, 0 error\(s\), 0 warning\(s\)\n"
                     r"wrote out/minimal.stl, out/minimal.json\n$", res.stderr)
+
+
+def test_report_carries_model_and_design_rule_check(tmp_path):
+    res = run("3layer", "--json", "-o", "pc.stl", cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    rep = json.loads(res.stdout)
+    # the same numbers `pcprint response` gives: the build report embeds the model
+    assert 1000 < rep["response"]["corner_hz"] < 1600
+    assert {"corner_hz", "reference", "static_db", "peak_db", "peak_hz", "upper_corner_hz", "resonances"} <= set(rep["response"])
+    assert [set(layer) >= {"K_L", "B", "K_M", "M"} for layer in rep["layers"]] == [True] * 3
+    assert rep["drc"]["passed"] is True and rep["drc"]["mesh_checked"] is True
+
+
+def test_rule_errors_refuse_to_write_unless_forced(tmp_path):
+    # 0.3 mm walls break the Form 2 minimum supported wall (0.4 mm): exit 1, nothing written
+    res = run("minimal", "--set", "layers.0.wall_mm=0.3", "-o", "pc.stl", cwd=tmp_path)
+    assert res.exit_code == 1, res.output
+    assert files_under(tmp_path) == []
+    assert "error wall.lamella_min: lamella of layer 1 is 0.3 mm thick" in res.stderr
+    assert res.stderr.rstrip().endswith(
+        "Error: 1 design-rule error(s); nothing written (use --force to write anyway)")
+    forced = run("minimal", "--set", "layers.0.wall_mm=0.3", "-o", "pc.stl", "--force", "--json", cwd=tmp_path)
+    assert forced.exit_code == 0, forced.output
+    assert files_under(tmp_path) == ["pc.stl"]
+    rep = json.loads(forced.stdout)
+    assert rep["drc"]["passed"] is False
+    # the spec rule, and the same thin wall measured on the mesh by the radial ray casts
+    assert sorted(f["rule"] for f in rep["drc"]["findings"] if f["severity"] == "error") == [
+        "mesh.wall_thickness", "wall.lamella_min"]
 
 
 def test_3mf_with_json_on_stdout(tmp_path):

@@ -147,7 +147,7 @@ def test_valid_graded_shorthand_specs_load_with_exact_radii(n, g0, g1, w0, w1, b
             assert lay.gap_mm == (g0 + (g1 - g0) * i / (n - 1) if n > 1 else g0)
             assert lay.wall_mm == (w0 + (w1 - w0) * i / (n - 1) if n > 1 else w0)
             assert lay.gap_inner_radius_mm == r
-            r += lay.gap_mm + lay.wall_mm  # as design.make_layers stacks them
+            r = (r + lay.gap_mm) + lay.wall_mm  # as design.make_layers stacks them (surface by surface)
         assert len(res.layers) == n
     else:  # refused only for a real reason: something too thin for the tolerance, or a bore too wide
         thinnest = min(min(g0, g1, w0, w1), core - bore / 2 if bore else core)

@@ -39,6 +39,28 @@ def _preflight(paths: list[str]) -> None:
             raise OutputError(f"{target} is a directory (expected a file name)")
 
 
+def _drc_summary(result) -> str:
+    state = "passed" if result.passed else "FAILED (written with --force)"
+    return f"{state}, {len(result.errors)} error(s), {len(result.warnings)} warning(s)"
+
+
+def _refuse_on_rule_errors(result, force: bool) -> None:
+    """Print the findings; exit 1 (before anything is written) on rule errors unless forced."""
+    import sys
+
+    from pcprint.io.drc_formats import finding_lines
+
+    if result.passed:
+        return
+    for line in finding_lines(result):
+        info(line)
+    if force:
+        info(f"warning: {len(result.errors)} design-rule error(s); writing anyway (--force)")
+        return
+    info(f"Error: {len(result.errors)} design-rule error(s); nothing written (use --force to write anyway)")
+    sys.exit(1)
+
+
 def _mesh_bytes(ext: str, vertices, faces, design) -> bytes:
     if ext == ".stl":
         from pcprint.io.stl import stl_bytes
@@ -58,14 +80,19 @@ def _mesh_bytes(ext: str, vertices, faces, design) -> bytes:
               help="Also write the JSON report to this file.")
 @click.option("--fluid-out", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Write the trapped fluid (the sealed cavities) as solids, .stl or .3mf; never mixed into the printable file.")
+@click.option("--force", is_flag=True,
+              help="Write the geometry even with design-rule errors (the findings are still reported; exit 0).")
 @spec_options
 @guard
-def command(spec_ref, output, json_out, report_path, fluid_out, overrides, preset_dirs) -> None:
+def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides, preset_dirs) -> None:
     """Build SPEC (a spec file or a preset name) into a sealed-cavity solid, verify it from
     the mesh (one body, one sealed cavity per layer, cavity volumes against the exact
     values, genus from bore and ties, bore open end to end) and write it.
 
-    Nothing is written unless the whole build and verification succeed."""
+    The design-rule check runs first on the spec, then on the built mesh; with rule
+    errors nothing is written and the exit code is 1, unless --force. The report
+    includes the frequency model (-3 dB point, static level, peak) and the trapped
+    fluid. Nothing is written unless the whole build and verification succeed."""
     from pcprint import api
     from pcprint.io.atomic import atomic_write
     from pcprint.io.jsonio import dumps
@@ -78,8 +105,13 @@ def command(spec_ref, output, json_out, report_path, fluid_out, overrides, prese
     if default and report_path is None:
         report_path = str(Path("out") / f"{design.name}.json")
 
+    # Spec rules first: an unprintable design (e.g. the biological preset) is explained
+    # before any geometry is attempted; then the mesh rules on the built part.
+    _refuse_on_rule_errors(api.check(design), force)
     part = api.build(design)
-    report = api.report(design, part=part)
+    check_result = api.check(design, part=part)
+    _refuse_on_rule_errors(check_result, force)
+    report = api.report(design, part=part, response=api.respond(design), check_result=check_result)
 
     # Everything is rendered to bytes first, then written (each write atomic), so a failure
     # anywhere before this point leaves no file behind.
@@ -106,6 +138,9 @@ def command(spec_ref, output, json_out, report_path, fluid_out, overrides, prese
         f"fluid {fl['total_ml']:.4g} mL, "
         f"resin {g['resin_ml']:.4g} mL, {g['triangles']:,} triangles"
     )
+    r = report["response"]
+    corner = f"{r['corner_hz']:.4g} Hz" if r["corner_hz"] is not None else "none"
+    info(f"-3 dB point {corner} ({r['reference']}); design rules: {_drc_summary(check_result)}")
     info("wrote " + ", ".join(path for path, _ in files))
     if json_out:
         click.echo(text, nl=False)
