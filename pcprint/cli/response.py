@@ -12,7 +12,7 @@ from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, spec_o
 
 def grid_options(fn: Callable) -> Callable:
     """``--fmin/--fmax/--points``: the log-spaced frequency grid (shared with ``sweep``)."""
-    from pcprint.physics.response import DEFAULT_FMAX_HZ, DEFAULT_FMIN_HZ, DEFAULT_POINTS
+    from pcprint.physics import DEFAULT_FMAX_HZ, DEFAULT_FMIN_HZ, DEFAULT_POINTS
 
     fn = click.option("--points", type=click.IntRange(2, 1_000_000), default=DEFAULT_POINTS, show_default=True,
                       help="Number of log-spaced grid points.")(fn)

@@ -6,6 +6,12 @@ are imported when first used.
 
 from __future__ import annotations
 
+# The default frequency grid, here (not in response.py) so the CLI can show it in --help
+# without importing numpy.
+DEFAULT_FMIN_HZ = 0.1
+DEFAULT_FMAX_HZ = 1.0e6
+DEFAULT_POINTS = 421  # 60 per decade over 7 decades
+
 
 def respond(design, freq_hz=None):
     """Frequency response of one design: see :func:`pcprint.physics.response.respond`."""

@@ -40,9 +40,7 @@ from pcprint.design import Design
 from pcprint.physics import network as _net
 from pcprint.physics.elements import Network, NetworkBatch, network_elements_batch
 
-DEFAULT_FMIN_HZ = 0.1
-DEFAULT_FMAX_HZ = 1.0e6
-DEFAULT_POINTS = 421  # 60 per decade over 7 decades
+from pcprint.physics import DEFAULT_FMAX_HZ, DEFAULT_FMIN_HZ, DEFAULT_POINTS  # noqa: E402  (re-exported)
 LEVEL = 1.0 / math.sqrt(2.0)
 DBDROP = 20.0 * math.log10(LEVEL)  # -3.0103 dB
 REFERENCE = "|T| = 1 (locked-fluid limit); -3 dB = 1/sqrt(2)"
