@@ -143,3 +143,13 @@ def test_render_bad_spec_writes_nothing(tmp_path):
     assert res.stderr.startswith(f"Error: {bad}:")
     assert "Traceback" not in res.output
     assert not out.exists()
+
+
+def test_tie_layers_in_plane_follows_the_stagger():
+    ties = TieLayout(per_ring=8, rings=1, diameter_mm=0.8, stagger_deg=22.5)
+    d = make_design(3, ties=ties)
+    # layer 2's ties sit at 22.5 + 45 j deg; layer 3's at 45 + 45 j, i.e. on layer 1's angles
+    assert S.tie_layers_in_plane(d, 0.0) == [1, 3]
+    assert S.tie_layers_in_plane(d, 45.0) == [1, 3]
+    assert S.tie_layers_in_plane(d, 202.5) == [2]
+    assert S.tie_layers_in_plane(make_design(2, ties=None), 0.0) == []

@@ -113,6 +113,16 @@ def analytic_fluid_area_mm2(design: Design, angle_deg: float = 0.0) -> float:
     return area
 
 
+def tie_layers_in_plane(design: Design, angle_deg: float) -> list[int]:
+    """Layer numbers with at least one tie whose axis lies in the cutting plane."""
+    out = set()
+    for tie in design.tie_positions():
+        off = math.fmod(tie.angle_deg - angle_deg, 180.0)
+        if min(abs(off), 180.0 - abs(off)) < 1e-9:
+            out.add(tie.layer)
+    return sorted(out)
+
+
 # ---- drawing -------------------------------------------------------------------------
 
 
@@ -226,8 +236,11 @@ def render_section(
         fig.text(0.5, 1.0 - 0.06 / fh, design.name, ha="center", va="top", fontsize=8, color=_INK)
     else:
         title = f"{design.name}: section through the axis at {_fmt(section.angle_deg)}°"
-        if ties is not None:
+        cut = tie_layers_in_plane(design, section.angle_deg)
+        if cut and len(cut) == len(layers):
             title += " (through ties)"
+        elif cut:
+            title += f" (through the ties of layer{'s' if len(cut) > 1 else ''} {', '.join(map(str, cut))})"
         n = len(layers)
         caption = f"{n} layer{'s' if n != 1 else ''}"
         if layers:
@@ -265,6 +278,11 @@ def render_section(
         _hdim(ax, -R, R, ytop + step, f"outer ⌀{_fmt(2 * R)} {u}")
         ax.plot([-R, -R], [L, ytop + step], color=_DIM, lw=0.4, ls=":")
         ax.plot([R, R], [L, ytop + step], color=_DIM, lw=0.4, ls=":")
+        # Layer numbers over the gaps (+r side), where a gap is wide enough to carry one.
+        for layer in layers:
+            if layer.gap_mm * k * s >= 0.12:
+                ax.text(layer.gap_mid_radius_mm * k, L + 0.03 / s, str(layer.number), ha="center", va="bottom",
+                        fontsize=6.5, color=_DIM)
         # Length on the right.
         xl = R + 0.2 / s
         _vdim(ax, xl, 0, L, f"length {_fmt(L)} {u}")
