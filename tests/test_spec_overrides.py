@@ -98,8 +98,19 @@ def test_field_inside_ties_none():
     )
 
 
-def test_index_into_the_shorthand_is_explained():
-    text = replace(MINI, "layers:\n  - {gap_mm: 2, wall_mm: 1}\n  - {gap_mm: 2, wall_mm: 1}\n", "layers: {count: 2, gap_mm: 2, wall_mm: 1}\n")
+def test_index_into_the_shorthand_sets_that_layer():
+    # the shorthand is sugar for the list it stands for: `layers.1.wall_mm` expands it
+    text = replace(MINI, "layers:\n  - {gap_mm: 2, wall_mm: 1}\n  - {gap_mm: 2, wall_mm: 1}\n",
+                   "layers: {count: 3, gap_mm: {from: 1, to: 2}, wall_mm: 1}\n")
+    d = d_with("layers.1.wall_mm=0.8", text=text)
+    assert [(l.gap_mm, l.wall_mm) for l in d.layers] == [(1.0, 1.0), (1.5, 0.8), (2.0, 1.0)]
+    assert d.layers[2].gap_inner_radius_mm == 4 + 1 + 1 + 1.5 + 0.8
+    assert d.spec["layers"][1] == {"gap_mm": 1.5, "wall_mm": 0.8}
+    assert spec_error(text, overrides=["layers.3.wall_mm=2"]) == "--set layers.3.wall_mm=2: layers.3: no such layer (the spec has 3 layers)"
+
+
+def test_index_into_a_malformed_shorthand_is_explained():
+    text = replace(MINI, "layers:\n  - {gap_mm: 2, wall_mm: 1}\n  - {gap_mm: 2, wall_mm: 1}\n", "layers: {count: two, gap_mm: 2, wall_mm: 1}\n")
     assert spec_error(text, overrides=["layers.0.wall_mm=2"]) == (
         "--set layers.0.wall_mm=2: layers.0: layers is the shorthand {count, gap_mm, wall_mm}, not a list "
         "(set layers.count, layers.gap_mm or layers.wall_mm, or give layers as a list)"

@@ -455,6 +455,14 @@ class Profile(Type):
         return {"oneOf": [self.number.schema(unit), self._block().schema(unit)]}
 
 
+def profile_value(prof: Any, i: int, n: int) -> Any:
+    """Layer ``i`` (0-based) of ``n``: a plain value, or a linear profile ``{from, to}``."""
+    if isinstance(prof, dict):
+        a, b = prof["from"], prof["to"]
+        return a if n == 1 else a + (b - a) * i / (n - 1)
+    return prof
+
+
 class Layers(Type):
     """Explicit list of layers, innermost first, or the shorthand ``{count, gap_mm, wall_mm}``.
 
@@ -486,12 +494,7 @@ class Layers(Type):
                 ctx.alias.setdefault(lp, path)
                 item = {}
                 for name in ("gap_mm", "wall_mm"):
-                    prof = s[name]
-                    if isinstance(prof, dict):
-                        a, b = prof["from"], prof["to"]
-                        item[name] = a if n == 1 else a + (b - a) * i / (n - 1)
-                    else:
-                        item[name] = prof
+                    item[name] = profile_value(s[name], i, n)
                 out.append(item)
             return out
         raise ctx.fail(path, got(v), self.expected(unit))

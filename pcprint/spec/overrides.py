@@ -57,12 +57,21 @@ def apply_override(tree: Tree, text: str) -> None:
             if here == "layers" and part.isdigit() and not node:
                 raise error(origin, join(here, part), "no such layer", "the spec has no layers; set layers=[...] or layers={count: ...}")
             if here == "layers" and part.isdigit():
-                raise error(
-                    origin,
-                    join(here, part),
-                    "layers is the shorthand {count, gap_mm, wall_mm}, not a list",
-                    "set layers.count, layers.gap_mm or layers.wall_mm, or give layers as a list",
-                )
+                expanded = _expand_shorthand(node)
+                if expanded is None:
+                    raise error(
+                        origin,
+                        join(here, part),
+                        "layers is the shorthand {count, gap_mm, wall_mm}, not a list",
+                        "set layers.count, layers.gap_mm or layers.wall_mm, or give layers as a list",
+                    )
+                # `layers.2.wall_mm=0.8` on a shorthand: the shorthand is sugar for the list it
+                # stands for, so expand it (every item keeps the shorthand's file location)
+                # and set the one layer.
+                _retarget(tree, "layers", expanded, tree.values.get("layers", origin))
+                tree.data["layers"] = node = expanded
+                apply_override(tree, text)
+                return
         else:
             hint = (
                 f"set the whole {here}, e.g. --set {here}={{...}}"
@@ -81,6 +90,25 @@ def apply_override(tree: Tree, text: str) -> None:
                 tree.keys[sub] = origin
             node = node[key]
         here = sub
+
+
+def _expand_shorthand(node: dict) -> list | None:
+    """The explicit layer list of a well-formed shorthand; None if it is not one (the
+    validator then reports what is wrong with it)."""
+    from pcprint.spec.fields import MAX_LAYERS, profile_value
+
+    def number(v: Any) -> bool:
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+    def profile(v: Any) -> bool:
+        return number(v) or (isinstance(v, dict) and set(v) == {"from", "to"} and all(map(number, v.values())))
+
+    n = node.get("count")
+    if set(node) != {"count", "gap_mm", "wall_mm"} or not (isinstance(n, int) and not isinstance(n, bool)):
+        return None
+    if not (1 <= n <= MAX_LAYERS and profile(node["gap_mm"]) and profile(node["wall_mm"])):
+        return None
+    return [{k: profile_value(node[k], i, n) for k in ("gap_mm", "wall_mm")} for i in range(n)]
 
 
 def _kind(v: Any) -> str:
