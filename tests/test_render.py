@@ -153,3 +153,14 @@ def test_tie_layers_in_plane_follows_the_stagger():
     assert S.tie_layers_in_plane(d, 45.0) == [1, 3]
     assert S.tie_layers_in_plane(d, 202.5) == [2]
     assert S.tie_layers_in_plane(make_design(2, ties=None), 0.0) == []
+
+
+def test_thumbnail_is_small_and_still_a_real_cut(tmp_path):
+    d = make_design(2, chord_tolerance_mm=0.02)
+    sec = S.section_of_part(d, _build(d))
+    full = S.render_section(d, sec, tmp_path / "full.png", dpi=100)
+    thumb = S.render_section(d, sec, tmp_path / "thumb.png", dpi=100, thumbnail=True)
+    pf, pt = _png_pixels(full), _png_pixels(thumb)
+    assert pt.shape[0] * pt.shape[1] < 0.4 * pf.shape[0] * pf.shape[1]
+    for px in (pf, pt):
+        assert _fraction(px, S.RESIN_COLOR) > 0.03 and _fraction(px, S.FLUID_COLOR) > 0.01

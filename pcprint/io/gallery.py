@@ -1,5 +1,8 @@
 """The preset gallery: a markdown page with a section view and a Bode plot per preset.
 
+The section views are the full labelled drawings of ``pcprint render`` (at a lower
+resolution), so the README can show one as its picture; the Bode plots are small.
+
 ``pcprint presets list --gallery docs/gallery.md`` writes ``docs/gallery.md`` and the
 images beside it in ``docs/gallery/`` (``<name>-section.png``, ``<name>-bode.png``).
 
@@ -128,7 +131,7 @@ def write_gallery(
         sec_name, bode_name = image_names(r["name"])
         part = api.build(design)
         section = section_of_part(design, part)
-        written.append(render_section(design, section, img_dir / sec_name, dpi=100, thumbnail=True))
+        written.append(render_section(design, section, img_dir / sec_name, dpi=90))
         response = api.respond(design)
         written.append(bode_thumbnail(response, img_dir / bode_name, title=r["name"]))
     keep = {p.name for p in written}
