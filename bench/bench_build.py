@@ -69,12 +69,18 @@ def stages(spec: str) -> str:
     t2 = time.perf_counter()
     verify_part(design, part)
     t3 = time.perf_counter()
-    stl_bytes(*part.mesh_arrays())
+    check_result = api.check(design, part=part)  # spec + mesh rules, as `pcprint build` runs them
     t4 = time.perf_counter()
-    dumps(api.report(design, part=part))
+    response = api.respond(design)
     t5 = time.perf_counter()
-    for name, dt in (("load", t1 - t0), ("build", t2 - t1), ("verify", t3 - t2), ("mesh+STL", t4 - t3), ("report", t5 - t4)):
-        out.append(f"{name} {dt * 1e3:.0f} ms")
+    stl_bytes(*part.mesh_arrays())
+    t6 = time.perf_counter()
+    dumps(api.report(design, part=part, response=response, check_result=check_result))
+    t7 = time.perf_counter()
+    marks = (("load", t0, t1), ("build", t1, t2), ("verify", t2, t3), ("check", t3, t4), ("response", t4, t5),
+             ("mesh+STL", t5, t6), ("report", t6, t7))
+    for name, a, b in marks:
+        out.append(f"{name} {(b - a) * 1e3:.0f} ms")
     return ", ".join(out)
 
 

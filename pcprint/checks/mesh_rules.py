@@ -187,7 +187,13 @@ def _analysis(ctx: Context) -> Analysis:
         a = Analysis(status_ok=ok, status=sname)
         if not ok:
             return a
-        for comp in man.decompose():
+        # a built Part has decomposed itself already (verification); a bare manifold has not
+        if hasattr(ctx.part, "components"):
+            bodies, voids = ctx.part.components()
+            comps = [*bodies, *voids]
+        else:
+            comps = man.decompose()
+        for comp in comps:
             vol = comp.volume()
             entry = (vol, comp.genus(), tuple(float(x) for x in comp.bounding_box()))
             (a.bodies if vol > 0 else a.voids).append(entry)

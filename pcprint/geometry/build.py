@@ -184,7 +184,7 @@ class Part:
     #: filled by verify_part: the report's ``geometry`` block and ``cavities`` list
     geometry: dict[str, Any] | None = None
     cavities: list[dict[str, Any]] | None = None
-    _cavity_solids: list[Any] = field(default_factory=list, repr=False)  # negative components
+    _components: tuple[list[Any], list[Any]] | None = field(default=None, repr=False)
     _mesh: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
     @property
@@ -202,6 +202,15 @@ class Part:
             self._mesh = canonical_mesh(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
         return self._mesh
 
+    def components(self) -> tuple[list[Any], list[Any]]:
+        """(positive-volume bodies, negative-volume sealed cavities) of ``decompose()``,
+        computed once and shared by verification, the mesh rules and ``fluid_manifold``."""
+        if self._components is None:
+            from pcprint.geometry.verify import split_components
+
+            self._components = split_components(self.manifold)
+        return self._components
+
     def fluid_manifold(self):
         """The trapped fluid as solids: the sealed cavities of the built part, turned outward.
 
@@ -209,12 +218,8 @@ class Part:
         so it is exactly the fluid of the printed file, ties and all."""
         import manifold3d as m3d
 
-        if not self._cavity_solids:
-            from pcprint.geometry.verify import split_components
-
-            self._cavity_solids = split_components(self.manifold)[1]
         solids = []
-        for comp in self._cavity_solids:
+        for comp in self.components()[1]:
             mesh = comp.to_mesh64()
             # fresh C-ordered copies: the binding refuses views
             verts = np.array(np.asarray(mesh.vert_properties)[:, :3], dtype=np.float64, order="C")

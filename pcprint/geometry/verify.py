@@ -102,7 +102,7 @@ def verify_part(design: Design, part) -> None:
         raise GeometryError("status", f"manifold status is {status.name}, expected NoError")
 
     # ---- bodies ------------------------------------------------------------------------------
-    bodies, holes = split_components(solid)
+    bodies, holes = part.components()
     if len(bodies) != 1:
         vols = ", ".join(f"{b.volume():.6g}" for b in bodies)
         raise GeometryError("bodies", f"expected exactly one solid body, found {len(bodies)} (volumes {vols} mm3)")
@@ -239,7 +239,6 @@ def verify_part(design: Design, part) -> None:
     }
     part.geometry = geometry
     part.cavities = cavities
-    part._cavity_solids = [holes[assigned[layer.number][0]] for layer in design.layers]
 
 
 def _bbox(solid) -> tuple[list[float], list[float]]:
