@@ -1,8 +1,8 @@
 """The paper's statements (model.md section 7) as tests - checks, not tuning targets.
 
 Every design here uses the documented defaults (model.md, tests/conftest.py). Each
-claim runs on designs built in Python (``make_design``) and, when the preset files and
-the spec loader are there, on the presets ``2layer``, ``3layer`` and ``biological``.
+claim runs on designs built in Python (``make_design``) and on the presets ``2layer``,
+``3layer`` and ``biological`` (a preset that does not load fails the test).
 
 Where the model under the defaults does not support a statement, the test asserts what
 the model does give and the paper's statement is an ``xfail(strict=True)`` with the
@@ -47,12 +47,22 @@ def biological_design():
 
 
 def _preset(name):
-    try:
-        from pcprint import api
+    """The built-in preset; a preset that fails to load fails the test (no skip)."""
+    from pcprint import api
 
-        return api.load(name)
-    except Exception as exc:  # preset file or spec loader not there (yet)
-        pytest.skip(f"preset {name!r} not loadable: {exc}")
+    return api.load(name)
+
+
+def test_a_preset_that_does_not_load_fails_the_test_instead_of_skipping_it():
+    from pcprint.errors import SpecError
+
+    try:
+        _preset("no-such-preset")
+    except BaseException as exc:  # pytest.skip raises a BaseException: catch it to fail on it
+        assert isinstance(exc, SpecError), f"expected SpecError, got {type(exc).__name__}"
+        assert "neither a file nor a preset" in str(exc)
+    else:
+        pytest.fail("loading a missing preset did not raise")
 
 
 def _printed(source, n_layers):
