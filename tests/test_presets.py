@@ -238,3 +238,33 @@ def test_renamed_copy_keeps_comments_and_only_touches_the_top_level_name():
     assert out.splitlines()[1:] == ["pcprint: 1", "name: mine   # the preset's name", "meta:", "  name: nested"]
     # no name line: the file stem is the default name, nothing to rewrite
     assert renamed_copy("pcprint: 1\n", "x", "y").splitlines()[1:] == ["pcprint: 1"]
+
+
+@pytest.mark.parametrize(
+    "dest, name",
+    [
+        ("my design.yaml", "my_design"),
+        ("désign.yaml", "d_sign"),
+        ("_draft v2.yaml", "draft_v2"),
+        ("123.yaml", "123"),  # quoted in the copy: plain `123` is a YAML integer
+        ("1e3.yaml", "1e3"),
+        ("true.yaml", "true"),
+    ],
+)
+def test_presets_copy_names_the_copy_as_the_loader_names_a_stem(tmp_path, dest, name):
+    from pcprint import api
+    from pcprint.spec.loader import default_name
+
+    assert default_name(dest) == name
+    path = tmp_path / dest
+    res = _run("presets", "copy", "minimal", str(path))
+    assert res.exit_code == 0, res.output
+    design = api.load(str(path))
+    assert design.name == name
+    # the same name the loader gives the file once the `name:` line is gone
+    text = path.read_text(encoding="utf-8")
+    no_name = "".join(ln for ln in text.splitlines(keepends=True) if not ln.startswith("name:"))
+    path.write_text(no_name, encoding="utf-8")
+    assert api.load(str(path)).name == name
+    res = _run("check", str(path))
+    assert res.exit_code == 0, res.output

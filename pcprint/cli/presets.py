@@ -133,12 +133,27 @@ def show_cmd(name: str, preset_dirs: tuple[str, ...]) -> None:
 _NAME_LINE = re.compile(r"^name:[ \t]*([^#\n]*?)([ \t]*#.*)?$", re.MULTILINE)
 
 
+def _yaml_string(value: str) -> str:
+    """``value`` as a YAML scalar that reads back as that string: plain when YAML 1.2 reads
+    it as a string, else double-quoted (``123``, ``1e3``, ``true``, ``null`` are not)."""
+    from pcprint.errors import SpecError
+    from pcprint.spec.yamltree import Where, compose_value
+
+    try:
+        plain = compose_value(value, "name", Where("name"))[0] == value
+    except SpecError:
+        plain = False
+    if plain:
+        return value
+    return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
 def renamed_copy(text: str, preset: str, new_name: str) -> str:
     """The preset's text with its top-level ``name:`` set to ``new_name`` (comments kept)
     and a first line saying where it came from."""
     m = _NAME_LINE.search(text)
     if m is not None:
-        text = text[: m.start()] + f"name: {new_name}{m.group(2) or ''}" + text[m.end():]
+        text = text[: m.start()] + f"name: {_yaml_string(new_name)}{m.group(2) or ''}" + text[m.end():]
     header = f"# Started from preset '{preset}' (pcprint presets copy {preset} ...); edit freely.\n"
     return header + text
 
@@ -152,11 +167,13 @@ def renamed_copy(text: str, preset: str, new_name: str) -> str:
 def copy_cmd(name: str, dest: str, preset_dirs: tuple[str, ...], force: bool) -> None:
     """Start a design from preset NAME: copy its YAML (comments kept) to DEST.
 
-    The copy's `name:` becomes DEST's file stem. DEST may be a folder (the copy is then
+    The copy's `name:` becomes DEST's file stem, made a valid name the way a spec without
+    `name:` gets one (`my design.yaml` -> `my_design`). DEST may be a folder (the copy is then
     DEST/NAME.yaml). Refuses to overwrite an existing file unless --force."""
     from pcprint.errors import SpecError
     from pcprint.io.atomic import atomic_write
     from pcprint.library import preset_path
+    from pcprint.spec.loader import default_name
 
     src = preset_path(name, preset_dirs_from(preset_dirs))
     target = Path(dest)
@@ -168,7 +185,7 @@ def copy_cmd(name: str, dest: str, preset_dirs: tuple[str, ...], force: bool) ->
         text = src.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(f"cannot read preset: {exc}", file=str(src)) from exc
-    atomic_write(target, renamed_copy(text, name, target.stem))
+    atomic_write(target, renamed_copy(text, name, default_name(str(target))))
     info(f"copied preset {name} ({src}) to {target}")
 
 

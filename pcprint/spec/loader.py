@@ -64,7 +64,10 @@ def parse_design(text: str, filename: str, overrides: Sequence[str] = ()) -> Des
     return design_from_tree(tree, overrides, source=filename)
 
 
-def _safe_stem(filename: str) -> str:
+def default_name(filename: str) -> str:
+    """The design name a spec gets when it has no ``name:``: the file's stem, with every
+    character ``name`` does not allow replaced by ``_`` and leading non-alphanumerics
+    dropped (``my design.yaml`` -> ``my_design``; ``design`` if nothing is left)."""
     stem = re.sub(r"[^A-Za-z0-9._-]", "_", Path(filename).stem)
     stem = re.sub(r"^[^A-Za-z0-9]+", "", stem)
     return stem or "design"
@@ -87,7 +90,7 @@ def design_from_tree(tree: Tree, overrides: Sequence[str] = (), *, source: str |
         raise error(
             tree.where(""), None, f"the top level is {_kind(data)}", "a mapping of spec fields, starting with 'pcprint: 1'"
         )
-    ctx = Ctx(tree, _safe_stem(tree.file))
+    ctx = Ctx(tree, default_name(tree.file))
     # The version first: with another version, every other message would be misleading.
     if "pcprint" not in data:
         raise ctx.fail("pcprint", "missing format version", "a first line 'pcprint: 1'")
