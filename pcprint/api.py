@@ -24,15 +24,19 @@ def load(spec_ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[str
     return spec.load_design(spec_ref, overrides=overrides, preset_dirs=preset_dirs)
 
 
-def build(design: Design):
-    """Design -> verified :class:`pcprint.geometry.Part` (manifold solid + its measurements).
+def build(design: Design, *, verify: bool = True):
+    """Design -> :class:`pcprint.geometry.Part` (manifold solid + its measurements).
 
     Raises SpecError (exit 2) for geometry that cannot exist or exceeds the mesh
-    budget, GeometryError (exit 3) when the built solid fails verification."""
+    budget, GeometryError (exit 3) when the built solid fails verification. With
+    ``verify=False`` the part is returned unverified: the design-rule check measures it
+    itself and reports each defect as a finding (``pcprint check``), rather than stopping
+    at the first one."""
     from pcprint import geometry
 
     part = geometry.build_part(design)
-    geometry.verify_part(design, part)
+    if verify:
+        geometry.verify_part(design, part)
     return part
 
 

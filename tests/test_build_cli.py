@@ -201,3 +201,19 @@ def test_help_documents_exit_codes():
     assert "Exit codes: 0 ok; 1 design-rule errors; 2 bad input" in text and "3 could not finish" in text
     for flag in ("-o, --output", "--json", "--report", "--fluid-out", "--set", "--preset-dir"):
         assert flag in res.output
+
+
+@pytest.mark.parametrize("extra", [["--fluid-out", "x.stl"], ["--report", "x.stl"], ["--fluid-out", "./x.stl"]])
+def test_two_outputs_onto_one_file_are_refused(tmp_path, extra):
+    res = run("minimal", "-o", "x.stl", *extra, cwd=tmp_path)
+    assert res.exit_code == 2, res.output
+    option = extra[0]
+    assert res.stderr == f"Error: {extra[1]}: {option} names the same file as -o (a different file for each output)\n"
+    assert files_under(tmp_path) == []
+
+
+def test_forced_build_reports_each_finding_once(tmp_path):
+    res = run("minimal", "--set", "print.resin=XYZ", "--force", "-o", "x.stl", cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    assert res.stderr.count("error print.resin_known: unknown resin 'XYZ'") == 1
+    assert res.stderr.count("writing anyway (--force)") == 1

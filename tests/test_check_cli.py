@@ -204,10 +204,10 @@ def test_could_not_finish_is_exit_3_and_others_still_checked(files, monkeypatch)
 
     real_build = api.build
 
-    def flaky(design):
+    def flaky(design, **kw):  # the kernel itself failing on one file
         if design.name == "thin":
             raise GeometryError("cavities", "2 sealed cavities found, expected 3")
-        return real_build(design)
+        return real_build(design, **kw)
 
     monkeypatch.setattr(api, "build", flaky)
     r = invoke("check", "good.yaml", "thin.yaml", "--json")
@@ -225,3 +225,25 @@ def test_finding_lines_for_one_result(files):
     design = api.load("thin.yaml")
     lines = finding_lines(api.check(design))
     assert lines[0].startswith("thin.yaml:9:26: error wall.lamella_min: lamella of layer 2 is 0.3 mm thick")
+
+
+def test_a_defective_solid_is_reported_as_mesh_findings_not_exit_3(monkeypatch, tmp_path):
+    """`pcprint check` measures an unverified part: a tie that misses its wall is a
+    `mesh.genus` finding (exit 1) where `pcprint build` stops with exit 3."""
+    from pcprint.geometry import build as B
+
+    real = B.tie_sinks_mm
+
+    def short_of_the_outer_wall(design, g):
+        s_in, s_out = real(design, g)
+        return (s_in, -0.1) if g == 0 else (s_in, s_out)
+
+    monkeypatch.setattr(B, "tie_sinks_mm", short_of_the_outer_wall)
+    res = CliRunner().invoke(main, ["check", "minimal", "--json"])
+    assert res.exit_code == 1, res.output
+    [out] = json.loads(res.stdout)
+    errors = {f["rule"] for f in out["drc"]["findings"] if f["severity"] == "error"}
+    assert "mesh.genus" in errors
+    built = CliRunner().invoke(main, ["build", "minimal", "-o", str(tmp_path / "x.stl")])
+    assert built.exit_code == 3 and "stage 'genus'" in built.stderr
+    assert not (tmp_path / "x.stl").exists()

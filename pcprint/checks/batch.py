@@ -54,7 +54,9 @@ def check_one(
     design = None
     try:
         design = api.load(spec_ref, overrides=overrides, preset_dirs=preset_dirs)
-        part = api.build(design) if mesh else None
+        # unverified: a defective solid is reported as mesh-rule findings (exit 1, with
+        # where), not as the build's stop at the first failed stage (exit 3)
+        part = api.build(design, verify=False) if mesh else None
         result = run_checks(design, part=part, printer=printer)
     except PcprintError as exc:
         file = display_path(getattr(exc, "file", None) or (design.source if design else None)) or spec_ref

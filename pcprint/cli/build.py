@@ -44,18 +44,42 @@ def _drc_summary(result) -> str:
     return f"{state}, {len(result.errors)} error(s), {len(result.warnings)} warning(s)"
 
 
-def _refuse_on_rule_errors(result, force: bool) -> None:
-    """Print the findings; exit 1 (before anything is written) on rule errors unless forced."""
+def _refuse_same_targets(targets: dict[str, str | None]) -> None:
+    """Two outputs onto one file would silently replace the printable part: refuse (exit 2)."""
+    from pcprint.errors import SpecError
+
+    seen: dict[Path, str] = {}
+    for option, path in targets.items():
+        if path is None:
+            continue
+        key = Path(path).resolve()
+        if key in seen:
+            raise SpecError(f"{option} names the same file as {seen[key]}", file=path,
+                            expected="a different file for each output")
+        seen[key] = option
+
+
+def _refuse_on_rule_errors(result, force: bool, already_shown=None) -> None:
+    """Print the findings (those not printed by an earlier pass); exit 1 (before anything is
+    written) on rule errors unless forced."""
+    import dataclasses
     import sys
 
     from pcprint.io.drc_formats import finding_lines
 
     if result.passed:
         return
-    for line in finding_lines(result):
+    if already_shown is not None and not already_shown.passed:
+        shown = {(f.rule_id, f.path, f.message) for f in already_shown.findings}
+        fresh = tuple(f for f in result.findings if (f.rule_id, f.path, f.message) not in shown)
+        result_new = dataclasses.replace(result, findings=fresh)
+    else:
+        result_new = result
+    for line in finding_lines(result_new):
         info(line)
     if force:
-        info(f"warning: {len(result.errors)} design-rule error(s); writing anyway (--force)")
+        if already_shown is not None:  # the last pass: say it once
+            info(f"warning: {len(result.errors)} design-rule error(s); writing anyway (--force)")
         return
     info(f"Error: {len(result.errors)} design-rule error(s); nothing written (use --force to write anyway)")
     sys.exit(1)
@@ -104,13 +128,15 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
     fluid_ext = _kind(fluid_out, "--fluid-out") if fluid_out else None
     if default and report_path is None:
         report_path = str(Path("out") / f"{design.name}.json")
+    _refuse_same_targets({"-o": out, "--fluid-out": fluid_out, "--report": report_path})
 
     # Spec rules first: an unprintable design (e.g. the biological preset) is explained
     # before any geometry is attempted; then the mesh rules on the built part.
-    _refuse_on_rule_errors(api.check(design), force)
+    spec_result = api.check(design)
+    _refuse_on_rule_errors(spec_result, force)
     part = api.build(design)
     check_result = api.check(design, part=part)
-    _refuse_on_rule_errors(check_result, force)
+    _refuse_on_rule_errors(check_result, force, already_shown=spec_result)
     report = api.report(design, part=part, response=api.respond(design), check_result=check_result)
 
     # Everything is rendered to bytes first, then written (each write atomic), so a failure
