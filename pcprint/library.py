@@ -20,6 +20,7 @@ from pcprint.design import Design
 #: Keys of every summary row (``presets list --json``), in display order.
 SUMMARY_KEYS = (
     "name",
+    "design_name",
     "title",
     "layers",
     "outer_diameter_mm",
@@ -47,8 +48,13 @@ def size_text(design: Design) -> str:
     return f"{_fmt(2.0 * design.outer_radius_mm)} x {_fmt(design.length_mm)} mm"
 
 
-def design_summary(design: Design, path: str | os.PathLike | None = None) -> dict[str, Any]:
-    """The summary row of one design (see :data:`SUMMARY_KEYS`)."""
+def design_summary(
+    design: Design, path: str | os.PathLike | None = None, *, name: str | None = None
+) -> dict[str, Any]:
+    """The summary row of one design (see :data:`SUMMARY_KEYS`).
+
+    ``name`` is the name the row is listed under (for a preset: its file stem, the name
+    you type); default the design's own ``name``, which is always ``design_name``."""
     from pcprint import api
     from pcprint.geometry.analytic import fluid_summary
 
@@ -58,7 +64,8 @@ def design_summary(design: Design, path: str | os.PathLike | None = None) -> dic
     checked = api.check(design)  # spec rules only: no part given
     tags = meta.get("tags") or []
     return {
-        "name": design.name,
+        "name": design.name if name is None else name,
+        "design_name": design.name,
         "title": str(meta.get("title", "")),
         "layers": len(design.layers),
         "outer_diameter_mm": 2.0 * design.outer_radius_mm,
@@ -80,11 +87,14 @@ def design_summary(design: Design, path: str | os.PathLike | None = None) -> dic
 def preset_summary(path_or_name: str | os.PathLike, preset_dirs: Sequence[str] = ()) -> dict[str, Any]:
     """Summary of one preset, given its name (looked up) or a spec file path.
 
+    The row's ``name`` is the preset name - the file stem, what ``pcprint build NAME``
+    looks up - even when the spec's own ``name:`` differs (that is ``design_name``).
     Raises :class:`pcprint.errors.SpecError` (exit 2) for an unknown name or bad spec."""
     from pcprint import spec
 
     design = spec.load_design(str(path_or_name), preset_dirs=tuple(preset_dirs))
-    return design_summary(design, path=design.source)
+    stem = Path(design.source).stem if design.source else design.name
+    return design_summary(design, path=design.source, name=stem)
 
 
 def list_presets(preset_dirs: Sequence[str] = ()) -> list[dict[str, Any]]:

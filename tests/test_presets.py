@@ -268,3 +268,29 @@ def test_presets_copy_names_the_copy_as_the_loader_names_a_stem(tmp_path, dest, 
     assert api.load(str(path)).name == name
     res = _run("check", str(path))
     assert res.exit_code == 0, res.output
+
+
+def test_presets_list_names_a_preset_by_its_file_stem_not_its_name_field(tmp_path):
+    d = tmp_path / "extra"
+    d.mkdir()
+    src = (REPO / "presets" / "minimal.yaml").read_text(encoding="utf-8")
+    (d / "mine.yaml").write_text(src.replace("name: minimal", "name: base"), encoding="utf-8")
+    res = _run("presets", "list", "--json", "--preset-dir", str(d))
+    assert res.exit_code == 0, res.output
+    by = {r["name"]: r for r in json.loads(res.stdout)}
+    assert "base" not in by
+    assert by["mine"]["design_name"] == "base"
+    assert by["minimal"]["design_name"] == "minimal"
+    # the table's name column is the name that `build` and `show` look up
+    res = _run("presets", "list", "--preset-dir", str(d))
+    assert res.exit_code == 0, res.output
+    names = [ln.split()[0] for ln in res.stdout.splitlines()[2:]]
+    assert "mine" in names and "base" not in names
+    res = _run("build", "mine", "--preset-dir", str(d), "-o", str(tmp_path / "out.stl"))
+    assert res.exit_code == 0, res.output
+    res = _run("presets", "show", "mine", "--preset-dir", str(d))
+    assert res.exit_code == 0, res.output
+    assert "# name:     base (the spec's name: field; the preset is 'mine')\n" in res.stdout
+    # a preset whose name matches its stem says nothing extra
+    res = _run("presets", "show", "minimal")
+    assert "# name:" not in res.stdout.split("# --- computed summary")[1]

@@ -56,6 +56,8 @@ def summary_comment(row: dict) -> str:
     """The computed summary as YAML comments (so ``presets show X > my.yaml`` stays a valid spec)."""
     lines = [
         "# --- computed summary (pcprint presets show) ---",
+        *([f"# name:     {row['design_name']} (the spec's name: field; the preset is {row['name']!r})"]
+          if row.get("design_name", row["name"]) != row["name"] else []),
         f"# layers:   {row['layers']}",
         f"# size:     {row['size']} (outer diameter x length)",
         f"# fluid:    {_num(row['fluid_ml'])} mL (analytic, ties subtracted)",
