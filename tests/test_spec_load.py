@@ -225,3 +225,31 @@ def test_file_refs_win_over_preset_names(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "3layer").write_text(MINI)  # an existing path without a suffix is a file
     assert len(load_design("3layer").layers) == 2
+
+
+def test_a_folder_named_like_a_preset_does_not_hide_the_preset(tmp_path, monkeypatch):
+    from click.testing import CliRunner
+
+    from pcprint.cli import main
+    from pcprint.spec.presets import looks_like_file
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "minimal").mkdir()
+    (tmp_path / "3layer").mkdir()
+    (tmp_path / "nopreset").mkdir()
+    assert not looks_like_file("minimal") and looks_like_file("./minimal")
+    d = load_design("minimal")
+    assert Path(d.source) == REPO / "presets" / "minimal.yaml" and d.name == "minimal"
+    # a user preset folder's preset, too
+    extra = tmp_path / "extra"
+    extra.mkdir()
+    (extra / "3layer.yaml").write_text(MINI)
+    assert len(load_design("3layer", preset_dirs=[str(extra)]).layers) == 2
+    env = {"PCPRINT_PRESET_PATH": ""}
+    res = CliRunner().invoke(main, ["build", "minimal", "-o", str(tmp_path / "m.stl")], env=env)
+    assert res.exit_code == 0, res.output
+    # the folder itself, or a folder that is no preset, is still "is a directory"
+    for ref in ("./minimal", "nopreset"):
+        res = CliRunner().invoke(main, ["build", ref, "-o", str(tmp_path / "x.stl")], env=env)
+        assert res.exit_code == 2
+        assert res.stderr == f"Error: {ref}: is a directory (a spec file (.yaml) or a preset name)\n"

@@ -35,9 +35,10 @@ def load_design(ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[s
     """A spec file path or a preset name (plus ``path=value`` overrides) -> Design.
 
     ``ref`` is a file if it exists, has a .yaml/.yml suffix or contains a path separator;
-    otherwise ``<ref>.yaml`` is looked up in ``preset_dirs``, then in the built-in presets."""
+    otherwise ``<ref>.yaml`` is looked up in ``preset_dirs``, then in the built-in presets.
+    A bare name that is a folder in the working directory is the preset, if there is one."""
     ref = str(ref)
-    if looks_like_file(ref):
+    if looks_like_file(ref, preset_dirs):
         path = ref
         try:
             text = read_text(path)

@@ -68,14 +68,28 @@ def preset_hint(ref: str, preset_dirs: Sequence[str | Path] = ()) -> str:
     return f"a spec file path or one of the presets: {listing}"
 
 
-def looks_like_file(ref: str) -> bool:
-    """A ref is a file if it exists, has a YAML suffix, or contains a path separator."""
+def _bare(ref: str) -> bool:
+    """No path separator and no YAML suffix: a ref that could only be a preset name."""
     import os
 
-    return (
-        os.path.exists(ref)
-        or ref.lower().endswith((".yaml", ".yml"))
+    return not (
+        ref.lower().endswith((".yaml", ".yml"))
         or "/" in ref
         or (os.sep != "/" and os.sep in ref)
         or (os.altsep is not None and os.altsep in ref)
     )
+
+
+def looks_like_file(ref: str, preset_dirs: Sequence[str | Path] = ()) -> bool:
+    """A ref is a file if it exists, has a YAML suffix, or contains a path separator.
+
+    Except a bare name (no separator, no YAML suffix) that is a folder in the working
+    directory while a preset of that name exists: ``mkdir minimal; pcprint build minimal``
+    builds the preset (``./minimal`` still means the folder)."""
+    import os
+
+    if _bare(ref):
+        if os.path.isdir(ref) and find_preset(ref, preset_dirs) is not None:
+            return False
+        return os.path.exists(ref)
+    return True
