@@ -40,7 +40,7 @@ def test_default_outputs_stl_and_report(tmp_path):
     assert rep["name"] == "minimal"
     assert rep["geometry"]["bodies"] == 1 and rep["geometry"]["genus"] == 1 + 8
     assert [c["layer"] for c in rep["cavities"]] == [1]
-    assert rep["fluid"]["basis"] == "mesh"
+    assert rep["fluid"]["basis"] == "analytic" and "measured_mm3" in rep["fluid"]
     assert res.stdout == ""  # data only with --json
     assert re.match(r"minimal: 1 body, 1 sealed cavity, fluid [0-9.]+ mL, resin [0-9.]+ mL, [0-9,]+ triangles\n"
                     r"-3 dB point [0-9.]+ Hz \(\|T\| = 1 \(locked-fluid limit\); -3 dB = 1/sqrt\(2\)\); "
@@ -121,7 +121,7 @@ def test_fluid_out_is_the_cavity_volume(tmp_path):
     assert fluid.is_watertight and fluid.volume > 0
     total = sum(c["volume_mm3"] for c in rep["cavities"])
     assert fluid.volume == pytest.approx(total, rel=1e-5)  # float32 STL
-    assert rep["fluid"]["total_mm3"] == pytest.approx(total, rel=1e-15)
+    assert rep["fluid"]["measured_mm3"] == pytest.approx(total, rel=1e-15)
     assert len(fluid.split(only_watertight=False)) == 3
     # never mixed into the printable file
     part = trimesh.load(tmp_path / "p.stl")

@@ -279,17 +279,18 @@ def test_report_sections_keys():
         assert key in sec["cavities"][0]
 
 
-def test_report_fluid_block_uses_the_mesh():
+def test_report_fluid_block_is_exact_with_the_mesh_beside_it():
     from pcprint import api
 
     d = make_design(2)
     part = api.build(d)
     rep = api.report(d, part=part)
     f = rep["fluid"]
-    assert f["basis"] == "mesh"
+    # the same total as every other command reports (exact), the mesh's measurement beside it
+    assert f["basis"] == "analytic" and f["total_mm3"] == f["analytic_mm3"] == api.report(d)["fluid"]["total_mm3"]
     assert f["measured_mm3"] == pytest.approx(sum(c["volume_mm3"] for c in rep["cavities"]), rel=1e-15)
-    assert f["total_mm3"] == f["measured_mm3"]
-    assert f["total_mm3"] == pytest.approx(f["analytic_mm3"], rel=1e-3)
+    assert f["measured_relative_difference"] == pytest.approx((f["measured_mm3"] - f["analytic_mm3"]) / f["analytic_mm3"])
+    assert abs(f["measured_relative_difference"]) < 1e-3
 
 
 def test_blocked_axis_with_intact_topology_is_caught_by_the_bore_stage():

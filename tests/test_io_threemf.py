@@ -35,3 +35,26 @@ def test_3mf_without_spec_reads_back_empty(tmp_path):
     part = api.build(make_design(1))
     path = write_part_3mf(tmp_path / "a.3mf", part)
     assert read_spec(path) == {}
+
+
+def test_3mf_bytes_are_deterministic_and_still_read_back():
+    """Fixed zip timestamps and content-derived UUIDs: the same solid gives the same bytes
+    (a real check: the writer underneath draws random UUIDs on every call)."""
+    import re
+    import zipfile
+    from io import BytesIO
+
+    from pcprint.io.threemf import threemf_bytes
+
+    part = api.build(make_design(1, name="det"))
+    v, f = part.mesh_arrays()
+    a = threemf_bytes(v, f, name="det", spec={"pcprint": 1})
+    b = threemf_bytes(v, f, name="det", spec={"pcprint": 1})
+    assert a == b
+    c = threemf_bytes(v, f, name="det", spec={"pcprint": 1, "name": "other"})
+    model = zipfile.ZipFile(BytesIO(a)).read("3D/3dmodel.model").decode()
+    uuids = re.findall(r'UUID="([0-9a-f-]{36})"', model)
+    assert uuids and len(set(uuids)) == len(uuids)  # still one distinct UUID per element
+    assert uuids != re.findall(r'UUID="([0-9a-f-]{36})"', zipfile.ZipFile(BytesIO(c)).read("3D/3dmodel.model").decode())
+    mesh = trimesh.load(BytesIO(a), file_type="3mf", force="mesh")
+    assert mesh.volume == pytest.approx(part.manifold.volume(), rel=1e-6)

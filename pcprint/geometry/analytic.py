@@ -129,8 +129,10 @@ def cavity_analytic(design: Design) -> list[dict[str, Any]]:
 def fluid_summary(design: Design, part=None) -> dict[str, Any]:
     """The report's ``fluid`` block: trapped resin volume and mass.
 
-    ``total_mm3`` is the volume measured on the mesh when a verified part is given
-    (``basis: "mesh"``), else the exact analytic one (``basis: "analytic"``)."""
+    ``total_mm3`` (and ``total_ml``, ``mass_g``) is always the exact analytic volume, so
+    ``build``, ``response`` and ``presets list`` report the same number for the same
+    design; with a verified part the mesh's own measurement is given beside it
+    (``measured_mm3``, ``measured_relative_difference``)."""
     cav = cavity_analytic(design)
     analytic = sum(c["analytic_mm3"] for c in cav)
     without = sum(c["without_ties_mm3"] for c in cav)
@@ -158,8 +160,10 @@ def fluid_summary(design: Design, part=None) -> dict[str, Any]:
                 row["measured_mm3"] = by_layer.get(row["layer"])
             measured = sum(by_layer.values())
             out["measured_mm3"] = measured
-    total = measured if measured is not None else analytic
-    out["basis"] = "mesh" if measured is not None else "analytic"
+    if measured is not None:
+        out["measured_relative_difference"] = (measured - analytic) / analytic if analytic else 0.0
+    total = analytic
+    out["basis"] = "analytic"
     out["total_mm3"] = total
     out["total_ml"] = total * 1e-3
     # mm3 -> m3 is 1e-9; kg -> g is 1e3

@@ -44,15 +44,44 @@ def threemf_bytes(vertices: np.ndarray, faces: np.ndarray, *, name: str, descrip
     return _embed_spec(raw, spec or {})
 
 
+_UUID = re.compile(rb"[0-9a-fA-F]{8}-[0-9a-fA-F]{4}-[0-9a-fA-F]{4}-[0-9a-fA-F]{4}-[0-9a-fA-F]{12}")
+
+
+def _stable_uuids(parts: dict[str, bytes], seed: str) -> dict[str, bytes]:
+    """Replace the writer's random UUIDs by ones derived from the content (same UUID -> same
+    replacement in every part), so the same spec gives byte-identical 3MF files."""
+    import uuid
+
+    mapping: dict[bytes, bytes] = {}
+
+    def sub(m: re.Match) -> bytes:
+        if m.group(0) not in mapping:
+            mapping[m.group(0)] = str(uuid.uuid5(uuid.NAMESPACE_URL, f"{NAMESPACE}#{seed}#{len(mapping)}")).encode()
+        return mapping[m.group(0)]
+
+    return {name: _UUID.sub(sub, data) if name.endswith((".model", ".rels", ".xml")) else data
+            for name, data in parts.items()}
+
+
 def _embed_spec(raw: bytes, spec: dict[str, Any]) -> bytes:
+    import hashlib
+
     src = zipfile.ZipFile(io.BytesIO(raw))
+    spec_json = json.dumps(spec, sort_keys=True, separators=(",", ":"), default=str)
+    parts = {info.filename: src.read(info.filename) for info in src.infolist()}
+    parts[MODEL_PART] = _add_metadata(parts[MODEL_PART], spec_json)
+    seed = hashlib.sha256(b"".join(_UUID.sub(b"", parts[name]) for name in sorted(parts))).hexdigest()
+    parts = _stable_uuids(parts, seed)
     out = io.BytesIO()
     with zipfile.ZipFile(out, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=5) as dst:
         for info in src.infolist():
-            data = src.read(info.filename)
-            if info.filename == MODEL_PART:
-                data = _add_metadata(data, json.dumps(spec, sort_keys=True, separators=(",", ":"), default=str))
-            dst.writestr(info.filename, data)
+            data = parts[info.filename]
+            # a fixed timestamp: the same spec gives the same zip container (trimesh's own
+            # part names are stable; the 3MF UUIDs, if any, are what tests must not compare)
+            entry = zipfile.ZipInfo(info.filename, date_time=(1980, 1, 1, 0, 0, 0))
+            entry.compress_type = zipfile.ZIP_DEFLATED
+            entry.external_attr = 0o644 << 16
+            dst.writestr(entry, data, compresslevel=5)
     return out.getvalue()
 
 
