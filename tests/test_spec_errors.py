@@ -144,10 +144,16 @@ def test_empty_layer_list_and_layer_limit():
 # ---- format version ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("value, shown", [("2", "2"), ("'1'", "'1'"), ("1.0", "1"), ("true", "true")])
+@pytest.mark.parametrize("value, shown", [("2", "2"), ("'2'", "'2'"), ("2.0", "2.0"), ("1.5", "1.5"), ("true", "true")])
 def test_unsupported_format_version(value, shown):
     text = replace(MINI, "pcprint: 1", f"pcprint: {value}")
     assert spec_error(text) == f"t.yaml:1:10: pcprint: unsupported format version {shown} (pcprint: 1)"
+
+
+@pytest.mark.parametrize("value, what", [("1.0", "1.0 is a float"), ("1e0", "1.0 is a float"), ("'1'", "'1' is a string")])
+def test_format_version_one_of_the_wrong_type_says_so(value, what):
+    text = replace(MINI, "pcprint: 1", f"pcprint: {value}")
+    assert spec_error(text) == f"t.yaml:1:10: pcprint: format version {what} (the integer 1, as in 'pcprint: 1')"
 
 
 def test_version_is_checked_before_anything_else():

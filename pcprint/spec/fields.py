@@ -286,7 +286,15 @@ class Version(Type):
 
     def check(self, v, path, ctx, unit):
         if isinstance(v, bool) or not isinstance(v, int) or v != FORMAT_VERSION:
-            shown = fmt(v) if isinstance(v, (bool, int, float, str)) else got(v)[4:]
+            integer = f"the integer {FORMAT_VERSION}, as in 'pcprint: {FORMAT_VERSION}'"
+            if isinstance(v, float) and v == FORMAT_VERSION:  # `pcprint: 1.0`
+                raise ctx.fail(path, f"format version {v!r} is a float", integer)
+            if isinstance(v, str) and v.strip() == str(FORMAT_VERSION):  # `pcprint: '1'`
+                raise ctx.fail(path, f"format version {v!r} is a string", integer)
+            if isinstance(v, float):
+                shown = repr(v)  # 2.0, not 2: say what the file holds
+            else:
+                shown = fmt(v) if isinstance(v, (bool, int, str)) else got(v)[4:]
             raise ctx.fail(path, f"unsupported format version {shown}", self.expected(unit))
         return v
 
