@@ -450,6 +450,45 @@ def test_bad_frequency_grid_is_refused():
         frequency_grid(0, 10, 10)
 
 
+def test_non_finite_magnitudes_never_become_summary_numbers():
+    """On a grid far beyond the CLI's limits the network overflows (|T| is NaN there):
+    those points are masked, so no crossing or peak is made of them and nothing is
+    reported as inf or NaN (None instead). No floating-point warnings either."""
+    import json
+    import warnings
+
+    d = make_design(3)
+    good = respond(d, frequency_grid(1, 1e5, 121))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        wide = respond(d, frequency_grid(1e-3, 1e200, 50))
+        huge = respond(d, frequency_grid(1e-300, 1e300, 5))
+        beyond = respond(d, frequency_grid(1e180, 1e200, 5))  # no finite |T| at all
+    assert not np.all(np.isfinite(wide.magnitude))
+    # the finite part still gives the peak (refined at the resonance), not an overflow point
+    assert wide.peak_hz == pytest.approx(good.peak_hz, rel=1e-5)
+    assert wide.peak_db == pytest.approx(good.peak_db, abs=1e-6)
+    assert huge.corner_hz is None and huge.upper_corner_hz is None  # was corner_hz = inf
+    assert beyond.peak_hz is None and beyond.peak_db is None and beyond.corner_hz is None
+    for r in (wide, huge, beyond):
+        json.dumps(r.report_sections(), allow_nan=False)  # no inf/NaN anywhere in the report
+        for key in ("corner_hz", "upper_corner_hz", "peak_hz", "peak_db", "static_db"):
+            x = r.summary()[key]
+            assert x is None or math.isfinite(x), (key, x)
+
+
+def test_cli_grid_limits_are_finite_for_every_preset():
+    """Inside 1e-6 Hz .. 1e9 Hz (the limits the CLI enforces) |T| is finite everywhere."""
+    from pcprint import api
+    from pcprint.physics import GRID_FMAX_LIMIT_HZ, GRID_FMIN_LIMIT_HZ
+
+    grid = frequency_grid(GRID_FMIN_LIMIT_HZ, GRID_FMAX_LIMIT_HZ, 301)
+    for name in ("1layer", "3layer", "5layer", "biological", "graded", "minimal"):
+        r = respond(api.load(name), grid)
+        assert np.all(np.isfinite(r.transmittance)), name
+        assert r.corner_hz is not None and r.peak_db is not None, name
+
+
 def test_physics_path_imports_no_heavy_modules():
     """`pcprint build` pays for the response: it must not pull in scipy (0.3 s),
     matplotlib, trimesh or the geometry's mesh code."""

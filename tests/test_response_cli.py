@@ -92,10 +92,47 @@ def test_response_bad_inputs_are_one_line_exit_2_and_write_nothing(tmp_path):
     assert res.exit_code == 2
     assert res.stderr == "Error: r.gif: unsupported plot type '.gif' (a file name ending in .png, .svg or .pdf)\n"
     res = run("response", "3layer", "--fmin", "10", "--fmax", "5", cwd=tmp_path)
-    assert res.exit_code == 2 and "--fmax" in res.stderr
+    assert res.exit_code == 2
+    assert res.stderr == "Error: --fmax: 5 Hz is not above --fmin 10 Hz (1e-06 Hz <= fmin < fmax <= 1e+09 Hz)\n"
     res = run("response", "3layer", "--set", "fluid.viscosity_pa_s=-1", "--csv", "r.csv", cwd=tmp_path)
     assert res.exit_code == 2 and res.stderr.startswith("Error: --set fluid.viscosity_pa_s=-1: ")
     assert files_under(tmp_path) == []
+
+
+@pytest.mark.parametrize(
+    "grid, message",
+    [
+        (("--fmin", "1e-3", "--fmax", "1e200", "--points", "50"),
+         "Error: --fmax: 1e+200 Hz is out of range (1e-06 Hz <= fmin < fmax <= 1e+09 Hz)\n"),
+        (("--fmin", "1e-300", "--fmax", "1e300", "--points", "5"),
+         "Error: --fmin: 1e-300 Hz is out of range (1e-06 Hz <= fmin < fmax <= 1e+09 Hz)\n"),
+        (("--fmin", "0",), "Error: --fmin: 0 Hz is out of range (1e-06 Hz <= fmin < fmax <= 1e+09 Hz)\n"),
+        (("--fmin", "nan",), "Error: --fmin: nan Hz is out of range (1e-06 Hz <= fmin < fmax <= 1e+09 Hz)\n"),
+        (("--fmax", "inf",), "Error: --fmax: inf Hz is out of range (1e-06 Hz <= fmin < fmax <= 1e+09 Hz)\n"),
+        (("--fmin", "2e9", "--fmax", "3e9"),
+         "Error: --fmin: 2e+09 Hz is out of range (1e-06 Hz <= fmin < fmax <= 1e+09 Hz)\n"),
+    ],
+)
+@pytest.mark.parametrize("cmd", [("response", "3layer"), ("sweep", "3layer", "--vary", "fluid.viscosity_pa_s=1,2")])
+def test_grid_out_of_range_is_one_line_exit_2_naming_the_option(tmp_path, cmd, grid, message):
+    res = run(*cmd, *grid, "--json", "--csv", "x.csv", cwd=tmp_path)
+    assert res.exit_code == 2
+    assert res.stderr == message and res.stdout == ""
+    assert files_under(tmp_path) == []
+
+
+def test_grid_at_the_limits_gives_finite_numbers(tmp_path):
+    res = run("response", "3layer", "--fmin", "1e-6", "--fmax", "1e9", "--points", "200", "--json", cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    r = json.loads(res.stdout)[0]["response"]
+    assert 1000 < r["corner_hz"] < 1600 and r["peak_db"] < 0 and 1e3 < r["peak_hz"] < 1e4
+    assert "inf" not in res.stderr and "nan" not in res.stderr and "Warning" not in res.stderr
+
+
+def test_grid_limits_are_stated_in_help(tmp_path):
+    for cmd in ("response", "sweep"):
+        out = " ".join(run(cmd, "--help", cwd=tmp_path).output.split())
+        assert "1e-06 Hz <= fmin < fmax <= 1e+09 Hz" in out
 
 
 def test_sweep_table_csv_json_and_plot(tmp_path):

@@ -17,10 +17,19 @@ def grid_options(fn: Callable) -> Callable:
     fn = click.option("--points", type=click.IntRange(2, 1_000_000), default=DEFAULT_POINTS, show_default=True,
                       help="Number of log-spaced grid points.")(fn)
     fn = click.option("--fmax", "fmax_hz", type=float, default=DEFAULT_FMAX_HZ, show_default=True,
-                      help="Highest frequency of the grid [Hz].")(fn)
+                      help=f"Highest frequency of the grid [Hz]; {_GRID_RANGE}.")(fn)
     fn = click.option("--fmin", "fmin_hz", type=float, default=DEFAULT_FMIN_HZ, show_default=True,
-                      help="Lowest frequency of the grid [Hz].")(fn)
+                      help=f"Lowest frequency of the grid [Hz]; {_GRID_RANGE}.")(fn)
     return fn
+
+
+def _grid_range() -> str:
+    from pcprint.physics import GRID_FMAX_LIMIT_HZ, GRID_FMIN_LIMIT_HZ
+
+    return f"{GRID_FMIN_LIMIT_HZ:g} Hz <= fmin < fmax <= {GRID_FMAX_LIMIT_HZ:g} Hz"
+
+
+_GRID_RANGE = _grid_range()
 
 
 def make_grid(fmin_hz: float, fmax_hz: float, points: int):
@@ -28,10 +37,19 @@ def make_grid(fmin_hz: float, fmax_hz: float, points: int):
 
     from pcprint.physics.response import frequency_grid
 
-    if not (math.isfinite(fmin_hz) and fmin_hz > 0):
-        raise click.BadParameter(f"{fmin_hz:g} (expected a positive frequency in Hz)", param_hint="'--fmin'")
-    if not (math.isfinite(fmax_hz) and fmax_hz > fmin_hz):
-        raise click.BadParameter(f"{fmax_hz:g} (expected a frequency above --fmin {fmin_hz:g} Hz)", param_hint="'--fmax'")
+    from pcprint.errors import SpecError
+    from pcprint.physics import GRID_FMAX_LIMIT_HZ, GRID_FMIN_LIMIT_HZ
+
+    # one line, exit 2 (a SpecError through guard); the physics is only trusted in this range
+    def fail(option: str, value: float, what: str) -> SpecError:
+        return SpecError(f"{value:g} Hz {what}", file=option, expected=_GRID_RANGE)
+
+    if not (math.isfinite(fmin_hz) and GRID_FMIN_LIMIT_HZ <= fmin_hz <= GRID_FMAX_LIMIT_HZ):
+        raise fail("--fmin", fmin_hz, "is out of range")
+    if not (math.isfinite(fmax_hz) and fmax_hz <= GRID_FMAX_LIMIT_HZ):
+        raise fail("--fmax", fmax_hz, "is out of range")
+    if not fmax_hz > fmin_hz:
+        raise fail("--fmax", fmax_hz, f"is not above --fmin {fmin_hz:g} Hz")
     return frequency_grid(fmin_hz, fmax_hz, points)
 
 

@@ -11,6 +11,10 @@ from __future__ import annotations
 DEFAULT_FMIN_HZ = 0.1
 DEFAULT_FMAX_HZ = 1.0e6
 DEFAULT_POINTS = 421  # 60 per decade over 7 decades
+# The grid the CLI accepts (--fmin/--fmax): 1 uHz to 1 GHz spans every design with margin;
+# far beyond it the network's terms overflow (w^2 above ~1e154 rad/s) and |T| is not a number.
+GRID_FMIN_LIMIT_HZ = 1.0e-6
+GRID_FMAX_LIMIT_HZ = 1.0e9
 
 
 def respond(design, freq_hz=None):

@@ -26,6 +26,11 @@ Definitions (where model.md leaves room):
   None when it is 0 (no ties and no matrix).
 * ``resonances``: poles of the network with the outer lamella held whose damping ratio
   is below ``RESONANCE_ZETA_MAX`` (0.2), one per conjugate pair, by frequency.
+
+Grid points where |T| is not a finite number (floating-point overflow on an extreme
+grid, far outside ``GRID_FMIN_LIMIT_HZ``..``GRID_FMAX_LIMIT_HZ``) are left out of every
+search: no crossing or peak is made from them, and a summary number that is not finite
+is reported as None, never as inf or NaN.
 """
 
 from __future__ import annotations
@@ -40,7 +45,13 @@ from pcprint.design import Design
 from pcprint.physics import network as _net
 from pcprint.physics.elements import Network, NetworkBatch, network_elements_batch
 
-from pcprint.physics import DEFAULT_FMAX_HZ, DEFAULT_FMIN_HZ, DEFAULT_POINTS  # noqa: E402  (re-exported)
+from pcprint.physics import (  # noqa: E402  (re-exported)
+    DEFAULT_FMAX_HZ,
+    DEFAULT_FMIN_HZ,
+    DEFAULT_POINTS,
+    GRID_FMAX_LIMIT_HZ,
+    GRID_FMIN_LIMIT_HZ,
+)
 LEVEL = 1.0 / math.sqrt(2.0)
 DBDROP = 20.0 * math.log10(LEVEL)  # -3.0103 dB
 REFERENCE = "|T| = 1 (locked-fluid limit); -3 dB = 1/sqrt(2)"
@@ -63,8 +74,11 @@ def _db(mag):
 
 
 def _none_if_nan(x) -> float | None:
+    """A float, or None for NaN and +-inf (no summary number is ever reported non-finite)."""
+    if x is None:
+        return None
     x = float(x)
-    return None if math.isnan(x) else x
+    return x if math.isfinite(x) else None
 
 
 @dataclass
@@ -85,7 +99,7 @@ class Response:
     upper_corner_hz: float | None
     static_magnitude: float
     peak_magnitude: float
-    peak_hz: float
+    peak_hz: float | None
     peak_at_grid_edge: bool
     resonances: list[dict[str, float]]
     _poles: np.ndarray = field(repr=False)
@@ -113,12 +127,13 @@ class Response:
 
     @property
     def static_db(self) -> float | None:
-        """20 log10 T(0); None when T(0) = 0 (no ties and no matrix: -inf dB)."""
-        return 20.0 * math.log10(self.static_magnitude) if self.static_magnitude > 0 else None
+        """20 log10 T(0); None when T(0) = 0 (no ties and no matrix: -inf dB) or not finite."""
+        return _db_or_none(self.static_magnitude)
 
     @property
-    def peak_db(self) -> float:
-        return 20.0 * math.log10(self.peak_magnitude)
+    def peak_db(self) -> float | None:
+        """20 log10 of the peak |T|; None when there is no finite peak on the grid."""
+        return _db_or_none(self.peak_magnitude)
 
     @property
     def poles_rad_s(self) -> np.ndarray:
@@ -179,6 +194,11 @@ class Response:
         }
 
 
+def _db_or_none(mag: float) -> float | None:
+    mag = float(mag)
+    return 20.0 * math.log10(mag) if math.isfinite(mag) and mag > 0 else None
+
+
 def _stage_corners(net: NetworkBatch) -> np.ndarray:
     """Each stage's own K/(2 pi B) scale: (K_pc or K_L of the layer inside) / (2 pi B_i).
     A reading aid only (the -3 dB point is from the full network)."""
@@ -205,11 +225,11 @@ def _bisect(net: NetworkBatch, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     width = float(np.max(np.log(hi / lo)))
     n_iter = max(1, int(math.ceil(math.log2(width / math.log1p(CORNER_RTOL)))) + 1) if width > 0 else 0
     for _ in range(n_iter):
-        mid = np.sqrt(lo * hi)
+        mid = np.sqrt(lo) * np.sqrt(hi)  # not sqrt(lo * hi): that overflows above 1e154 Hz
         same = (_mag_at(net, mid) >= LEVEL) == sign_lo
         lo = np.where(same, mid, lo)
         hi = np.where(same, hi, mid)
-    return np.sqrt(lo * hi)
+    return np.sqrt(lo) * np.sqrt(hi)
 
 
 _GOLD = (math.sqrt(5.0) - 1.0) / 2.0
@@ -242,19 +262,24 @@ def _golden_max(net: NetworkBatch, lo: np.ndarray, hi: np.ndarray):
 
 
 def _summaries(net: NetworkBatch, f: np.ndarray, t: np.ndarray):
-    """Corner, upper corner, peak for every design of a batch (arrays, NaN = none)."""
+    """Corner, upper corner, peak for every design of a batch (arrays, NaN = none).
+
+    Non-finite |T| (overflow) is masked: it is neither below nor above the level, so no
+    crossing is bracketed by it, and it is never the peak."""
     D, F = t.shape
     mag = np.abs(t)
-    below = mag < LEVEL
-    rise = below[:, :-1] & ~below[:, 1:]
-    fall = ~below[:, :-1] & below[:, 1:]
+    finite = np.isfinite(mag)
+    below = finite & (mag < LEVEL)
+    above = finite & (mag >= LEVEL)
+    rise = below[:, :-1] & above[:, 1:]
+    fall = above[:, :-1] & below[:, 1:]
     has_rise = rise.any(axis=1)
     k_rise = np.argmax(rise, axis=1)
     # upper corner: first fall after the corner (or from f_min when already passing)
     start = np.where(has_rise, k_rise + 1, 0)
     cols = np.arange(F - 1)[None, :]
     fall_after = fall & (cols >= start[:, None])
-    passing = has_rise | ~below[:, 0]
+    passing = has_rise | above[:, 0]
     has_fall = fall_after.any(axis=1) & passing
     k_fall = np.argmax(fall_after, axis=1)
 
@@ -267,14 +292,18 @@ def _summaries(net: NetworkBatch, f: np.ndarray, t: np.ndarray):
     if idx.size:
         upper[idx] = _bisect(net.take(idx), f[k_fall[idx]], f[k_fall[idx] + 1])
 
-    k_peak = np.argmax(mag, axis=1)
-    edge = (k_peak == 0) | (k_peak == F - 1)
-    peak_f = f[k_peak].astype(float)
-    peak_m = mag[np.arange(D), k_peak]
-    idx = np.nonzero(~edge)[0]
+    any_finite = finite.any(axis=1)
+    k_peak = np.argmax(np.where(finite, mag, -np.inf), axis=1)
+    # a neighbour that is not finite ends the grid for the peak too (no refinement into it)
+    left_ok = (k_peak > 0) & finite[np.arange(D), np.maximum(k_peak - 1, 0)]
+    right_ok = (k_peak < F - 1) & finite[np.arange(D), np.minimum(k_peak + 1, F - 1)]
+    edge = ~(left_ok & right_ok)
+    peak_f = np.where(any_finite, f[k_peak], np.nan).astype(float)
+    peak_m = np.where(any_finite, mag[np.arange(D), k_peak], np.nan)
+    idx = np.nonzero(~edge & any_finite)[0]
     if idx.size:
         pf, pm = _golden_max(net.take(idx), f[k_peak[idx] - 1], f[k_peak[idx] + 1])
-        better = pm > peak_m[idx]
+        better = np.isfinite(pm) & (pm > peak_m[idx])
         peak_f[idx] = np.where(better, pf, peak_f[idx])
         peak_m[idx] = np.where(better, pm, peak_m[idx])
     return corner, upper, peak_f, peak_m, edge
@@ -296,17 +325,20 @@ def _refine_peaks_at_resonances(net: NetworkBatch, f, peak_f, peak_m, res) -> No
     rows_a = np.array(rows)
     pf, pm = _golden_max(net.take(rows_a), np.array(lo), np.array(hi))
     for i, x, m in zip(rows, pf, pm):
-        if m > peak_m[i]:
+        if math.isfinite(m) and not m <= peak_m[i]:  # also replaces a NaN peak (none on the grid)
             peak_f[i], peak_m[i] = x, m
 
 
 def _evaluate(net: NetworkBatch, f: np.ndarray, names: Sequence[str]) -> list[Response]:
-    t = _net.transmittance(net, f)
-    static = _net.static_transmittance(net)
-    corner, upper, peak_f, peak_m, edge = _summaries(net, f, t)
-    pole_arr = _net.poles(net)
-    res = _net.resonances_batch(pole_arr)
-    _refine_peaks_at_resonances(net, f, peak_f, peak_m, res)
+    # an extreme grid (API callers; the CLI keeps to the grid limits) can overflow: the
+    # non-finite values are masked in the summary, so no warnings on stderr either
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        t = _net.transmittance(net, f)
+        static = _net.static_transmittance(net)
+        corner, upper, peak_f, peak_m, edge = _summaries(net, f, t)
+        pole_arr = _net.poles(net)
+        res = _net.resonances_batch(pole_arr)
+        _refine_peaks_at_resonances(net, f, peak_f, peak_m, res)
     out = []
     for i in range(net.n_designs):
         out.append(
@@ -318,7 +350,7 @@ def _evaluate(net: NetworkBatch, f: np.ndarray, names: Sequence[str]) -> list[Re
                 upper_corner_hz=_none_if_nan(upper[i]),
                 static_magnitude=float(static[i]),
                 peak_magnitude=float(peak_m[i]),
-                peak_hz=float(peak_f[i]),
+                peak_hz=_none_if_nan(peak_f[i]) if math.isfinite(peak_m[i]) else None,
                 peak_at_grid_edge=bool(edge[i]),
                 _poles=pole_arr[i],
                 resonances=res[i],
