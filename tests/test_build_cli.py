@@ -217,3 +217,10 @@ def test_forced_build_reports_each_finding_once(tmp_path):
     assert res.exit_code == 0, res.output
     assert res.stderr.count("error print.resin_known: unknown resin 'XYZ'") == 1
     assert res.stderr.count("writing anyway (--force)") == 1
+
+
+def test_an_unwritable_target_is_one_line_exit_3(tmp_path):
+    # /proc refuses new files: the temp file itself cannot be made
+    res = run("minimal", "-o", "/proc/pcprint-test.stl", cwd=tmp_path)
+    assert res.exit_code == 3, res.output
+    assert res.stderr.splitlines()[-1] == "Error: cannot write /proc/pcprint-test.stl: No such file or directory"

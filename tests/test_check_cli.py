@@ -247,3 +247,20 @@ def test_a_defective_solid_is_reported_as_mesh_findings_not_exit_3(monkeypatch, 
     built = CliRunner().invoke(main, ["build", "minimal", "-o", str(tmp_path / "x.stl")])
     assert built.exit_code == 3 and "stage 'genus'" in built.stderr
     assert not (tmp_path / "x.stl").exists()
+
+
+def test_a_reader_closing_the_pipe_keeps_the_exit_code():
+    """`pcprint check ... | head -1`: no 'internal error', and the exit code stays the check's."""
+    import subprocess
+    import sys
+
+    # 1000 layers of biological findings: far more than a pipe buffer, so the write breaks
+    cmd = [sys.executable, "-m", "pcprint", "check", "biological", "--no-mesh", "--format", "github",
+           "--set", "layers.count=1000"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    first = p.stdout.readline()
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=120) == 1, err
+    assert first.startswith(b"::error file=")
+    assert "Error" not in err and "Traceback" not in err and "BrokenPipe" not in err

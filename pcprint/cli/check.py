@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from pcprint.cli.common import EXIT_CODES_HELP, guard, info, preset_dirs_from, spec_options
+from pcprint.cli.common import EXIT_CODES_HELP, exit_code_on_closed_pipe, guard, info, preset_dirs_from, spec_options
 
 
 @click.command("check", epilog=EXIT_CODES_HELP)
@@ -45,6 +45,7 @@ def command(spec_refs, json_out, fmt, junit_path, printer, no_mesh, warnings_as_
         mesh=not no_mesh,
         warnings_as_errors=warnings_as_errors,
     )
+    exit_code_on_closed_pipe(worst_exit_code(checks))
     for c in checks:
         if c.error is not None and fmt != "github":
             info(f"Error: {error_fields(c.error)['message']}")

@@ -33,6 +33,14 @@ def guard(fn: Callable) -> Callable:
             sys.exit(exc.exit_code)
         except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException, SystemExit):
             raise
+        except BrokenPipeError:
+            # the reader went away (`pcprint check ... | head -1`): not an error of ours.
+            # Exit with the code the command had decided on before printing (see
+            # `exit_code_on_closed_pipe`), 0 if it had not decided one.
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())  # so the interpreter's final flush is silent
+            ctx = click.get_current_context(silent=True)
+            sys.exit(ctx.meta.get(_PIPE_EXIT_KEY, 0) if ctx else 0)
         except KeyboardInterrupt:
             click.echo("Error: interrupted", err=True)
             sys.exit(EXIT_FAILED)
@@ -44,6 +52,17 @@ def guard(fn: Callable) -> Callable:
             sys.exit(EXIT_FAILED)
 
     return wrapper
+
+
+_PIPE_EXIT_KEY = "pcprint.exit_code_on_closed_pipe"
+
+
+def exit_code_on_closed_pipe(code: int) -> None:
+    """Declare the command's exit code before it prints its data, so a reader that closes
+    the pipe early (``| head``) does not change it."""
+    ctx = click.get_current_context(silent=True)
+    if ctx is not None:
+        ctx.meta[_PIPE_EXIT_KEY] = code
 
 
 def spec_options(fn: Callable) -> Callable:

@@ -21,7 +21,10 @@ def atomic_write(path: str | os.PathLike, data: bytes | str | Callable[[str], No
         raise OutputError(f"cannot create folder {target.parent}: {exc.strerror or exc}") from exc
     if target.is_dir():
         raise OutputError(f"{target} is a directory (expected a file name)")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as exc:
+        raise OutputError(f"cannot write {target}: {exc.strerror or exc}") from exc
     try:
         if callable(data):
             os.close(fd)
