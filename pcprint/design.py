@@ -15,7 +15,7 @@ Conventions
 * Z runs along the axis from 0 (bottom end cap) to ``length_mm``.
 * Tie rings are evenly spaced along the cavity span: ring k of n sits at
   ``end_cap_mm + span * k / (n + 1)``. Tie j of a ring in gap g (0-based) sits at
-  ``360 * j / per_ring + stagger_deg * g`` degrees from +X.
+  ``360 * j / per_ring + stagger_deg * g`` degrees from +X, reduced to [0, 360).
 """
 
 from __future__ import annotations
@@ -210,11 +210,17 @@ class Design:
         if self.ties is None:
             return ()
         t = self.ties
+        # stagger_deg * g reduced mod 360 *before* the j term is added: with a huge stagger
+        # (1e300) the sum would otherwise round the j term away and every tie coincide.
+        # fmod is exact, so fmod(fmod(s, 360) * g, 360) is (s * g) mod 360 to one rounding,
+        # and it cannot overflow.
+        base = math.fmod(t.stagger_deg, 360.0)
+        stagger = [math.fmod(base * g, 360.0) for g in range(len(self.layers))]
         out = []
         for g, layer in enumerate(self.layers):
             for ring, z in enumerate(self.tie_rings_z_mm()):
                 for j in range(t.per_ring):
-                    angle = math.fmod(360.0 * j / t.per_ring + t.stagger_deg * g, 360.0)
+                    angle = _wrap_deg(360.0 * j / t.per_ring + stagger[g])
                     out.append(
                         Tie(
                             layer=layer.number,
@@ -228,6 +234,14 @@ class Design:
                         )
                     )
         return tuple(out)
+
+
+def _wrap_deg(a: float) -> float:
+    """``a`` degrees reduced to [0, 360)."""
+    a = math.fmod(a, 360.0)
+    if a < 0.0:
+        a += 360.0
+    return 0.0 if a >= 360.0 else a  # -1e-17 + 360 rounds to 360
 
 
 def make_layers(core_radius_mm: float, gaps_walls: list[tuple[float, float]]) -> tuple[Layer, ...]:

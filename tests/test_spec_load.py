@@ -253,3 +253,33 @@ def test_a_folder_named_like_a_preset_does_not_hide_the_preset(tmp_path, monkeyp
         res = CliRunner().invoke(main, ["build", ref, "-o", str(tmp_path / "x.stl")], env=env)
         assert res.exit_code == 2
         assert res.stderr == f"Error: {ref}: is a directory (a spec file (.yaml) or a preset name)\n"
+
+
+@pytest.mark.parametrize("stagger", [1e300, -1e300, 1.7e308, -15.0, 725.0])
+def test_tie_angles_keep_the_ring_spacing_for_any_stagger(stagger):
+    import math
+
+    d = parse_design(MINI, "t.yaml", [f"ties.stagger_deg={stagger!r}"])
+    assert d.ties.stagger_deg == stagger
+    ties = d.tie_positions()
+    assert all(0.0 <= t.angle_deg < 360.0 for t in ties)
+    for layer in (1, 2):
+        ring = sorted(t.angle_deg for t in ties if t.layer == layer and t.ring == 0)
+        assert len(ring) == 8 and len(set(ring)) == 8  # distinct: none coincide
+        # evenly spaced by 45 degrees around the ring, rotated by (stagger * g) mod 360
+        shift = math.fmod(math.fmod(stagger, 360.0) * (layer - 1), 360.0) % 360.0
+        expected = sorted(math.fmod(45.0 * j + shift, 360.0) for j in range(8))
+        assert ring == pytest.approx(expected, abs=1e-9)
+
+
+def test_build_with_a_huge_stagger_succeeds(tmp_path):
+    from click.testing import CliRunner
+
+    from pcprint.cli import main
+
+    out = tmp_path / "s.stl"
+    res = CliRunner().invoke(
+        main, ["build", "3layer", "--set", "ties.stagger_deg=1e300", "-o", str(out)], env={"PCPRINT_PRESET_PATH": ""}
+    )
+    assert res.exit_code == 0, res.output
+    assert out.stat().st_size > 10_000
