@@ -164,6 +164,8 @@ class Design:
     source: str | None = field(default=None, compare=False)  # file the spec came from
     spec: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
     locations: Mapping[str, tuple[int, int]] = field(default_factory=dict, compare=False, repr=False)
+    # spec path -> the ``--set path=value`` it came from (for paths set on the command line)
+    overridden: Mapping[str, str] = field(default_factory=dict, compare=False, repr=False)
     meta: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
     expect: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
@@ -198,6 +200,22 @@ class Design:
                 return self.locations[path]
             path = path.rpartition(".")[0]
         return None
+
+    def origin(self, path: str) -> tuple[str | None, int | None, int | None]:
+        """Where a spec path's value came from, as (file, line, column) for a message.
+
+        The nearest enclosing path that is known decides: set by ``--set`` ->
+        (``"--set path=value"``, None, None); in the file -> (source, line, column);
+        otherwise (a default, or a Design made in Python) -> (source, None, None)."""
+        p = path
+        while p:
+            if p in self.overridden:
+                return (self.overridden[p], None, None)
+            if p in self.locations:
+                line, col = self.locations[p]
+                return (self.source, line, col)
+            p = p.rpartition(".")[0]
+        return (self.source, None, None)
 
     def tie_rings_z_mm(self) -> tuple[float, ...]:
         if self.ties is None:

@@ -129,3 +129,42 @@ def test_layer_index_when_the_file_has_no_layers():
     )
     d = parse_design(text, "t.yaml", ["layers=[{gap_mm: 1, wall_mm: 1}]"])
     assert len(d.layers) == 1 and "layers" not in d.locations
+
+
+def test_the_design_records_which_paths_came_from_an_override():
+    text = replace(MINI, "length_mm: 20\n", "length_mm: 20\nprinter: form3\n")
+    d = d_with("printer=form9x", "layers.0.wall_mm=0.8", "ties={per_ring: 6, rings: 2, diameter_mm: 0.8}", text=text)
+    assert d.origin("printer") == ("--set printer=form9x", None, None)
+    assert d.origin("layers.0.wall_mm") == ("--set layers.0.wall_mm=0.8", None, None)
+    assert d.origin("ties.per_ring") == ("--set ties={per_ring: 6, rings: 2, diameter_mm: 0.8}", None, None)
+    assert d.origin("layers.0.gap_mm") == ("t.yaml", 7, 14)  # the file's value: its line and column
+    assert d.origin("length_mm") == ("t.yaml", 2, 12)
+    assert d.origin("mesh.max_triangles") == ("t.yaml", None, None)  # a default
+    assert "printer" not in d.locations
+    # no overrides: nothing recorded
+    assert d_with().overridden == {}
+    # a shorthand expanded by `--set layers.1.*`: only that field is the override's
+    short = replace(MINI, "layers:\n  - {gap_mm: 2, wall_mm: 1}\n  - {gap_mm: 2, wall_mm: 1}\n", "layers: {count: 2, gap_mm: 2, wall_mm: 1}\n")
+    d = d_with("layers.1.wall_mm=0.8", text=short)
+    assert d.origin("layers.1.wall_mm") == ("--set layers.1.wall_mm=0.8", None, None)
+    assert d.origin("layers.0.wall_mm") == ("t.yaml", 5, 9)
+
+
+@pytest.mark.parametrize("cmd", ["build", "check"])
+def test_unknown_printer_from_an_override_names_the_override(cmd, tmp_path):
+    from click.testing import CliRunner
+
+    from pcprint.cli import main
+
+    spec = tmp_path / "base.yaml"
+    spec.write_text(MINI, encoding="utf-8")
+    args = [cmd, str(spec), "--set", "printer=form9"] + (["-o", str(tmp_path / "x.stl")] if cmd == "build" else [])
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 2
+    assert res.stderr.splitlines()[0] == "Error: --set printer=form9: printer: unknown printer 'form9' (one of: form2, form3)"
+    assert "Traceback" not in res.output
+    # from the file: its line and column, as before
+    spec.write_text(replace(MINI, "length_mm: 20\n", "length_mm: 20\nprinter: form9\n"), encoding="utf-8")
+    res = CliRunner().invoke(main, args[:2] + args[4:])
+    assert res.exit_code == 2
+    assert res.stderr.splitlines()[0] == f"Error: {spec}:3:10: printer: unknown printer 'form9' (one of: form2, form3)"

@@ -58,8 +58,8 @@ def resolve_profile(design, printer=None):
         return printer
     if printer is not None:
         return load_profile(printer)  # from the command line: no spec location
-    line, col = design.location("printer") or (None, None)
-    return load_profile(design.printer, file=design.source, line=line, col=col)
+    file, line, col = design.origin("printer")  # the file's line, or the --set it came from
+    return load_profile(design.printer, file=file, line=line, col=col)
 
 
 def rules_for(*, mesh: bool) -> list[Rule]:

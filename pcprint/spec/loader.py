@@ -110,8 +110,11 @@ def design_from_tree(tree: Tree, overrides: Sequence[str] = (), *, source: str |
     return design
 
 
-def _locations(spec: dict, ctx: Ctx) -> dict[str, tuple[int, int]]:
+def _origins(spec: dict, ctx: Ctx) -> tuple[dict[str, tuple[int, int]], dict[str, str]]:
+    """(line, col) of every spec path given in the file, and the ``--set`` label of every
+    path given by an override."""
     out: dict[str, tuple[int, int]] = {}
+    overridden: dict[str, str] = {}
 
     def source_path(p: str) -> str:
         q = p
@@ -126,6 +129,8 @@ def _locations(spec: dict, ctx: Ctx) -> dict[str, tuple[int, int]]:
             w = ctx.tree.values.get(source_path(p))
             if w is not None and w.line is not None and w.file == ctx.tree.file:
                 out[p] = (w.line, w.col)
+            elif w is not None and w.line is None and w.file is not None and w.file.startswith("--set "):
+                overridden[p] = w.file
         if isinstance(v, dict):
             for k, x in v.items():
                 walk(x, join(p, k))
@@ -134,7 +139,7 @@ def _locations(spec: dict, ctx: Ctx) -> dict[str, tuple[int, int]]:
                 walk(x, join(p, i))
 
     walk(spec, "")
-    return out
+    return out, overridden
 
 
 def _build(spec: dict, ctx: Ctx, source: str | None) -> Design:
@@ -144,6 +149,7 @@ def _build(spec: dict, ctx: Ctx, source: str | None) -> Design:
     model = dict(spec["model"])
     core_model = CoreModel(**model.pop("core"))
     mat = spec["lamella_material"]
+    locations, overridden = _origins(spec, ctx)
     return Design(
         name=spec["name"],
         length_mm=spec["length_mm"],
@@ -162,7 +168,8 @@ def _build(spec: dict, ctx: Ctx, source: str | None) -> Design:
         model=ModelOptions(**model, core=core_model),
         source=source,
         spec=copy.deepcopy(spec),
-        locations=_locations(spec, ctx),
+        locations=locations,
+        overridden=overridden,
         meta=copy.deepcopy(spec.get("meta", {})),
         expect=copy.deepcopy(spec.get("expect", {})),
     )
