@@ -7,13 +7,39 @@ compute; they parse options, call the API, print, and map errors to exit codes
 
 from __future__ import annotations
 
+import sys
+
 import click
 
 from pcprint import __version__
 from pcprint.cli.common import EXIT_CODES_HELP
+from pcprint.errors import EXIT_INPUT
 
 
-@click.group(epilog=EXIT_CODES_HELP, context_settings={"help_option_names": ["-h", "--help"]})
+class _OneLineErrors(click.Group):
+    """Usage errors (unknown option, bad option value, missing argument) as one line,
+    ``Error: ...``, exit 2 - like every other bad input - instead of click's three."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        try:
+            rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.UsageError as exc:
+            where = exc.ctx.command_path if exc.ctx is not None else (prog_name or "pcprint")
+            msg = " ".join(exc.format_message().split())
+            click.echo(f"Error: {where}: {msg} (see '{where} --help')", err=True)
+            sys.exit(EXIT_INPUT)
+        except click.ClickException as exc:
+            exc.show()
+            sys.exit(exc.exit_code)
+        except click.Abort:
+            click.echo("Aborted!", err=True)
+            sys.exit(1)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+@click.group(cls=_OneLineErrors, epilog=EXIT_CODES_HELP, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="pcprint")
 def main() -> None:
     """Turn a YAML layer spec into a print-ready artificial Pacinian corpuscle for the

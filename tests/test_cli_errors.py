@@ -1,0 +1,37 @@
+"""Usage errors are bad input like any other: one line, `Error: ...`, exit 2 (not click's three)."""
+
+from __future__ import annotations
+
+import pytest
+from click.testing import CliRunner
+
+from pcprint.cli import main
+
+
+@pytest.mark.parametrize("args, line", [
+    (["build"], "Error: pcprint build: Missing argument 'SPEC'. (see 'pcprint build --help')"),
+    (["bild", "3layer"], "Error: pcprint: No such command 'bild'. Did you mean 'build'? (see 'pcprint --help')"),
+    (["build", "minimal", "--bogus"], "Error: pcprint build: No such option '--bogus'. (see 'pcprint build --help')"),
+    (["check", "minimal", "--format", "xml"],
+     "Error: pcprint check: Invalid value for '--format': 'xml' is not one of 'text', 'github', 'json'. "
+     "(see 'pcprint check --help')"),
+])
+def test_usage_errors_are_one_line_exit_2(args, line):
+    res = CliRunner().invoke(main, args, prog_name="pcprint")
+    assert res.exit_code == 2
+    assert res.stderr == line + "\n"
+    assert res.stdout == ""
+
+
+def test_output_onto_a_directory_is_one_line(tmp_path):
+    res = CliRunner().invoke(main, ["build", "minimal", "-o", str(tmp_path)], prog_name="pcprint")
+    assert res.exit_code == 2
+    assert res.stderr.count("\n") == 1 and "is a directory" in res.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_help_and_version_still_exit_0():
+    assert CliRunner().invoke(main, ["--help"]).exit_code == 0
+    assert CliRunner().invoke(main, ["build", "--help"]).exit_code == 0
+    res = CliRunner().invoke(main, ["--version"], prog_name="pcprint")
+    assert res.exit_code == 0 and res.stdout.startswith("pcprint, version ")
