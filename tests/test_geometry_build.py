@@ -221,11 +221,11 @@ def test_coarse_tolerance_that_would_cross_walls_is_refused():
     "kw, path, words",
     [
         (dict(ties=TieLayout(40, 1, 0.8)), "ties.per_ring", "do not fit around layer 1"),
-        (dict(ties=TieLayout(8, 30, 0.8)), "ties.rings", "would touch each other or the end caps"),
         (dict(wall_mm=0.3, ties=TieLayout(4, 1, 3.0)), "ties.diameter_mm", "would poke through it"),
     ],
 )
 def test_ties_that_cannot_be_built_are_refused(kw, path, words):
+    # (rings too close along the span: a spec-level rule, tests/test_spec_feasibility.py)
     d = make_design(2, **kw)
     with pytest.raises(SpecError) as exc:
         B.check_buildable(d, B.segment_table(d))

@@ -114,17 +114,9 @@ def check_buildable(design: Design, segments: dict[float, int]) -> None:
             )
     if design.ties is None or not design.layers or design.ties.rings == 0 or design.ties.per_ring == 0:
         return
+    # (ring spacing along the span is a spec-level rule: pcprint.spec.feasibility)
     t = design.ties
     rho = 0.5 * t.diameter_mm
-    pitch = design.cavity_span_mm / (t.rings + 1)
-    if not pitch > t.diameter_mm:
-        raise _spec_error(
-            design,
-            "ties.rings",
-            f"{t.rings} rings of {t.diameter_mm:g} mm ties are {pitch:g} mm apart along the "
-            f"{design.cavity_span_mm:g} mm cavity: they would touch each other or the end caps",
-            f"fewer rings or ties thinner than {pitch:g} mm",
-        )
     for g, layer in enumerate(design.layers):
         r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
         s_in, s_out = tie_sinks_mm(design, g)
@@ -165,10 +157,8 @@ def check_buildable(design: Design, segments: dict[float, int]) -> None:
 
 
 def _feasibility(design: Design) -> None:
-    try:
-        from pcprint.spec.feasibility import check_feasible
-    except ImportError:  # the spec package is optional for designs built in Python
-        return
+    from pcprint.spec.feasibility import check_feasible  # designs made in Python get it too
+
     check_feasible(design)
 
 
