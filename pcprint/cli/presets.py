@@ -169,8 +169,7 @@ def renamed_copy(text: str, preset: str, new_name: str) -> str:
 def copy_cmd(name: str, dest: str, preset_dirs: tuple[str, ...], force: bool) -> None:
     """Start a design from preset NAME: copy its YAML (comments kept) to DEST.
 
-    The copy's `name:` becomes DEST's file stem, made a valid name the way a spec without
-    `name:` gets one (`my design.yaml` -> `my_design`). DEST may be a folder (the copy is then
+    The copy's `name:` becomes DEST's file stem. DEST may be a folder (the copy is then
     DEST/NAME.yaml). Refuses to overwrite an existing file unless --force."""
     from pcprint.errors import SpecError
     from pcprint.io.atomic import atomic_write
@@ -187,6 +186,8 @@ def copy_cmd(name: str, dest: str, preset_dirs: tuple[str, ...], force: bool) ->
         text = src.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(f"cannot read preset: {exc}", file=str(src)) from exc
+    # the stem made a valid name exactly as the loader names a spec without `name:`
+    # (`my design.yaml` -> `my_design`), so the copy loads
     atomic_write(target, renamed_copy(text, name, default_name(str(target))))
     info(f"copied preset {name} ({src}) to {target}")
 
