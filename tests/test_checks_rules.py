@@ -300,3 +300,11 @@ def test_findings_agree_with_limits(layers, tie_d, per_ring, bore, cap):
             assert f.measured != f.limit
     assert r.exit_code == (1 if r.errors else 0)
     dumps(r.to_dict())  # always serialisable (no NaN, no objects)
+
+
+def test_cups_message_stays_short_for_many_layers():
+    r = run_checks(make_design(60, gap_mm=1.0, wall_mm=0.5, ties=None))
+    (f,) = [x for x in r.infos if x.rule_id == "cavity.cups"]
+    assert len(f.data["areas_mm2"]) == 60  # every area is still in the data
+    assert "layer 4: " in f.message and "layer 5: " not in f.message
+    assert "... 55 more, layer 60: " in f.message and len(f.message) < 300

@@ -128,7 +128,8 @@ def _ray_heights(design) -> list[float]:
 
 
 def _ray_angles() -> list[float]:
-    # Offset from 0 so rays do not run along the seam vertices of a revolve.
+    # Offset from 0 so rays do not run exactly through polygon vertices (the cylinders'
+    # first vertex sits at angle 0).
     return [360.0 * (k + 0.5) / N_ANGLES + 0.37 for k in range(N_ANGLES)]
 
 

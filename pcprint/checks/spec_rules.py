@@ -519,7 +519,10 @@ def cups(ctx: Context) -> Iterator[Finding]:
         else:
             areas.append(math.pi * (ro * ro - ri * ri))
     total = sum(areas)
-    per = ", ".join(f"layer {l.number}: {a:.4g} mm2" for l, a in zip(d.layers, areas))
+    rows = [f"layer {l.number}: {a:.4g} mm2" for l, a in zip(d.layers, areas)]
+    if len(rows) > 6:  # a 60-layer stack: the first few and the last; every area is in `data`
+        rows = rows[:4] + [f"... {len(rows) - 5} more", rows[-1]]
+    per = ", ".join(rows)
     yield _f(
         f"PreForm will report {len(d.layers)} cup(s), one per sealed gap ({per}; total {total:.4g} mm2)",
         "layers",
