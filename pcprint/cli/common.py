@@ -65,6 +65,26 @@ def exit_code_on_closed_pipe(code: int) -> None:
         ctx.meta[_PIPE_EXIT_KEY] = code
 
 
+PRESET_DIR_HELP = f"Extra folder of presets (repeatable; also ${PRESET_PATH_ENV}, os.pathsep-separated)."
+
+
+def preset_dir_option(fn: Callable | None = None, *, help: str = PRESET_DIR_HELP) -> Callable:
+    """``--preset-dir DIR`` (repeatable) as the ``preset_dirs`` argument; pass it through
+    :func:`preset_dirs_from` to add ``$PCPRINT_PRESET_PATH``. Bare (``@preset_dir_option``)
+    or with a command's own help text (``@preset_dir_option(help=...)``)."""
+
+    def deco(f: Callable) -> Callable:
+        return click.option(
+            "--preset-dir",
+            "preset_dirs",
+            multiple=True,
+            type=click.Path(file_okay=False, path_type=str),
+            help=help,
+        )(f)
+
+    return deco if fn is None else deco(fn)
+
+
 def spec_options(fn: Callable) -> Callable:
     """``--set path=value`` (repeatable, always wins over the file) and ``--preset-dir``."""
     fn = click.option(
@@ -75,14 +95,7 @@ def spec_options(fn: Callable) -> Callable:
         help="Override a spec field (dotted path, list indices as numbers, e.g. "
         "layers.0.wall_mm=0.8). Repeatable; always wins over the file.",
     )(fn)
-    fn = click.option(
-        "--preset-dir",
-        "preset_dirs",
-        multiple=True,
-        type=click.Path(file_okay=False, path_type=str),
-        help=f"Extra folder of presets (repeatable; also ${PRESET_PATH_ENV}, os.pathsep-separated).",
-    )(fn)
-    return fn
+    return preset_dir_option(fn)
 
 
 def preset_dirs_from(cli_dirs: tuple[str, ...]) -> tuple[str, ...]:

@@ -7,15 +7,12 @@ from pathlib import Path
 
 import click
 
-from pcprint.cli.common import guard, info, preset_dirs_from
+from pcprint.cli.common import PRESET_PATH_ENV, guard, info, preset_dir_option, preset_dirs_from
 
-_PRESET_DIR = click.option(
-    "--preset-dir",
-    "preset_dirs",
-    multiple=True,
-    type=click.Path(file_okay=False, path_type=str),
-    help="Extra folder of presets, searched before the built-in ones (repeatable; also "
-    "$PCPRINT_PRESET_PATH, os.pathsep-separated).",
+# the shared --preset-dir; here its help also says the folders come before the built-ins
+_PRESET_DIR_HELP = (
+    "Extra folder of presets, searched before the built-in ones (repeatable; also "
+    f"${PRESET_PATH_ENV}, os.pathsep-separated)."
 )
 
 
@@ -80,7 +77,7 @@ def group() -> None:
 
 
 @group.command("list", short_help="Table (or JSON) of every preset; --gallery writes the gallery page.")
-@_PRESET_DIR
+@preset_dir_option(help=_PRESET_DIR_HELP)
 @click.option("--json", "as_json", is_flag=True, help="Print the summaries as JSON on stdout.")
 @click.option(
     "--gallery",
@@ -113,7 +110,7 @@ def list_cmd(preset_dirs: tuple[str, ...], as_json: bool, gallery: str | None) -
 
 @group.command("show", short_help="A preset's YAML, comments included, then its computed summary.")
 @click.argument("name")
-@_PRESET_DIR
+@preset_dir_option(help=_PRESET_DIR_HELP)
 @guard
 def show_cmd(name: str, preset_dirs: tuple[str, ...]) -> None:
     """Print preset NAME's YAML verbatim (comments included), then its computed summary."""
@@ -163,7 +160,7 @@ def renamed_copy(text: str, preset: str, new_name: str) -> str:
 @group.command("copy", short_help="Copy a preset to a new spec file to start a design.")
 @click.argument("name")
 @click.argument("dest", type=click.Path(path_type=str))
-@_PRESET_DIR
+@preset_dir_option(help=_PRESET_DIR_HELP)
 @click.option("--force", is_flag=True, help="Overwrite DEST if it exists.")
 @guard
 def copy_cmd(name: str, dest: str, preset_dirs: tuple[str, ...], force: bool) -> None:

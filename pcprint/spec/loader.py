@@ -56,9 +56,6 @@ def load_design(ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[s
     return parse_design(text, path, overrides)
 
 
-_preset_hint = preset_hint  # old private name (pcprint.library uses it)
-
-
 def parse_design(text: str, filename: str, overrides: Sequence[str] = ()) -> Design:
     """An in-memory spec (``filename`` names it in messages and gives the default name)."""
     tree = parse_tree(text, filename)
