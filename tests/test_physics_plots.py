@@ -68,6 +68,35 @@ def test_sweep_plot_and_table():
     assert rows[1].split(",")[:2] == ["1", repr(sw.responses[0].corner_hz)]
 
 
+def test_sweep_grid_plot_has_one_curve_per_combination_and_one_corner_line_per_rest():
+    from pcprint.io.plots import sweep_plot
+    from pcprint.io.tables import sweep_csv
+
+    import dataclasses
+
+    from pcprint.design import Fluid, Material
+
+    base = make_design(2)
+    combos = [(mu, e) for mu in (1, 4.5, 18) for e in (2e6, 8e6)]
+    ds = [dataclasses.replace(base, fluid=Fluid(mu, 1100.0), lamella=Material(e, 1150.0, 0.45)) for mu, e in combos]
+    sw = Sweep(path="mu x E", values=combos, designs=ds, responses=respond_many(ds, frequency_grid(1, 1e5, 60)),
+               paths=("fluid.viscosity_pa_s", "lamella_material.modulus_pa"))
+    h = sweep_plot(sw)
+    assert len(h["curves"]["lines"]) == 6
+    assert h["curves"]["lines"][1].get_label().startswith(
+        "fluid.viscosity_pa_s = 1, lamella_material.modulus_pa = 8000000.0 (-3 dB at ")
+    lines = h["corner_lines"]
+    assert [ln.get_label() for ln in lines] == ["lamella_material.modulus_pa = 2000000.0",
+                                                "lamella_material.modulus_pa = 8000000.0"]
+    for k, ln in enumerate(lines):
+        assert list(ln.get_xdata()) == [1, 4.5, 18]
+        assert list(ln.get_ydata()) == [sw.responses[i].corner_hz for i in range(k, 6, 2)]
+    assert h["axes"][1].get_xlabel() == "fluid.viscosity_pa_s"
+    rows = sweep_csv(sw).splitlines()
+    assert rows[0] == "fluid.viscosity_pa_s,lamella_material.modulus_pa,corner_hz,upper_corner_hz,static_db,peak_db,peak_hz"
+    assert rows[2].split(",")[:3] == ["1", "8000000.0", repr(sw.responses[1].corner_hz)]
+
+
 def test_response_csv_refuses_mixed_grids_and_marks_missing_crossings():
     from pcprint.io.tables import response_csv, sweep_csv
 

@@ -176,6 +176,61 @@ def test_sweep_bad_vary_is_one_line_exit_2(tmp_path):
     assert files_under(tmp_path) == []
 
 
+def test_sweep_several_vary_is_a_full_grid(tmp_path):
+    res = run("sweep", "3layer", "--vary", "fluid.viscosity_pa_s=1,2", "--vary", "lamella_material.modulus_pa=1e6,2e6,4e6",
+              "--csv", "g.csv", "--plot", "g.png", "--json", *GRID, cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    assert out["paths"] == ["fluid.viscosity_pa_s", "lamella_material.modulus_pa"]
+    assert out["path"] == "fluid.viscosity_pa_s x lamella_material.modulus_pa"
+    rows = out["rows"]
+    # every combination, the last --vary fastest
+    assert [(r["fluid.viscosity_pa_s"], r["lamella_material.modulus_pa"]) for r in rows] == [
+        (1, 1e6), (1, 2e6), (1, 4e6), (2, 1e6), (2, 2e6), (2, 4e6)]
+    assert all("value" not in r for r in rows)
+    lines = (tmp_path / "g.csv").read_text().splitlines()
+    assert lines[0] == ("fluid.viscosity_pa_s,lamella_material.modulus_pa,"
+                        "corner_hz,upper_corner_hz,static_db,peak_db,peak_hz")
+    assert [ln.split(",")[:2] for ln in lines[1:]] == [
+        ["1", "1000000.0"], ["1", "2000000.0"], ["1", "4000000.0"],
+        ["2", "1000000.0"], ["2", "2000000.0"], ["2", "4000000.0"]]
+    assert (tmp_path / "g.png").read_bytes()[:4] == b"\x89PNG"
+    # each grid point is the plain response with both fields set
+    for r in rows[1], rows[5]:
+        single = json.loads(run("response", "3layer", "--json", *GRID,
+                                "--set", f"fluid.viscosity_pa_s={r['fluid.viscosity_pa_s']}",
+                                "--set", f"lamella_material.modulus_pa={r['lamella_material.modulus_pa']}",
+                                cwd=tmp_path).stdout)[0]["response"]
+        assert r["corner_hz"] == single["corner_hz"]
+    # higher viscosity lowers, higher modulus raises the corner, at every grid point
+    c = {(r["fluid.viscosity_pa_s"], r["lamella_material.modulus_pa"]): r["corner_hz"] for r in rows}
+    assert all(c[(1, e)] > c[(2, e)] for e in (1e6, 2e6, 4e6))
+    assert all(c[(m, 1e6)] < c[(m, 2e6)] < c[(m, 4e6)] for m in (1, 2))
+    head = res.stderr.splitlines()[0].split()
+    assert head[:2] == ["fluid.viscosity_pa_s", "lamella_material.modulus_pa"]
+
+
+def test_sweep_grid_bad_input_is_one_line_exit_2(tmp_path):
+    res = run("sweep", "3layer", "--vary", "fluid.viscosity_pa_s=1,2", "--vary", "fluid.viscosity_pa_s=4", cwd=tmp_path)
+    assert res.exit_code == 2
+    assert res.stderr == ("Error: --vary: fluid.viscosity_pa_s is varied twice "
+                          "(one --vary per field, with all its values: PATH=V1,V2,...)\n")
+    many = ",".join(str(i) for i in range(1, 102))
+    res = run("sweep", "3layer", "--vary", f"fluid.viscosity_pa_s={many}", "--vary", f"lamella_material.modulus_pa={many}",
+              cwd=tmp_path)
+    assert res.exit_code == 2
+    assert res.stderr == "Error: --vary: 101 x 101 = 10201 combinations (at most 10000 designs per sweep)\n"
+    # a bad value in the second --vary names that option
+    res = run("sweep", "3layer", "--vary", "fluid.viscosity_pa_s=1,2", "--vary", "lamella_material.modulus_pa=1e6,-2",
+              "--csv", "x.csv", cwd=tmp_path)
+    assert res.exit_code == 2
+    assert res.stderr.startswith("Error: --vary lamella_material.modulus_pa=-2: lamella_material.modulus_pa: ")
+    assert res.stderr.count("\n") == 1
+    res = run("sweep", "3layer", "--vary", "fluid.viscosity_pa_s=1,2", "--vary", "junk", cwd=tmp_path)
+    assert res.exit_code == 2 and res.stderr.startswith("Error: --vary: cannot parse 'junk' ")
+    assert files_under(tmp_path) == []
+
+
 def test_help_documents_options_and_exit_codes(tmp_path):
     for cmd in ("response", "sweep"):
         res = run(cmd, "--help", cwd=tmp_path)

@@ -98,7 +98,9 @@ def bode(
 
 
 def sweep_plot(sweep, *, axes=None, band_hz: tuple[float, float] | None = PC_BAND_HZ) -> dict[str, Any]:
-    """Overlaid Bode magnitudes of a sweep, and the -3 dB point against the varied value."""
+    """Overlaid Bode magnitudes of a sweep (one curve per design), and the -3 dB point
+    against the varied value. For a grid over several paths: against the first path's
+    values, one line per combination of the others."""
     if axes is None:
         from matplotlib.figure import Figure
 
@@ -106,27 +108,39 @@ def sweep_plot(sweep, *, axes=None, band_hz: tuple[float, float] | None = PC_BAN
         axes = list(fig.subplots(2, 1, squeeze=False)[:, 0])
     else:
         fig = axes[0].figure
-    labels = [f"{sweep.path} = {v}" for v in sweep.values]
+    paths = tuple(getattr(sweep, "paths", ()) or (sweep.path,))
+    combos = [tuple(v) for v in sweep.values] if len(paths) > 1 else [(v,) for v in sweep.values]
+    labels = [", ".join(f"{p} = {x}" for p, x in zip(paths, c)) for c in combos]
     curves = bode(sweep.responses, ax=axes[0], labels=labels, band_hz=band_hz, title=f"sweep of {sweep.path}")
     ax = axes[1]
-    values = sweep.values
-    numeric = all(isinstance(v, (int, float)) for v in values)
-    y = [np.nan if r.corner_hz is None else r.corner_hz for r in sweep.responses]
-    x = values if numeric else list(range(len(values)))
-    (line,) = ax.plot(x, y, "o-")
-    if numeric and all(v > 0 for v in values) and len(values) > 1 and max(values) / min(values) > 10:
+    corner = [np.nan if r.corner_hz is None else r.corner_hz for r in sweep.responses]
+    xs = list(dict.fromkeys(c[0] for c in combos))  # the first path's values, in order
+    numeric = all(isinstance(v, (int, float)) for v in xs)
+    pos = {v: (v if numeric else k) for k, v in enumerate(xs)}
+    groups: dict[tuple, list[int]] = {}
+    for i, c in enumerate(combos):
+        groups.setdefault(c[1:], []).append(i)
+    lines = []
+    for rest, idx in groups.items():
+        label = ", ".join(f"{p} = {x}" for p, x in zip(paths[1:], rest)) if rest else "_nolegend_"
+        (line,) = ax.plot([pos[combos[i][0]] for i in idx], [corner[i] for i in idx], "o-", label=label)
+        lines.append(line)
+    if numeric and all(v > 0 for v in xs) and len(xs) > 1 and max(xs) / min(xs) > 10:
         ax.set_xscale("log")
     if not numeric:
-        ax.set_xticks(x, [str(v) for v in values])
-    if np.any(np.isfinite(y)):
+        ax.set_xticks(list(range(len(xs))), [str(v) for v in xs])
+    if np.any(np.isfinite(corner)):
         ax.set_yscale("log")
-    ax.set_xlabel(sweep.path)
+    if len(paths) > 1:
+        ax.legend(fontsize="small", framealpha=0.85)
+    ax.set_xlabel(paths[0])
     ax.set_ylabel("-3 dB point [Hz]")
     ax.grid(True, which="both", lw=0.3, alpha=0.6)
-    missing = [str(v) for v, c in zip(values, y) if not np.isfinite(c)]
+    missing = [(labels[i] if len(paths) > 1 else str(combos[i][0])) for i, c in enumerate(corner) if not np.isfinite(c)]
     if missing:
-        ax.set_title("no -3 dB crossing for: " + ", ".join(missing), fontsize="small")
-    return {"figure": fig, "axes": axes, "curves": curves, "corner_line": line}
+        ax.set_title("no -3 dB crossing for: " + "; ".join(missing), fontsize="small")
+    return {"figure": fig, "axes": axes, "curves": curves, "corner_line": lines[0] if lines else None,
+            "corner_lines": lines}
 
 
 def save_figure(fig, path: str) -> None:

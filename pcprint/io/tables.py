@@ -54,10 +54,12 @@ def response_csv(responses: Sequence[Any]) -> str:
 
 
 def sweep_csv(sweep) -> str:
-    """One row per varied value: value, corner_hz, upper_corner_hz, static_db, peak_db, peak_hz."""
-    lines = [",".join(SWEEP_COLUMNS)]
+    """One row per design: value, corner_hz, upper_corner_hz, static_db, peak_db, peak_hz
+    (for a grid over several paths: one value column per path, named by it)."""
+    columns = sweep.columns() if hasattr(sweep, "columns") else SWEEP_COLUMNS
+    lines = [",".join(columns)]
     for row in sweep.table():
-        lines.append(",".join(_num(row[c]) for c in SWEEP_COLUMNS))
+        lines.append(",".join(_num(row[c]) for c in columns))
     return "\n".join(lines) + "\n"
 
 

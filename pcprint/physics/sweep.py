@@ -5,17 +5,27 @@ designs with the same layer count). :func:`vary_designs` builds the varied desig
 through the spec loader (:func:`pcprint.api.load` with one extra ``path=value``
 override per value, so every value is validated exactly like a value in the file and
 always wins over it, like ``--set``).
+
+:func:`sweep` takes one ``path=v1,v2,...`` or several (distinct paths): several are a
+full grid, every combination of their values (the last path varying fastest), at most
+``MAX_DESIGNS`` designs.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 from pcprint.design import Design
 from pcprint.errors import SpecError
 from pcprint.physics.response import Response, respond_batch
+
+
+#: the most designs one sweep builds (a grid multiplies the value counts)
+MAX_DESIGNS = 10_000
+METRICS = ("corner_hz", "upper_corner_hz", "static_db", "peak_db", "peak_hz")
 
 
 def respond_many(designs: Sequence[Design], freq_hz=None) -> list[Response]:
@@ -49,65 +59,125 @@ def _value(text: str) -> Any:
     return x
 
 
+def parse_varies(texts: Sequence[str]) -> list[tuple[str, list[str]]]:
+    """Several ``--vary`` options -> [(path, values)], refusing a path given twice and a
+    grid of more than ``MAX_DESIGNS`` combinations."""
+    if not texts:
+        raise SpecError("nothing to vary", file="--vary", expected="PATH=V1,V2,... e.g. fluid.viscosity_pa_s=1,2.25,4.5")
+    axes = [parse_vary(t) for t in texts]
+    seen: set[str] = set()
+    for path, _ in axes:
+        if path in seen:
+            raise SpecError(f"{path} is varied twice", file="--vary",
+                            expected="one --vary per field, with all its values: PATH=V1,V2,...")
+        seen.add(path)
+    n = math.prod(len(items) for _, items in axes)
+    if n > MAX_DESIGNS:
+        counts = " x ".join(str(len(items)) for _, items in axes)
+        raise SpecError(f"{counts} = {n} combinations", file="--vary", expected=f"at most {MAX_DESIGNS} designs per sweep")
+    return axes
+
+
 def vary_designs(
-    spec_ref: str, path: str, values: Sequence[str], overrides: Sequence[str] = (), preset_dirs: Sequence[str] = ()
+    spec_ref: str,
+    path: str | Sequence[str],
+    values: Sequence[Any],
+    overrides: Sequence[str] = (),
+    preset_dirs: Sequence[str] = (),
 ) -> list[Design]:
-    """One design per value: the spec plus ``overrides`` plus ``path=value`` (last wins)."""
+    """One design per value: the spec plus ``overrides`` plus ``path=value`` (last wins).
+
+    With several paths (a sequence), each value is a tuple with one value per path."""
     from pcprint import api
 
+    paths = [path] if isinstance(path, str) else list(path)
     out = []
     for v in values:
-        item = f"{path}={v}"
+        combo = [v] if isinstance(path, str) else list(v)
+        items = [f"{p}={x}" for p, x in zip(paths, combo)]
         try:
-            out.append(api.load(spec_ref, overrides=[*overrides, item], preset_dirs=preset_dirs))
+            out.append(api.load(spec_ref, overrides=[*overrides, *items], preset_dirs=preset_dirs))
         except SpecError as exc:
-            if exc.file != f"--set {item}":
+            named = [it for it in items if exc.file == f"--set {it}"]
+            if not named:
                 raise
             # the loader names the override it was given; name the option the user typed
-            raise SpecError(exc.message, file=f"--vary {item}", line=exc.line, col=exc.col, path=exc.path,
+            raise SpecError(exc.message, file=f"--vary {named[0]}", line=exc.line, col=exc.col, path=exc.path,
                             expected=exc.expected) from None
     return out
 
 
 @dataclass
 class Sweep:
-    """A one-parameter sweep: the varied path, its values, the designs and responses."""
+    """A sweep: the varied path(s), the values, the designs and responses.
+
+    One path: ``path`` is it and ``values`` holds one value per design. A grid over
+    several paths: ``paths`` lists them, ``path`` is them joined by `` x ``, and every
+    entry of ``values`` is a tuple with one value per path."""
 
     path: str
     values: list[Any]
     designs: list[Design]
     responses: list[Response]
+    paths: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        self.paths = tuple(self.paths) or (self.path,)
+
+    @property
+    def is_grid(self) -> bool:
+        return len(self.paths) > 1
+
+    def value_columns(self) -> tuple[str, ...]:
+        """``("value",)`` for one path; the paths themselves for a grid."""
+        return self.paths if self.is_grid else ("value",)
+
+    def columns(self) -> tuple[str, ...]:
+        return (*self.value_columns(), *METRICS)
+
+    def combos(self) -> list[tuple[Any, ...]]:
+        """Every design's values as a tuple (one per path)."""
+        return [tuple(v) if self.is_grid else (v,) for v in self.values]
+
+    def label(self, i: int) -> str:
+        """``path = value`` (``, ``-joined for a grid) of design ``i``."""
+        return ", ".join(f"{p} = {x}" for p, x in zip(self.paths, self.combos()[i]))
 
     def table(self) -> list[dict[str, Any]]:
-        """One row per value: value, corner_hz, upper_corner_hz, static_db, peak_db, peak_hz."""
+        """One row per design: the value (``value``, or one column per path for a grid),
+        corner_hz, upper_corner_hz, static_db, peak_db, peak_hz."""
         rows = []
-        for v, r in zip(self.values, self.responses):
-            rows.append(
-                {
-                    "value": v,
-                    "corner_hz": r.corner_hz,
-                    "upper_corner_hz": r.upper_corner_hz,
-                    "static_db": r.static_db,
-                    "peak_db": r.peak_db,
-                    "peak_hz": r.peak_hz,
-                }
-            )
+        for combo, r in zip(self.combos(), self.responses):
+            row = dict(zip(self.value_columns(), combo))
+            row.update({k: getattr(r, k) for k in METRICS})
+            rows.append(row)
         return rows
 
     def to_dict(self) -> dict[str, Any]:
         name = self.designs[0].name if self.designs else None
-        return {"name": name, "path": self.path, "reference": self.responses[0].reference if self.responses else None,
-                "rows": self.table()}
+        return {"name": name, "path": self.path, "paths": list(self.paths),
+                "reference": self.responses[0].reference if self.responses else None, "rows": self.table()}
 
 
 def sweep(
     spec_ref: str,
-    vary: str,
+    vary: str | Sequence[str],
     freq_hz=None,
     overrides: Sequence[str] = (),
     preset_dirs: Sequence[str] = (),
 ) -> Sweep:
-    """``vary`` is ``path=v1,v2,...``; returns the designs and their responses."""
-    path, items = parse_vary(vary)
-    designs = vary_designs(spec_ref, path, items, overrides, preset_dirs)
-    return Sweep(path=path, values=[_value(v) for v in items], designs=designs, responses=respond_many(designs, freq_hz))
+    """``vary`` is ``path=v1,v2,...``, or several of them (distinct paths) for a grid over
+    every combination (the last varying fastest); returns the designs and their responses."""
+    texts = [vary] if isinstance(vary, str) else list(vary)
+    axes = parse_varies(texts)
+    if len(axes) == 1:
+        path, items = axes[0]
+        designs = vary_designs(spec_ref, path, items, overrides, preset_dirs)
+        values: list[Any] = [_value(v) for v in items]
+        return Sweep(path=path, values=values, designs=designs, responses=respond_many(designs, freq_hz))
+    paths = tuple(p for p, _ in axes)
+    combos = list(itertools.product(*(items for _, items in axes)))
+    designs = vary_designs(spec_ref, paths, combos, overrides, preset_dirs)
+    values = [tuple(_value(x) for x in c) for c in combos]
+    return Sweep(path=" x ".join(paths), values=values, designs=designs, responses=respond_many(designs, freq_hz),
+                 paths=paths)
