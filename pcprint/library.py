@@ -36,6 +36,7 @@ SUMMARY_KEYS = (
     "description",
     "source",
     "path",
+    "error",
 )
 
 
@@ -81,7 +82,28 @@ def design_summary(
         "description": str(meta.get("description", design.description or "")),
         "source": str(meta.get("source", "")),
         "path": str(path if path is not None else (design.source or "")),
+        "error": None,
     }
+
+
+def error_summary(path: str | os.PathLike, exc: Exception) -> dict[str, Any]:
+    """The summary row of a preset file that does not load: ``rules`` is ``"error"``,
+    ``error`` its one-line message, the numbers are None."""
+    one_line = exc.one_line() if hasattr(exc, "one_line") else " ".join(str(exc).split())
+    row: dict[str, Any] = {k: None for k in SUMMARY_KEYS}
+    row.update(
+        name=Path(path).stem,
+        design_name=None,
+        title="",
+        rules="error",
+        failed_rules=[],
+        tags=[],
+        description="",
+        source="",
+        path=str(path),
+        error=one_line,
+    )
+    return row
 
 
 def preset_summary(path_or_name: str | os.PathLike, preset_dirs: Sequence[str] = ()) -> dict[str, Any]:
@@ -97,14 +119,26 @@ def preset_summary(path_or_name: str | os.PathLike, preset_dirs: Sequence[str] =
     return design_summary(design, path=design.source, name=stem)
 
 
-def list_presets(preset_dirs: Sequence[str] = ()) -> list[dict[str, Any]]:
+def list_presets(preset_dirs: Sequence[str] = (), *, broken: str = "raise") -> list[dict[str, Any]]:
     """One summary per visible preset, sorted by name (a preset in an extra folder
-    shadows a built-in one of the same name: only the visible one is listed)."""
+    shadows a built-in one of the same name: only the visible one is listed).
+
+    A preset file that does not load (a :class:`pcprint.errors.PcprintError`) raises
+    (``broken="raise"``), or becomes an :func:`error_summary` row (``broken="row"``) so
+    that one bad file in a preset folder does not hide the others."""
+    from pcprint.errors import PcprintError
     from pcprint.spec.presets import list_preset_paths
 
+    if broken not in ("raise", "row"):
+        raise ValueError(f"broken must be 'raise' or 'row', not {broken!r}")
     rows = []
     for p in list_preset_paths(tuple(preset_dirs)):
-        rows.append(preset_summary(str(p), preset_dirs))
+        try:
+            rows.append(preset_summary(str(p), preset_dirs))
+        except PcprintError as exc:
+            if broken == "raise":
+                raise
+            rows.append(error_summary(p, exc))
     rows.sort(key=lambda r: r["name"])
     return rows
 

@@ -219,15 +219,53 @@ def test_extra_preset_folder_shadows_builtin(extra_dir, how, tmp_path):
     assert "name: copied" in dest.read_text()
 
 
-def test_broken_preset_in_extra_folder_is_one_line_exit_2(tmp_path):
+def test_broken_preset_in_extra_folder_is_listed_as_an_error_row_then_exit_2(tmp_path):
     d = tmp_path / "broken"
     d.mkdir()
     (d / "oops.yaml").write_text("pcprint: 1\nlength_mm: [1, 2\n")
+    (d / "short.yaml").write_text("pcprint: 1\n")
+    oops = (
+        f"{d / 'oops.yaml'}:3:1: YAML syntax error: while parsing a flow sequence, expected ',' or ']', "
+        "but got '<stream end>' (valid YAML 1.2)"
+    )
+    short = f"{d / 'short.yaml'}:1:1: length_mm: missing required field (length_mm: a number in mm, > 0)"
+    # the table: every good preset, then one row per broken file; each error once on stderr
     res = _run("presets", "list", "--preset-dir", str(d))
     assert res.exit_code == 2
-    assert res.stderr.startswith(f"Error: {d / 'oops.yaml'}:")
-    assert len(res.stderr.splitlines()) == 1 and "Traceback" not in res.output
-    assert res.stdout == ""
+    assert res.stderr == f"Error: {oops}\nError: {short}\n"
+    assert "Traceback" not in res.output
+    rows = {ln.split()[0]: ln for ln in res.stdout.splitlines()[2:]}
+    assert set(rows) == set(NAMES) | {"oops", "short"}
+    assert rows["oops"].split(None, 6) == ["oops", "-", "-", "-", "-", "error", oops]
+    assert rows["short"].split(None, 6) == ["short", "-", "-", "-", "-", "error", short]
+    assert "✓" in rows["3layer"]
+    # the ruler is as wide as the good rows need, not the error message
+    assert len(res.stdout.splitlines()[1]) < len(oops)
+    # JSON: the same rows, with rules "error" and the message
+    res = _run("presets", "list", "--json", "--preset-dir", str(d))
+    assert res.exit_code == 2
+    by = {r["name"]: r for r in json.loads(res.stdout)}
+    assert set(by) == set(NAMES) | {"oops", "short"}
+    assert all(set(r) == set(SUMMARY_KEYS) for r in by.values())
+    assert by["oops"]["rules"] == "error" and by["oops"]["error"] == oops
+    assert by["oops"]["path"] == str(d / "oops.yaml") and by["oops"]["layers"] is None
+    assert by["3layer"]["error"] is None and by["3layer"]["rules"] == "pass"
+    # a gallery is never written partial (it would prune the broken preset's images)
+    page = tmp_path / "g.md"
+    res = _run("presets", "list", "--preset-dir", str(d), "--gallery", str(page))
+    assert res.exit_code == 2
+    assert res.stderr.splitlines()[0] == f"{page} not written: 2 preset(s) do not load"
+    assert not page.exists()
+    # the library API raises by default, as before
+    from pcprint.errors import SpecError
+    from pcprint.library import list_presets
+
+    with pytest.raises(SpecError) as info:
+        list_presets([str(d)])
+    assert info.value.one_line() == oops
+    # show still reports the broken one as a one-line error
+    res = _run("presets", "show", "short", "--preset-dir", str(d))
+    assert res.exit_code == 2 and res.stderr == f"Error: {short}\n"
 
 
 def test_renamed_copy_keeps_comments_and_only_touches_the_top_level_name():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import sys
 from pathlib import Path
 
 import click
@@ -26,7 +27,9 @@ def format_table(rows: list[dict]) -> str:
     """The human table of ``presets list`` (plain text, aligned columns)."""
     head = ["name", "layers", "size", "fluid mL", "-3 dB Hz", "rules", "tags"]
     body = [
-        [
+        [r["name"], "-", "-", "-", "-", "error", r["error"]]
+        if r.get("error")
+        else [
             r["name"],
             str(r["layers"]),
             r["size"],
@@ -37,7 +40,9 @@ def format_table(rows: list[dict]) -> str:
         ]
         for r in rows
     ]
-    widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(head)]
+    # a broken preset's message (in the last column) does not widen the ruler line
+    sized = [b for b, r in zip(body, rows) if not r.get("error")]
+    widths = [max([len(h)] + [len(b[i]) for b in (sized if i == len(head) - 1 else body)]) for i, h in enumerate(head)]
     right = {1, 3, 4}
 
     def line(cells):
@@ -91,11 +96,19 @@ def group() -> None:
 @guard
 def list_cmd(preset_dirs: tuple[str, ...], as_json: bool, gallery: str | None) -> None:
     """Table of every preset: name, layers, size, fluid mL, -3 dB Hz, rules ✓/✗, tags."""
+    # A preset file that does not load is listed with rules "error" and its message (also
+    # on stderr); the others are still listed, and the exit code is then 2. (The help text
+    # stays as it is: the README's generated CLI reference shows it.)
+    from pcprint.errors import EXIT_INPUT
     from pcprint.library import list_presets
 
     dirs = preset_dirs_from(preset_dirs)
-    rows = list_presets(dirs)
-    if gallery:
+    rows = list_presets(dirs, broken="row")
+    broken = [r for r in rows if r["error"]]
+    if gallery and broken:
+        # the gallery prunes images of presets it does not list: never write it partial
+        info(f"{gallery} not written: {len(broken)} preset(s) do not load")
+    elif gallery:
         from pcprint.io.gallery import write_gallery
 
         written = write_gallery(gallery, dirs, rows=rows)
@@ -106,6 +119,10 @@ def list_cmd(preset_dirs: tuple[str, ...], as_json: bool, gallery: str | None) -
         click.echo(dumps(rows), nl=False)
     else:
         click.echo(format_table(rows), nl=False)
+    for r in broken:
+        click.echo(f"Error: {r['error']}", err=True)
+    if broken:
+        sys.exit(EXIT_INPUT)
 
 
 @group.command("show", short_help="A preset's YAML, comments included, then its computed summary.")
