@@ -10,10 +10,15 @@ and every wall drawn at random (seeded), so no two share their elements.
 
     python bench/bench_response.py                 # 10,000 designs, loop over 1,000
     python bench/bench_response.py --loop 10000    # time the loop over all of them
+    python bench/bench_response.py --sweep-values 100 --designs 0   # only the spec sweep
 
 The loop is timed over ``--loop`` designs (default 1,000; it costs ~10 ms a design) and
 its time per design is scaled to the batch size; the ratio printed compares the two
 per-design costs.
+
+``--sweep-values N`` (default 100) also times building the N designs of
+``pcprint sweep 3layer --vary fluid.viscosity_pa_s=...`` (``vary_designs``: one parse,
+validated copies) against one full ``api.load`` per value.
 """
 
 from __future__ import annotations
@@ -52,13 +57,39 @@ def designs(n: int, seed: int = 0):
     return out
 
 
+def bench_spec_sweep(n: int, repeat: int) -> None:
+    from pcprint import api
+    from pcprint.physics.sweep import vary_designs
+
+    values = [repr(1.0 + 0.1 * i) for i in range(n)]
+    per_value = lambda: [api.load("3layer", overrides=[f"fluid.viscosity_pa_s={v}"]) for v in values]  # noqa: E731
+    once = lambda: vary_designs("3layer", "fluid.viscosity_pa_s", values)  # noqa: E731
+    assert once() == per_value()
+    times = {}
+    for name, fn in (("api.load per value", per_value), ("vary_designs", once)):
+        best = float("inf")
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            fn()
+            best = min(best, time.perf_counter() - t0)
+        times[name] = best
+        print(f"spec sweep, {n} values of 3layer, {name:18}: {best * 1e3:8.1f} ms (best of {repeat})")
+    print(f"ratio: {times['api.load per value'] / times['vary_designs']:.1f}x")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--designs", type=int, default=10_000)
     ap.add_argument("--points", type=int, default=200)
     ap.add_argument("--loop", type=int, default=1_000, help="designs timed in the per-design loop")
     ap.add_argument("--repeat", type=int, default=3, help="best of N for the vectorised batch")
+    ap.add_argument("--sweep-values", type=int, default=100, help="values of the spec sweep timed (0: skip)")
     args = ap.parse_args()
+
+    if args.sweep_values:
+        bench_spec_sweep(args.sweep_values, args.repeat)
+    if not args.designs:
+        return
 
     ds = designs(args.designs)
     grid = frequency_grid(1.0, 1.0e5, args.points)

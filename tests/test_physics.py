@@ -489,6 +489,34 @@ def test_cli_grid_limits_are_finite_for_every_preset():
         assert r.corner_hz is not None and r.peak_db is not None, name
 
 
+def test_sweep_parses_the_spec_once_and_equals_loading_each_value(monkeypatch):
+    """`sweep` loads the first value as usual and validates the others from copies of the
+    parsed tree: the same designs as one full load per value, with 2 parses instead of N."""
+    from pcprint import api
+    from pcprint.physics.sweep import vary_designs
+    from pcprint.spec import loader, yamltree
+
+    calls = []
+    real = yamltree.parse_tree
+
+    def counting(text, filename):
+        calls.append(filename)
+        return real(text, filename)
+
+    monkeypatch.setattr(yamltree, "parse_tree", counting)
+    monkeypatch.setattr(loader, "parse_tree", counting)
+    values = [str(1 + 0.5 * i) for i in range(20)]
+    base = ["layers.0.wall_mm=1.1"]
+    ds = vary_designs("3layer", "fluid.viscosity_pa_s", values, overrides=base)
+    grid = vary_designs("3layer", ("layers.count", "fluid.viscosity_pa_s"), [(n, "2") for n in (1, 4)])
+    assert len(calls) == 4
+    monkeypatch.undo()
+    assert ds == [api.load("3layer", overrides=[*base, f"fluid.viscosity_pa_s={v}"]) for v in values]
+    assert [d.fluid.viscosity_pa_s for d in ds] == [float(v) for v in values]
+    assert [len(d.layers) for d in grid] == [1, 4]
+    assert grid == [api.load("3layer", overrides=[f"layers.count={n}", "fluid.viscosity_pa_s=2"]) for n in (1, 4)]
+
+
 def test_physics_path_imports_no_heavy_modules():
     """`pcprint build` pays for the response: it must not pull in scipy (0.3 s),
     matplotlib, trimesh or the geometry's mesh code."""

@@ -4,7 +4,9 @@
 designs with the same layer count). :func:`vary_designs` builds the varied designs
 through the spec loader (:func:`pcprint.api.load` with one extra ``path=value``
 override per value, so every value is validated exactly like a value in the file and
-always wins over it, like ``--set``).
+always wins over it, like ``--set``). The spec file is read and parsed once: the first
+design is loaded as usual, the others are validated from copies of its parsed tree
+(YAML parsing is ~85 % of loading a spec; 100 values: 0.55 s -> 0.09 s for 3layer).
 
 :func:`sweep` takes one ``path=v1,v2,...`` or several (distinct paths): several are a
 full grid, every combination of their values (the last path varying fastest), at most
@@ -13,6 +15,7 @@ full grid, every combination of their values (the last path varying fastest), at
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
 from dataclasses import dataclass, field
@@ -89,14 +92,25 @@ def vary_designs(
 
     With several paths (a sequence), each value is a tuple with one value per path."""
     from pcprint import api
+    from pcprint.spec.loader import design_from_tree
+    from pcprint.spec.yamltree import parse_tree, read_text
 
     paths = [path] if isinstance(path, str) else list(path)
     out = []
+    tree = None  # the spec as parsed, before any override (from the first design's file)
     for v in values:
         combo = [v] if isinstance(path, str) else list(v)
         items = [f"{p}={x}" for p, x in zip(paths, combo)]
         try:
-            out.append(api.load(spec_ref, overrides=[*overrides, *items], preset_dirs=preset_dirs))
+            if tree is None:
+                # the first value resolves SPEC (file or preset) exactly like `response`
+                first = api.load(spec_ref, overrides=[*overrides, *items], preset_dirs=preset_dirs)
+                out.append(first)
+                if first.source is not None and len(values) > 1:
+                    tree = parse_tree(read_text(first.source), first.source)
+                continue
+            # overrides mutate the tree they are applied to: each value gets its own copy
+            out.append(design_from_tree(copy.deepcopy(tree), [*overrides, *items], source=first.source))
         except SpecError as exc:
             named = [it for it in items if exc.file == f"--set {it}"]
             if not named:
