@@ -490,8 +490,8 @@ def test_cli_grid_limits_are_finite_for_every_preset():
 
 
 def test_sweep_parses_the_spec_once_and_equals_loading_each_value(monkeypatch):
-    """`sweep` loads the first value as usual and validates the others from copies of the
-    parsed tree: the same designs as one full load per value, with 2 parses instead of N."""
+    """`sweep` parses the spec once and validates each value from a copy of the parsed
+    tree: the same designs as one full load per value, with 1 parse instead of N."""
     from pcprint import api
     from pcprint.physics.sweep import vary_designs
     from pcprint.spec import loader, yamltree
@@ -509,7 +509,7 @@ def test_sweep_parses_the_spec_once_and_equals_loading_each_value(monkeypatch):
     base = ["layers.0.wall_mm=1.1"]
     ds = vary_designs("3layer", "fluid.viscosity_pa_s", values, overrides=base)
     grid = vary_designs("3layer", ("layers.count", "fluid.viscosity_pa_s"), [(n, "2") for n in (1, 4)])
-    assert len(calls) == 4
+    assert len(calls) == 2  # one per vary_designs call, whatever the number of values
     monkeypatch.undo()
     assert ds == [api.load("3layer", overrides=[*base, f"fluid.viscosity_pa_s={v}"]) for v in values]
     assert [d.fluid.viscosity_pa_s for d in ds] == [float(v) for v in values]

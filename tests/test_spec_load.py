@@ -283,3 +283,10 @@ def test_build_with_a_huge_stagger_succeeds(tmp_path):
     )
     assert res.exit_code == 0, res.output
     assert out.stat().st_size > 10_000
+
+
+def test_load_designs_equals_one_load_per_override_set():
+    from pcprint.spec import load_designs
+
+    sets = [[], ["layers.0.wall_mm=0.8"], ["ties=none", "length_mm=30"]]
+    assert load_designs("3layer", sets) == [load_design("3layer", s) for s in sets]

@@ -15,7 +15,6 @@ full grid, every combination of their values (the last path varying fastest), at
 
 from __future__ import annotations
 
-import copy
 import itertools
 import math
 from dataclasses import dataclass, field
@@ -91,33 +90,23 @@ def vary_designs(
     """One design per value: the spec plus ``overrides`` plus ``path=value`` (last wins).
 
     With several paths (a sequence), each value is a tuple with one value per path."""
-    from pcprint import api
-    from pcprint.spec.loader import design_from_tree
-    from pcprint.spec.yamltree import parse_tree, read_text
+    from pcprint.spec import load_designs
 
     paths = [path] if isinstance(path, str) else list(path)
-    out = []
-    tree = None  # the spec as parsed, before any override (from the first design's file)
+    sets = []
     for v in values:
         combo = [v] if isinstance(path, str) else list(v)
-        items = [f"{p}={x}" for p, x in zip(paths, combo)]
-        try:
-            if tree is None:
-                # the first value resolves SPEC (file or preset) exactly like `response`
-                first = api.load(spec_ref, overrides=[*overrides, *items], preset_dirs=preset_dirs)
-                out.append(first)
-                if first.source is not None and len(values) > 1:
-                    tree = parse_tree(read_text(first.source), first.source)
-                continue
-            # overrides mutate the tree they are applied to: each value gets its own copy
-            out.append(design_from_tree(copy.deepcopy(tree), [*overrides, *items], source=first.source))
-        except SpecError as exc:
-            named = [it for it in items if exc.file == f"--set {it}"]
-            if not named:
-                raise
-            # the loader names the override it was given; name the option the user typed
-            raise SpecError(exc.message, file=f"--vary {named[0]}", line=exc.line, col=exc.col, path=exc.path,
-                            expected=exc.expected) from None
+        sets.append([f"{p}={x}" for p, x in zip(paths, combo)])
+    try:
+        # parsed once, validated per value: the same designs as one `api.load` per value
+        out = load_designs(spec_ref, [[*overrides, *items] for items in sets], preset_dirs=preset_dirs)
+    except SpecError as exc:
+        named = [it for items in sets for it in items if exc.file == f"--set {it}"]
+        if not named:
+            raise
+        # the loader names the override it was given; name the option the user typed
+        raise SpecError(exc.message, file=f"--vary {named[0]}", line=exc.line, col=exc.col, path=exc.path,
+                        expected=exc.expected) from None
     return out
 
 

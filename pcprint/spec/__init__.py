@@ -1,6 +1,7 @@
 """The spec layer: YAML 1.2 (format version 1) -> validated :class:`~pcprint.design.Design`.
 
 * :func:`load_design` - a file path or preset name, plus ``--set`` overrides
+* :func:`load_designs` - one spec, many sets of overrides (parsed once: sweeps)
 * :func:`parse_design` - an in-memory spec
 * :func:`json_schema` - the JSON Schema, generated from the field table (:mod:`.fields`)
 * :func:`check_feasible` - geometry that cannot exist (also for Designs made in Python)
@@ -12,7 +13,7 @@ Every problem is a one-line :class:`~pcprint.errors.SpecError` (exit 2):
 from __future__ import annotations
 
 from pcprint.spec.feasibility import check_feasible
-from pcprint.spec.loader import load_design, parse_design
+from pcprint.spec.loader import load_design, load_designs, parse_design
 
 
 def json_schema() -> dict:
@@ -21,4 +22,4 @@ def json_schema() -> dict:
     return _schema()
 
 
-__all__ = ["check_feasible", "json_schema", "load_design", "parse_design"]
+__all__ = ["check_feasible", "json_schema", "load_design", "load_designs", "parse_design"]

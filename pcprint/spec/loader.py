@@ -37,23 +37,35 @@ def load_design(ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[s
     ``ref`` is a file if it exists, has a .yaml/.yml suffix or contains a path separator;
     otherwise ``<ref>.yaml`` is looked up in ``preset_dirs``, then in the built-in presets.
     A bare name that is a folder in the working directory is the preset, if there is one."""
-    ref = str(ref)
+    path, text = _resolve(str(ref), preset_dirs)
+    return parse_design(text, path, overrides)
+
+
+def load_designs(ref: str, override_sets: Sequence[Sequence[str]], preset_dirs: Sequence[str] = ()) -> list[Design]:
+    """One Design per set of overrides, from one spec read and parsed once (a sweep:
+    YAML parsing is most of a load). Each equals ``load_design(ref, overrides)``."""
+    import copy
+
+    path, text = _resolve(str(ref), preset_dirs)
+    tree = parse_tree(text, path)
+    # overrides mutate the tree they are applied to: each set gets its own copy
+    return [design_from_tree(copy.deepcopy(tree), overrides, source=path) for overrides in override_sets]
+
+
+def _resolve(ref: str, preset_dirs: Sequence[str]) -> tuple[str, str]:
+    """(path, text) of the spec ``ref`` names."""
     if looks_like_file(ref, preset_dirs):
-        path = ref
         try:
-            text = read_text(path)
+            return ref, read_text(ref)
         except SpecError as exc:
             stem = Path(ref).stem
             if exc.message == "no such file" and find_preset(stem, preset_dirs) is not None:
                 raise SpecError("no such file", file=ref, expected=f"a spec file, or the preset name {stem!r}") from None
             raise
-    else:
-        found = find_preset(ref, preset_dirs)
-        if found is None:
-            raise SpecError("neither a file nor a preset", file=ref, expected=preset_hint(ref, preset_dirs))
-        path = str(found)
-        text = read_text(path)
-    return parse_design(text, path, overrides)
+    found = find_preset(ref, preset_dirs)
+    if found is None:
+        raise SpecError("neither a file nor a preset", file=ref, expected=preset_hint(ref, preset_dirs))
+    return str(found), read_text(str(found))
 
 
 def parse_design(text: str, filename: str, overrides: Sequence[str] = ()) -> Design:
