@@ -24,21 +24,6 @@ def _kind(path: str, option: str) -> str:
     return ext
 
 
-def _preflight(paths: list[str]) -> None:
-    """Make every target folder (and refuse directories) before the first file is written,
-    so a bad --report path cannot leave the STL written and the report missing."""
-    from pcprint.errors import OutputError
-
-    for path in paths:
-        target = Path(path)
-        try:
-            target.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise OutputError(f"cannot create folder {target.parent}: {exc.strerror or exc}") from exc
-        if target.is_dir():
-            raise OutputError(f"{target} is a directory (expected a file name)")
-
-
 def _drc_summary(result) -> str:
     state = "passed" if result.passed else "FAILED (written with --force)"
     return f"{state}, {len(result.errors)} error(s), {len(result.warnings)} warning(s)"
@@ -118,7 +103,7 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
     includes the frequency model (-3 dB point, static level, peak) and the trapped
     fluid. Nothing is written unless the whole build and verification succeed."""
     from pcprint import api
-    from pcprint.io.atomic import atomic_write
+    from pcprint.io.atomic import atomic_write, prepare_target
     from pcprint.io.jsonio import dumps
 
     design = load_design(spec_ref, overrides, preset_dirs)
@@ -154,7 +139,8 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
     text = dumps(report)
     if report_path:
         files.append((report_path, text))
-    _preflight([path for path, _ in files])
+    for path, _ in files:  # every folder first: a bad last path must not leave the first written
+        prepare_target(path)
     for path, data in files:
         atomic_write(path, data)
 

@@ -12,8 +12,11 @@ from typing import Callable
 from pcprint.errors import OutputError
 
 
-def atomic_write(path: str | os.PathLike, data: bytes | str | Callable[[str], None]) -> Path:
-    """Write ``data`` (bytes, text, or a function that writes to a given temp path)."""
+def prepare_target(path: str | os.PathLike) -> Path:
+    """Make the target's folder and refuse a directory as the target (OutputError, exit 3).
+
+    Callers writing several files run this on every target first, so a bad last path
+    cannot leave the first files written."""
     target = Path(path)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
@@ -21,6 +24,12 @@ def atomic_write(path: str | os.PathLike, data: bytes | str | Callable[[str], No
         raise OutputError(f"cannot create folder {target.parent}: {exc.strerror or exc}") from exc
     if target.is_dir():
         raise OutputError(f"{target} is a directory (expected a file name)")
+    return target
+
+
+def atomic_write(path: str | os.PathLike, data: bytes | str | Callable[[str], None]) -> Path:
+    """Write ``data`` (bytes, text, or a function that writes to a given temp path)."""
+    target = prepare_target(path)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as exc:
