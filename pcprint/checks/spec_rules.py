@@ -25,6 +25,20 @@ def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
 
+def _layers_below(ctx: Context, field: str, lim: float, what: str, below_what: str) -> Iterator[Finding]:
+    """One finding per layer whose ``field`` ("gap_mm" or "wall_mm") is below ``lim``:
+    "<what> of layer N is V mm, <below_what> LIM mm..." (``below_what`` may hold ``{lim}``)."""
+    for i, layer in enumerate(ctx.design.layers):
+        value = getattr(layer, field)
+        if below(value, lim):
+            yield _f(
+                f"{what} of layer {layer.number} is {_fmt(value)} mm{below_what.format(lim=_fmt(lim))}",
+                f"layers.{i}.{field}",
+                value,
+                lim,
+            )
+
+
 # ---- walls -----------------------------------------------------------------------
 
 
@@ -36,16 +50,8 @@ def _fmt(x: float) -> str:
     source="form2_rules R1 wall_supported_min (GIST-2017, ADDEMA, HUBS-SLA)",
 )
 def lamella_wall(ctx: Context) -> Iterator[Finding]:
-    lim = ctx.lim("wall_supported_min")
-    for i, layer in enumerate(ctx.design.layers):
-        if below(layer.wall_mm, lim):
-            yield _f(
-                f"lamella of layer {layer.number} is {_fmt(layer.wall_mm)} mm thick, thinner than the "
-                f"minimum supported wall {_fmt(lim)} mm",
-                f"layers.{i}.wall_mm",
-                layer.wall_mm,
-                lim,
-            )
+    yield from _layers_below(ctx, "wall_mm", ctx.lim("wall_supported_min"), "lamella",
+                             " thick, thinner than the minimum supported wall {lim} mm")
 
 
 @rule(
@@ -101,16 +107,8 @@ def core_wall(ctx: Context) -> Iterator[Finding]:
     source="pcprint sealed_cavity_rules.sealed_gap_min (I; GONG2015, LPCL2024; form2_rules.md section 5)",
 )
 def sealed_gap(ctx: Context) -> Iterator[Finding]:
-    lim = ctx.lim("sealed_gap_min")
-    for i, layer in enumerate(ctx.design.layers):
-        if below(layer.gap_mm, lim):
-            yield _f(
-                f"fluid gap of layer {layer.number} is {_fmt(layer.gap_mm)} mm, below the minimum sealed gap "
-                f"{_fmt(lim)} mm: over-cure can close it",
-                f"layers.{i}.gap_mm",
-                layer.gap_mm,
-                lim,
-            )
+    yield from _layers_below(ctx, "gap_mm", ctx.lim("sealed_gap_min"), "fluid gap",
+                             ", below the minimum sealed gap {lim} mm: over-cure can close it")
 
 
 @rule(
@@ -142,16 +140,8 @@ def sealed_gap_band(ctx: Context) -> Iterator[Finding]:
     source="form2_rules R11 clearance_min (GIST-2017, ADDEMA, HUBS-SLA)",
 )
 def gap_clearance(ctx: Context) -> Iterator[Finding]:
-    lim = ctx.lim("clearance_min")
-    for i, layer in enumerate(ctx.design.layers):
-        if below(layer.gap_mm, lim):
-            yield _f(
-                f"fluid gap of layer {layer.number} is {_fmt(layer.gap_mm)} mm, below the minimum clearance "
-                f"{_fmt(lim)} mm: the surfaces fuse",
-                f"layers.{i}.gap_mm",
-                layer.gap_mm,
-                lim,
-            )
+    yield from _layers_below(ctx, "gap_mm", ctx.lim("clearance_min"), "fluid gap",
+                             ", below the minimum clearance {lim} mm: the surfaces fuse")
 
 
 # ---- bore ----------------------------------------------------------------------------
