@@ -72,46 +72,11 @@ class Finding:
             out["data"] = self.data
         return out
 
-    def location_text(self) -> str:
-        """``FILE:LINE:COL`` (as much as is known)."""
-        where = self.file or "<spec>"
-        if self.line is not None:
-            where += f":{self.line}"
-            if self.col is not None:
-                where += f":{self.col}"
-        return where
-
-    def text(self) -> str:
-        """One line for humans: ``FILE:LINE:COL: severity rule: message [path] (measured .., limit ..)``."""
-        parts = [f"{self.location_text()}: {self.severity} {self.rule_id}: {self.message}"]
-        if self.path:
-            parts.append(f"[{self.path}]")
-        if self.z_mm is not None or self.angle_deg is not None:
-            geo = []
-            if self.angle_deg is not None:
-                geo.append(f"angle {_fmt(self.angle_deg)} deg")
-            if self.z_mm is not None:
-                geo.append(f"z {_fmt(self.z_mm)} mm")
-            if self.radius_mm is not None:
-                geo.append(f"r {_fmt(self.radius_mm)} mm")
-            parts.append("at " + ", ".join(geo))
-        if self.measured is not None or self.limit is not None:
-            u = f" {self.unit}" if self.unit else ""
-            vals = []
-            if self.measured is not None:
-                vals.append(f"measured {_fmt(self.measured)}{u}")
-            if self.limit is not None:
-                vals.append(f"limit {_fmt(self.limit)}{u}")
-            parts.append("(" + ", ".join(vals) + ")")
-        return " ".join(parts)
-
 
 def _r(x: float | None) -> float | None:
     return None if x is None else round(float(x), 6)
 
 
-def _fmt(x: float) -> str:
-    return f"{x:.6g}"
 
 
 @dataclass(frozen=True)
