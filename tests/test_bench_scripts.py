@@ -1,0 +1,29 @@
+"""The benchmark scripts (README "Development") still run: each once, at a tiny size.
+
+These check that the scripts work and print their ratio line, not how fast anything is
+(timings belong to the benchmarks themselves, never to assertions)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCH = Path(__file__).resolve().parent.parent / "bench"
+
+
+@pytest.mark.parametrize("script, args, expect", [
+    ("bench_build.py", ["--repeat", "1", "--stack", ""], "ratio pcprint / bare:"),
+    ("bench_check.py", ["--repeat", "1", "--preset", "minimal"], "check: spec + mesh rules"),
+    ("bench_response.py", ["--designs", "50", "--points", "20", "--loop", "5", "--repeat", "1",
+                           "--sweep-values", "3"], "ratio loop/batch"),
+    ("bench_spec.py", [], "ratio"),
+    ("bench_presets.py", ["--repeat", "1"], "build every printable preset"),
+])
+def test_bench_script_runs(script, args, expect, tmp_path):
+    res = subprocess.run([sys.executable, str(BENCH / script), *args], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert expect in res.stdout, res.stdout
