@@ -86,6 +86,16 @@ def test_every_design_builds_sealed_or_is_refused(d):
             assert abs(c["volume_mm3"] - expected) <= c["bound_mm3"]
             # (no claim that the bound is below one tie's volume here: with a tolerance near
             # the gap width it is not - the genus check, not the volume, catches lost ties)
-        # against the exact value: the polygons lose at most 2 pi r t per unit length
+        # against the exact value, with a bound of the test's own (not the verifier's): the
+        # annulus polygons lose at most 2 pi r t per unit length; each tie's mesh volume
+        # differs from its exact one by its polygon's area deficit over the chord across the
+        # gap, plus its cross-section times the walls' sagitta shift at both ends
         exact = c["analytic_mm3"]
-        assert abs(c["volume_mm3"] - exact) <= 2 * math.pi * tol * r_b * span + c["bound_mm3"] + 1e-9 * exact
+        per_tie = 0.0
+        if k:
+            rho = 0.5 * d.ties.diameter_mm
+            disk = math.pi * rho**2
+            deficit = disk * (1.0 - polygon_factor(segments_for_radius(rho, tol)))
+            per_tie = deficit * (r_b - r_a + 2 * tol) + disk * 2 * tol
+        own_bound = 2 * math.pi * tol * r_b * span + k * per_tie + 1e-9 * exact
+        assert abs(c["volume_mm3"] - exact) <= own_bound
