@@ -201,6 +201,14 @@ class Design:
             path = path.rpartition(".")[0]
         return None
 
+    def spec_error(self, path: str, message: str, expected: str | None = None):
+        """A :class:`~pcprint.errors.SpecError` at ``path``, located where its value came
+        from (:meth:`origin`: the file's line, or the ``--set`` that set it)."""
+        from pcprint.errors import SpecError
+
+        file, line, col = self.origin(path)
+        return SpecError(message, file=file, line=line, col=col, path=path, expected=expected)
+
     def origin(self, path: str) -> tuple[str | None, int | None, int | None]:
         """Where a spec path's value came from, as (file, line, column) for a message.
 

@@ -264,3 +264,24 @@ def test_a_reader_closing_the_pipe_keeps_the_exit_code():
     assert p.wait(timeout=120) == 1, err
     assert first.startswith(b"::error file=")
     assert "Error" not in err and "Traceback" not in err and "BrokenPipe" not in err
+
+
+def test_a_finding_on_an_overridden_value_names_the_override_not_the_file_line():
+    res = CliRunner().invoke(main, ["check", "minimal", "--no-mesh", "--set", "layers.0.wall_mm=0.3"])
+    assert res.exit_code == 1
+    line = next(l for l in res.stdout.splitlines() if "wall.lamella_min" in l)
+    # the preset file, no line of it (the value is not there), and the override it came from
+    where, _, rest = line.partition(": error ")
+    assert where.endswith("minimal.yaml (--set layers.0.wall_mm=0.3)")
+    assert rest == ("wall.lamella_min: lamella of layer 1 is 0.3 mm thick, thinner than the minimum supported "
+                    "wall 0.4 mm [layers.0.wall_mm] (measured 0.3 mm, limit 0.4 mm)")
+    res = CliRunner().invoke(main, ["check", "minimal", "--no-mesh", "--json", "--set", "layers.0.wall_mm=0.3"])
+    [out] = json.loads(res.stdout)
+    [f] = [f for f in out["drc"]["findings"] if f["rule"] == "wall.lamella_min"]
+    assert f["where"]["file"] == "--set layers.0.wall_mm=0.3" and f["where"]["line"] is None
+
+
+def test_impossible_geometry_from_an_override_names_the_override():
+    res = CliRunner().invoke(main, ["build", "minimal", "--set", "core.bore_diameter_mm=9", "-o", "x.stl"])
+    assert res.exit_code == 2
+    assert res.stderr.startswith("Error: --set core.bore_diameter_mm=9: core.bore_diameter_mm: ")

@@ -74,10 +74,9 @@ def run_checks(design, part=None, *, printer=None) -> CheckResult:
     findings: list[Finding] = []
     for r in rules:
         for f in r.fn(ctx):
-            line, col = (None, None)
-            if f.path:
-                line, col = design.location(f.path) or (None, None)
-            findings.append(replace(f, rule_id=r.id, severity=r.severity, file=design.source, line=line, col=col))
+            # where the value came from: the spec file's line, or the --set that set it
+            file, line, col = design.origin(f.path) if f.path else (design.source, None, None)
+            findings.append(replace(f, rule_id=r.id, severity=r.severity, file=file, line=line, col=col))
     return CheckResult(
         design_name=design.name,
         source=design.source,

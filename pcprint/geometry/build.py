@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from pcprint.design import Design
-from pcprint.errors import GeometryError, SpecError
+from pcprint.errors import GeometryError
 from pcprint.geometry.analytic import segments_for_radius
 
 # Triangle-count estimate (see estimate_triangles): every circular surface of n segments
@@ -40,12 +40,6 @@ from pcprint.geometry.analytic import segments_for_radius
 # pierces. Measured on the paper designs: ~4.5 n per tie; 6 n keeps the estimate above.
 _TRI_PER_SURFACE_SEGMENT = 4
 _TRI_PER_TIE_SEGMENT = 6
-
-
-def _spec_error(design: Design, path: str, message: str, expected: str | None = None) -> SpecError:
-    loc = design.location(path)
-    line, col = loc if loc else (None, None)
-    return SpecError(message, file=design.source, line=line, col=col, path=path, expected=expected)
 
 
 # ---- the numbers the solid is made of ------------------------------------------------------
@@ -105,8 +99,7 @@ def check_buildable(design: Design, segments: dict[float, int]) -> None:
     for r1, r2 in zip(radii, radii[1:]):
         apothem = r2 * math.cos(math.pi / segments[r2])
         if not apothem > r1:
-            raise _spec_error(
-                design,
+            raise design.spec_error(
                 "mesh.chord_tolerance_mm",
                 f"chord tolerance {tol:g} mm is too coarse for the {r2 - r1:g} mm between radii "
                 f"{r1:g} and {r2:g} mm: their polygons would cross",
@@ -124,8 +117,7 @@ def check_buildable(design: Design, segments: dict[float, int]) -> None:
         if t.per_ring > 1:
             clearance = 2.0 * inner_apothem * math.sin(math.pi / t.per_ring)
             if not clearance > t.diameter_mm:
-                raise _spec_error(
-                    design,
+                raise design.spec_error(
                     "ties.per_ring",
                     f"{t.per_ring} ties of {t.diameter_mm:g} mm do not fit around layer "
                     f"{layer.number}'s inner wall (radius {r_a:g} mm): neighbours would touch",
@@ -134,8 +126,7 @@ def check_buildable(design: Design, segments: dict[float, int]) -> None:
                 )
         # the tie's inner end disk must lie inside the inner wall's polygon ...
         if not math.hypot(r_a - s_in, rho) < inner_apothem:
-            raise _spec_error(
-                design,
+            raise design.spec_error(
                 "ties.diameter_mm",
                 f"a {t.diameter_mm:g} mm tie cannot be sunk into the wall inside layer "
                 f"{layer.number} (radius {r_a:g} mm, sink {s_in:g} mm): its end would poke "
@@ -147,8 +138,7 @@ def check_buildable(design: Design, segments: dict[float, int]) -> None:
         r_wall_out = design.layers[g + 1].gap_inner_radius_mm if g + 1 < len(design.layers) else design.outer_radius_mm
         outer_apothem = r_wall_out * math.cos(math.pi / segments[r_wall_out])
         if not math.hypot(r_b + s_out, rho) < outer_apothem:
-            raise _spec_error(
-                design,
+            raise design.spec_error(
                 "ties.diameter_mm",
                 f"a {t.diameter_mm:g} mm tie sunk {s_out:g} mm into layer {layer.number}'s "
                 f"{layer.wall_mm:g} mm lamella would poke through it",
@@ -257,13 +247,12 @@ def build_part(design: Design) -> Part:
     built or would exceed ``mesh.max_triangles``; GeometryError (exit 3) if the kernel fails."""
     _feasibility(design)
     if not design.layers:
-        raise _spec_error(design, "layers", "no layers", "at least one layer")
+        raise design.spec_error("layers", "no layers", "at least one layer")
     segments = segment_table(design)
     estimate = estimate_triangles(design, segments)
     budget = design.mesh.max_triangles
     if estimate > budget:
-        raise _spec_error(
-            design,
+        raise design.spec_error(
             "mesh.chord_tolerance_mm",
             f"the mesh would have about {estimate:,} triangles at a chord tolerance of "
             f"{design.mesh.chord_tolerance_mm:g} mm, over the budget of {budget:,}",

@@ -46,6 +46,8 @@ def _loc(c: SpecCheck, f) -> str:
     where = c.file or c.spec
     if f.line is not None:
         where += f":{f.line}" + (f":{f.col}" if f.col is not None else "")
+    elif c.result is not None and f.file and f.file != c.result.source:
+        where += f" ({f.file})"  # the value came from the command line: --set path=value
     return where
 
 

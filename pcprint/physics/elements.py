@@ -243,11 +243,7 @@ def _check_options(d: Design) -> None:
         ("model.mechanical_length", m.mechanical_length, _LENGTH),
     ):
         if value not in allowed:
-            line, col = d.location(path) or (None, None)
-            raise SpecError(
-                f"unknown value {value!r}", file=d.source, line=line, col=col, path=path,
-                expected="one of " + ", ".join(allowed),
-            )
+            raise d.spec_error(path, f"unknown value {value!r}", "one of " + ", ".join(allowed))
     if not d.layers:
         raise SpecError("no layers", file=d.source, path="layers", expected="at least one layer")
 

@@ -9,7 +9,6 @@ import math
 from typing import Iterator
 
 from pcprint.design import Design
-from pcprint.errors import SpecError
 
 Problem = tuple[str, str, str]  # (spec path, what is wrong, what is expected)
 
@@ -93,5 +92,4 @@ def problems(design: Design) -> Iterator[Problem]:
 def check_feasible(design: Design) -> None:
     """Raise :class:`SpecError` (exit 2) for the first reason ``design`` cannot exist."""
     for path, message, expected in problems(design):
-        line, col = design.location(path) or (None, None)
-        raise SpecError(message, file=design.source, line=line, col=col, path=path, expected=expected)
+        raise design.spec_error(path, message, expected)
