@@ -39,7 +39,7 @@ def main(argv=None):
     section = m3d.CrossSection.square((outer - bore_r, length)).translate((bore_r, 0))
     holes = [m3d.CrossSection.square((rb - ra, length - 2 * cap)).translate((ra, cap)) for ra, rb in gaps]
     section = section - m3d.CrossSection.batch_boolean(holes, m3d.OpType.Add)
-    body = m3d.Manifold.revolve(section, circular_segments=n)
+    body = m3d.Manifold.revolve(section, quality=n)
 
     rho = a.tie_mm / 2
     span = length - 2 * cap
@@ -47,7 +47,7 @@ def main(argv=None):
     walls = [core - bore_r] + [a.wall_mm] * a.layers
     for g, (ra, rb) in enumerate(gaps):
         s_in, s_out = min(rho, walls[g] / 2), min(rho, walls[g + 1] / 2)
-        proto = m3d.Manifold.cylinder(rb + s_out - (ra - s_in), rho, circular_segments=n)
+        proto = m3d.Manifold.cylinder(rb + s_out - (ra - s_in), rho, quality=n)
         proto = proto.rotate((0, 90, 0)).translate((ra - s_in, 0, 0))
         for k in range(3):
             z = cap + span * (k + 1) / 4

@@ -54,6 +54,41 @@ def respond(design: Design, freq_hz=None):
     return physics.respond(design, freq_hz=freq_hz)
 
 
+#: output file types: extension -> format name
+MESH_FORMATS = {".stl": "STL", ".3mf": "3MF"}
+
+
+def mesh_file(part, ext: str, *, fluid: bool = False) -> bytes:
+    """The bytes of the part (or, with ``fluid``, of its trapped fluid as solids) in the
+    format of ``ext`` (``.stl`` or ``.3mf``), verified as a client reads them.
+
+    The bytes are parsed back (STL as float32, 3MF from its decimal text), welded by exact
+    position and checked like the kernel's mesh: a closed oriented 2-manifold with no
+    degenerate facets or coincident vertices, one body (none for the fluid) and one sealed
+    cavity per layer, genus and volumes within the bound. Raises GeometryError (exit 3)
+    when they fail: such bytes must never reach a file."""
+    from pcprint.geometry.verify import verify_written
+
+    design = part.design
+    vertices, faces = part.fluid_arrays() if fluid else part.mesh_arrays()
+    if ext == ".stl":
+        from pcprint.io.stl import read_stl, stl_bytes
+
+        data = stl_bytes(vertices, faces)
+        read_back = read_stl(data)
+    elif ext == ".3mf":
+        from pcprint.io.threemf import read_mesh, threemf_bytes
+
+        name = f"{design.name}-fluid" if fluid else design.name
+        data = threemf_bytes(vertices, faces, name=name, description=design.description, spec=dict(design.spec))
+        read_back = read_mesh(data)
+    else:
+        raise ValueError(f"unsupported mesh format {ext!r} (expected one of {', '.join(MESH_FORMATS)})")
+    what = f"the {'fluid ' if fluid else ''}{MESH_FORMATS[ext]} as read back from its bytes"
+    verify_written(design, *read_back, fluid=fluid, what=what)
+    return data
+
+
 def report(design: Design, *, part=None, response=None, check_result=None) -> dict[str, Any]:
     """The JSON report (stable keys) for whatever stages were run."""
     from pcprint.io.report import build_report

@@ -231,8 +231,8 @@ class Design:
         z0, span, n = self.end_cap_mm, self.cavity_span_mm, self.ties.rings
         return tuple(z0 + span * (k + 1) / (n + 1) for k in range(n))
 
-    def tie_positions(self) -> tuple[Tie, ...]:
-        """Every tie the geometry builds, in a fixed order (layer, ring, index)."""
+    def tie_angles_deg(self, layer_index: int) -> tuple[float, ...]:
+        """The angles of the ties in gap ``layer_index`` (0-based); every ring has the same."""
         if self.ties is None:
             return ()
         t = self.ties
@@ -240,13 +240,19 @@ class Design:
         # (1e300) the sum would otherwise round the j term away and every tie coincide.
         # fmod is exact, so fmod(fmod(s, 360) * g, 360) is (s * g) mod 360 to one rounding,
         # and it cannot overflow.
-        base = math.fmod(t.stagger_deg, 360.0)
-        stagger = [math.fmod(base * g, 360.0) for g in range(len(self.layers))]
+        stagger = math.fmod(math.fmod(t.stagger_deg, 360.0) * layer_index, 360.0)
+        return tuple(_wrap_deg(360.0 * j / t.per_ring + stagger) for j in range(t.per_ring))
+
+    def tie_positions(self) -> tuple[Tie, ...]:
+        """Every tie the geometry builds, in a fixed order (layer, ring, index)."""
+        if self.ties is None:
+            return ()
+        t = self.ties
         out = []
         for g, layer in enumerate(self.layers):
+            angles = self.tie_angles_deg(g)
             for ring, z in enumerate(self.tie_rings_z_mm()):
-                for j in range(t.per_ring):
-                    angle = _wrap_deg(360.0 * j / t.per_ring + stagger[g])
+                for j, angle in enumerate(angles):
                     out.append(
                         Tie(
                             layer=layer.number,

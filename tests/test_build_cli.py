@@ -90,7 +90,8 @@ def test_3mf_with_json_on_stdout(tmp_path):
     assert [set(c) >= {"layer", "volume_mm3", "analytic_mm3"} for c in rep["cavities"]] == [True] * 3
     scene = trimesh.load(tmp_path / "pc.3mf")
     (mesh,) = scene.geometry.values()
-    assert mesh.volume == pytest.approx(rep["geometry"]["volume_mm3"], rel=1e-9)
+    # the file holds float32 coordinates (as the STL does): a 1e-7 relative rounding at most
+    assert mesh.volume == pytest.approx(rep["geometry"]["volume_mm3"], rel=1e-6)
     assert "wrote pc.3mf" in res.stderr
 
 

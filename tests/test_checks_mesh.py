@@ -72,11 +72,22 @@ assert len(HEIGHTS) == N_HEIGHTS and abs(HEIGHTS[5] - 9.25) < 1e-12
 
 
 def _bad_status():
-    # an open surface (one triangle) is not a manifold
+    # the real part with one zero-area facet spliced in: a facet (a, b, c) is split at the
+    # midpoint m of edge ab, and the collinear facet (a, b, m) closes the surface again.
+    # Still manifold (the kernel keeps such facets), same volume and topology; a slicer
+    # reports the degenerate facet
     import numpy as np
+    from manifold3d import Mesh64
 
-    mesh = Mesh(vert_properties=np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32), tri_verts=np.array([[0, 1, 2]], np.uint32))
-    return design2(), Manifold(mesh)
+    d = design2()
+    mesh = real(d).manifold.to_mesh64()
+    v = np.asarray(mesh.vert_properties)[:, :3]
+    f = np.asarray(mesh.tri_verts).astype(np.int64)
+    a, b, c = f[0]
+    m = len(v)
+    v = np.vstack([v, 0.5 * (v[a] + v[b])])
+    f = np.vstack([f[1:], [[a, m, c], [m, b, c], [a, b, m]]])
+    return d, Manifold(Mesh64(np.ascontiguousarray(v), np.ascontiguousarray(f, dtype=np.uint64)))
 
 
 def _two_bodies():

@@ -131,14 +131,14 @@ def test_a_closed_bore_is_caught(monkeypatch):
     part = build_part(d)
     import manifold3d as m3d
 
-    plug = m3d.Manifold.cylinder(1.0, 2.0, circular_segments=64).translate((0, 0, 10))
+    plug = m3d.Manifold.cylinder(1.0, 2.0, quality=64).translate((0, 0, 10))
     part.manifold = part.manifold + plug  # seals the bore in the middle (genus drops to 0)
     with pytest.raises(GeometryError) as exc:
         verify_part(d, part)
     assert exc.value.stage == "genus"
     # with the genus left intact but the axis blocked: a thin disc across the bore
     part = build_part(d)
-    part.manifold = part.manifold + m3d.Manifold.cylinder(0.5, 1.0, circular_segments=32).translate((0, 0, 10))
+    part.manifold = part.manifold + m3d.Manifold.cylinder(0.5, 1.0, quality=32).translate((0, 0, 10))
     with pytest.raises(GeometryError) as exc:
         verify_part(d, part)
     assert exc.value.stage == "bodies"  # a floating disc is a second body
@@ -161,11 +161,11 @@ def test_bore_open_end_to_end_and_solid_core_closed():
 def test_cavities_are_sealed_and_inside():
     d = make_design(3)
     part = built(d)
-    _, holes = __import__("pcprint.geometry.verify", fromlist=["x"]).split_components(part.manifold)
+    _, holes = part.components()
     assert len(holes) == 3
     for h in holes:
-        lo = h.bounding_box()
-        assert lo[2] == pytest.approx(1.0) and lo[5] == pytest.approx(19.0)
+        assert h.volume_mm3 < 0
+        assert h.z_min_mm == pytest.approx(1.0) and h.z_max_mm == pytest.approx(19.0)
     bb = part.geometry["bounding_box_mm"]
     assert bb["min"] == pytest.approx([-13, -13, 0]) and bb["max"] == pytest.approx([13, 13, 20])
 
@@ -300,8 +300,8 @@ def test_blocked_axis_with_intact_topology_is_caught_by_the_bore_stage():
     part = build_part(d)
     # a plate welded across the bore, pierced off-axis: the bore stays a through hole
     # (genus unchanged) but is no longer open along the axis
-    plate = m3d.Manifold.cylinder(0.5, 1.6, circular_segments=64) - m3d.Manifold.cylinder(
-        2.0, 0.3, circular_segments=16
+    plate = m3d.Manifold.cylinder(0.5, 1.6, quality=64) - m3d.Manifold.cylinder(
+        2.0, 0.3, quality=16
     ).translate((1.0, 0.0, -0.5))
     part.manifold = part.manifold + plate.translate((0, 0, 10))
     with pytest.raises(GeometryError) as exc:

@@ -1,9 +1,10 @@
 """Rules measured on the built solid (a manifold3d.Manifold), run when a part is given.
 
 They are the safety net behind the analytic spec rules: they look at what was
-actually built. Measurements use the kernel's own queries - ``status``,
-``decompose`` (bodies have positive volume, enclosed voids negative), ``genus``
-and ``ray_cast`` - and are computed once per check (:func:`_analysis`).
+actually built. Measurements use the kernel's ``status`` and ``ray_cast``, and the
+mesh's closed shells (:mod:`pcprint.geometry.meshcheck`: bodies have positive volume,
+enclosed voids negative, genus from the Euler characteristic), and are computed once
+per check (:func:`_analysis`).
 
 Thickness is measured with radial rays from the axis at many angles and heights
 (chosen to miss every tie, so a ray crosses exactly the core wall, the gaps and
@@ -83,6 +84,7 @@ class Analysis:
     voids: list = field(default_factory=list)  # (volume, genus, bbox)
     matched: dict = field(default_factory=dict)  # layer number -> void index
     unmatched: list = field(default_factory=list)  # void indices not a layer's cavity
+    mesh_problems: list = field(default_factory=list)  # meshcheck.MeshFacts.problems()
     radial: list = field(default_factory=list)  # Ray
     axial: list = field(default_factory=list)  # (layer number, angle, Ray with z as radius)
     bore_hits: list = field(default_factory=list)  # (x, y, first hit z)
@@ -178,7 +180,7 @@ def _bbox_radius(bb) -> float:
 
 def _analysis(ctx: Context) -> Analysis:
     def compute():
-        import numpy as np  # noqa: F401  (manifold3d returns numpy arrays)
+        import numpy as np
 
         man = ctx.manifold
         d = ctx.design
@@ -188,16 +190,20 @@ def _analysis(ctx: Context) -> Analysis:
         a = Analysis(status_ok=ok, status=sname)
         if not ok:
             return a
-        # a built Part has decomposed itself already (verification); a bare manifold has not
-        if hasattr(ctx.part, "components"):
-            bodies, voids = ctx.part.components()
-            comps = [*bodies, *voids]
+        # the mesh's closed shells (manifold3d 4's decompose keeps a cavity with its body);
+        # a built Part has analysed its mesh already (verification), a bare manifold has not
+        from pcprint.geometry.meshcheck import analyse, split_shells
+
+        if hasattr(ctx.part, "facts"):
+            facts = ctx.part.facts()
         else:
-            comps = man.decompose()
-        for comp in comps:
-            vol = comp.volume()
-            entry = (vol, comp.genus(), tuple(float(x) for x in comp.bounding_box()))
-            (a.bodies if vol > 0 else a.voids).append(entry)
+            mesh = man.to_mesh64()
+            facts = analyse(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
+        a.mesh_problems = facts.problems()
+        bodies, voids = split_shells(facts)
+        for shell in (*bodies, *voids):
+            entry = (shell.volume_mm3, shell.genus, (*shell.bbox_min, *shell.bbox_max))
+            (a.bodies if shell.volume_mm3 > 0 else a.voids).append(entry)
         # which void is which layer's cavity: outer radius and axial extent match
         tol = 2.0 * d.mesh.chord_tolerance_mm + 1e-6
         z0, z1 = d.cavity_z_mm
@@ -310,7 +316,9 @@ def _measure(intervals, lo: float, hi: float) -> float:
 @rule(
     "mesh.manifold",
     severity="error",
-    description="the built solid is a valid manifold (kernel status NoError)",
+    description="the built solid is a valid manifold (kernel status NoError) and a clean closed "
+    "2-manifold: every edge in exactly two facets of opposite orientation, no zero-area facets, "
+    "no coincident vertices",
     kind="mesh",
     source="form2_rules.md section 4 mesh validity (NETFABB; FL-LOCALAPI import repair)",
 )
@@ -318,6 +326,8 @@ def manifold_valid(ctx: Context) -> Iterator[Finding]:
     a = _analysis(ctx)
     if not a.status_ok:
         yield Finding(message=f"the solid is not a valid manifold (status {a.status})")
+    elif a.mesh_problems:
+        yield Finding(message="the mesh is not a clean closed 2-manifold: " + ", ".join(a.mesh_problems))
 
 
 @rule(

@@ -8,18 +8,19 @@ import click
 
 from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, spec_options
 
-FORMATS = {".stl": "STL", ".3mf": "3MF"}
 
 
 def _kind(path: str, option: str) -> str:
     from pcprint.errors import SpecError
 
+    from pcprint.api import MESH_FORMATS
+
     ext = Path(path).suffix.lower()
-    if ext not in FORMATS:
+    if ext not in MESH_FORMATS:
         raise SpecError(
             f"{option}: unsupported output type '{ext or '(none)'}'",
             file=path,
-            expected="a file name ending in " + " or ".join(FORMATS),
+            expected="a file name ending in " + " or ".join(MESH_FORMATS),
         )
     return ext
 
@@ -70,16 +71,6 @@ def _refuse_on_rule_errors(result, force: bool, already_shown=None) -> None:
     sys.exit(1)
 
 
-def _mesh_bytes(ext: str, vertices, faces, design) -> bytes:
-    if ext == ".stl":
-        from pcprint.io.stl import stl_bytes
-
-        return stl_bytes(vertices, faces)
-    from pcprint.io.threemf import threemf_bytes
-
-    return threemf_bytes(vertices, faces, name=design.name, description=design.description, spec=dict(design.spec))
-
-
 @click.command("build", epilog=EXIT_CODES_HELP)
 @click.argument("spec_ref", metavar="SPEC")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=str), default=None,
@@ -126,16 +117,10 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
 
     # Everything is rendered to bytes first, then written (each write atomic), so a failure
     # anywhere before this point leaves no file behind.
-    vertices, faces = part.mesh_arrays()
-    files = [(out, _mesh_bytes(ext, vertices, faces, design))]
+    # Each mesh file is verified as read back from its own bytes (api.mesh_file).
+    files = [(out, api.mesh_file(part, ext))]
     if fluid_out:
-        import numpy as np
-
-        from pcprint.geometry.build import canonical_mesh
-
-        mesh = part.fluid_manifold().to_mesh64()
-        fv, ff = canonical_mesh(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
-        files.append((fluid_out, _mesh_bytes(fluid_ext, fv, ff, design)))
+        files.append((fluid_out, api.mesh_file(part, fluid_ext, fluid=True)))
     text = dumps(report)
     if report_path:
         files.append((report_path, text))

@@ -32,7 +32,7 @@ import numpy as np
 
 from pcprint.design import Design
 from pcprint.errors import GeometryError
-from pcprint.geometry.analytic import segments_for_radius
+from pcprint.geometry.analytic import SEGMENT_MULTIPLE, segments_for_radius
 
 # Triangle-count estimate (see estimate_triangles): every circular surface of n segments
 # costs 2n side triangles plus its share of the two annular caps (n each); a tie of n
@@ -52,13 +52,71 @@ def surface_radii(design: Design) -> list[float]:
     return radii
 
 
+def _has_ties(design: Design) -> bool:
+    t = design.ties
+    return t is not None and bool(design.layers) and t.rings > 0 and t.per_ring > 0
+
+
+def tie_surface_radii(design: Design) -> set[float]:
+    """The wall surfaces the ties cross: both walls of every gap."""
+    if not _has_ties(design):
+        return set()
+    return {r for layer in design.layers for r in (layer.gap_inner_radius_mm, layer.gap_outer_radius_mm)}
+
+
 def segment_table(design: Design) -> dict[float, int]:
-    """radius (mm) -> segment count, for every surface and the tie radius."""
+    """radius (mm) -> segment count, for every surface and the tie radius.
+
+    A wall the ties cross gets a multiple of ``ties.per_ring`` (and of 4) segments, so every
+    tie of a ring meets the wall's facets in the same place (see :func:`polygon_phases`)."""
     tol = design.mesh.chord_tolerance_mm
     radii = set(surface_radii(design))
-    if design.ties is not None and design.layers:
-        radii.add(0.5 * design.ties.diameter_mm)
-    return {r: segments_for_radius(r, tol) for r in sorted(radii)}
+    table = {r: segments_for_radius(r, tol) for r in radii}
+    if _has_ties(design):
+        per_ring = design.ties.per_ring
+        step = per_ring * SEGMENT_MULTIPLE // math.gcd(per_ring, SEGMENT_MULTIPLE)
+        for r in tie_surface_radii(design):
+            table[r] = step * math.ceil(table[r] / step)
+        rho = 0.5 * design.ties.diameter_mm
+        table[rho] = segments_for_radius(rho, tol)
+    return dict(sorted(table.items()))
+
+
+def tie_polygon(design: Design, segments: dict[float, int]) -> np.ndarray:
+    """The tie's cross-section: an inscribed n-gon of radius d/2 in the (tangential, axial)
+    plane, counter-clockwise from a vertex at the top, so the tie spans exactly z -+ d/2."""
+    rho = 0.5 * design.ties.diameter_mm
+    n = segments[rho]
+    a = 0.5 * math.pi + (2.0 * math.pi / n) * np.arange(n)
+    return np.stack([rho * np.cos(a), rho * np.sin(a)], axis=1)
+
+
+def polygon_phases(design: Design, segments: dict[float, int]) -> dict[float, float]:
+    """radius (mm) -> angle (rad) of the wall polygon's first vertex.
+
+    Where a tie crosses a wall, each of its lengthwise edges pierces one wall facet; if
+    that point falls on (or within float32 rounding of) a vertical edge of the wall, the
+    boolean leaves zero-area slivers, or vertices that merge once the file's float32
+    coordinates are read. So each wall polygon is turned to keep its vertices as far as
+    possible from every such point: an edge at lateral offset y from a tie at angle t
+    pierces radius r at angle t + asin(y / r); those angles, folded onto one facet's
+    angular width (all ties of a ring fold together, the count being a multiple of
+    per_ring), leave a largest empty interval, and the vertex goes in its middle.
+    Untouched surfaces keep their first vertex at angle 0."""
+    phases = {r: 0.0 for r in surface_radii(design)}
+    if not _has_ties(design):
+        return phases
+    y = np.unique(np.round(tie_polygon(design, segments)[:, 0], 12))
+    for g, layer in enumerate(design.layers):
+        angles = np.radians(np.array(design.tie_angles_deg(g)))
+        for r in (layer.gap_inner_radius_mm, layer.gap_outer_radius_mm):
+            width = 2.0 * math.pi / segments[r]
+            pierce = (angles[:, None] + np.arcsin(np.clip(y / r, -1.0, 1.0))[None, :]).ravel()
+            folded = np.sort(np.unique(np.mod(pierce, width)))
+            gaps = np.diff(np.r_[folded, folded[0] + width])
+            k = int(np.argmax(gaps))
+            phases[r] = float(math.fmod(folded[k] + 0.5 * gaps[k], width))
+    return phases
 
 
 def tie_sinks_mm(design: Design, layer_index: int) -> tuple[float, float]:
@@ -81,9 +139,9 @@ def estimate_triangles(design: Design, segments: dict[float, int] | None = None)
     """Upper estimate of the mesh's triangle count, from the segment counts alone."""
     segs = segments if segments is not None else segment_table(design)
     total = sum(_TRI_PER_SURFACE_SEGMENT * segs[r] for r in surface_radii(design))
-    ties = design.tie_positions()
-    if ties:
-        total += _TRI_PER_TIE_SEGMENT * segs[0.5 * design.ties.diameter_mm] * len(ties)
+    if _has_ties(design):  # counted, not listed: a tie bomb is refused before it is built
+        n_ties = len(design.layers) * design.ties.rings * design.ties.per_ring
+        total += _TRI_PER_TIE_SEGMENT * segs[0.5 * design.ties.diameter_mm] * n_ties
     return int(total)
 
 
@@ -105,7 +163,7 @@ def check_buildable(design: Design, segments: dict[float, int]) -> None:
                 f"{r1:g} and {r2:g} mm: their polygons would cross",
                 f"a tolerance well below {r2 - r1:g} mm",
             )
-    if design.ties is None or not design.layers or design.ties.rings == 0 or design.ties.per_ring == 0:
+    if not _has_ties(design):
         return
     # (ring spacing along the span is a spec-level rule: pcprint.spec.feasibility)
     t = design.ties
@@ -164,7 +222,7 @@ class Part:
     #: filled by verify_part: the report's ``geometry`` block and ``cavities`` list
     geometry: dict[str, Any] | None = None
     cavities: list[dict[str, Any]] | None = None
-    _components: tuple[list[Any], list[Any]] | None = field(default=None, repr=False)
+    _facts: Any = field(default=None, repr=False)
     _mesh: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
     @property
@@ -182,33 +240,41 @@ class Part:
             self._mesh = canonical_mesh(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
         return self._mesh
 
-    def components(self) -> tuple[list[Any], list[Any]]:
-        """(positive-volume bodies, negative-volume sealed cavities) of ``decompose()``,
-        computed once and shared by verification, the mesh rules and ``fluid_manifold``."""
-        if self._components is None:
-            from pcprint.geometry.verify import split_components
+    def facts(self):
+        """:class:`pcprint.geometry.meshcheck.MeshFacts` of the kernel's mesh (computed once,
+        shared by verification, the mesh rules and the fluid output)."""
+        if self._facts is None:
+            from pcprint.geometry.meshcheck import analyse
 
-            self._components = split_components(self.manifold)
-        return self._components
+            self._facts = analyse(*self.mesh_arrays())
+        return self._facts
+
+    def components(self):
+        """(positive-volume bodies, negative-volume sealed cavities): the mesh's shells."""
+        from pcprint.geometry.meshcheck import split_shells
+
+        return split_shells(self.facts())
+
+    def fluid_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """The trapped fluid as a mesh: the part's sealed cavities turned outward.
+
+        Taken from the part itself (its negative-volume shells), so it is exactly the fluid
+        of the printed file, ties and all."""
+        vertices, _ = self.mesh_arrays()
+        voids = self.components()[1]
+        faces = np.concatenate([s.faces for s in voids]) if voids else np.zeros((0, 3), np.int64)
+        used, local = np.unique(faces, return_inverse=True)
+        return canonical_mesh(vertices[used], local.reshape(-1, 3)[:, ::-1])
 
     def fluid_manifold(self):
-        """The trapped fluid as solids: the sealed cavities of the built part, turned outward.
-
-        Taken from the part itself (the negative-volume components of ``decompose()``),
-        so it is exactly the fluid of the printed file, ties and all."""
+        """:meth:`fluid_arrays` as a manifold3d solid (one component per cavity)."""
         import manifold3d as m3d
 
-        solids = []
-        for comp in self.components()[1]:
-            mesh = comp.to_mesh64()
-            # fresh C-ordered copies: the binding refuses views
-            verts = np.array(np.asarray(mesh.vert_properties)[:, :3], dtype=np.float64, order="C")
-            tris = np.array(np.asarray(mesh.tri_verts)[:, ::-1], dtype=np.uint64, order="C")
-            solid = m3d.Manifold(m3d.Mesh64(verts, tris))
-            if solid.status() != m3d.Error.NoError or not solid.volume() > 0:
-                raise GeometryError("fluid", f"could not turn a cavity into a solid ({solid.status()})")
-            solids.append(solid)
-        return m3d.Manifold.compose(solids) if len(solids) != 1 else solids[0]
+        v, f = self.fluid_arrays()
+        solid = m3d.Manifold(m3d.Mesh64(np.ascontiguousarray(v), np.ascontiguousarray(f, dtype=np.uint64)))
+        if solid.status() != m3d.Error.NoError or not solid.volume() > 0:
+            raise GeometryError("fluid", f"could not turn the cavities into solids ({solid.status()})")
+        return solid
 
     def report_sections(self) -> dict[str, Any]:
         if not self.verified:
@@ -267,10 +333,12 @@ def build_part(design: Design) -> Part:
     z0, z1 = design.cavity_z_mm
     span = z1 - z0
 
+    phases = polygon_phases(design, segments)
+
     def ring(radius: float, outward: bool) -> np.ndarray:
-        """The inscribed n-gon (vertex at angle 0), counter-clockwise if ``outward``."""
+        """The inscribed n-gon (first vertex at its phase), counter-clockwise if ``outward``."""
         n = segments[radius]
-        a = (2.0 * math.pi / n) * np.arange(n)
+        a = phases[radius] + (2.0 * math.pi / n) * np.arange(n)
         pts = np.stack([radius * np.cos(a), radius * np.sin(a)], axis=1)
         return pts if outward else pts[::-1].copy()
 
@@ -278,36 +346,36 @@ def build_part(design: Design) -> Part:
     # (every gap as an annulus), each extruded once: (outer - bore) over the full length,
     # minus all gaps over the cavity span. Both are single meshes, so the whole body is one
     # boolean with no coplanar faces (the gaps end inside the caps). Built from cylinder
-    # booleans instead, a 60-layer body costs ~9x more.
+    # booleans instead, a 60-layer body costs ~9x more. Extrude triangulates raw contours,
+    # so the even-odd sections are regularised by CrossSection.even_odd first.
     # CrossSection keeps coordinates to 1e-8 mm (Clipper2, 8 decimals); verify allows for it.
-    even_odd = m3d.FillRule.EvenOdd
     cap = [ring(design.outer_radius_mm, True)]
     if design.has_bore:
         cap.append(ring(design.bore_radius_mm, False))
     gaps = []
     for layer in design.layers:
         gaps += [ring(layer.gap_outer_radius_mm, True), ring(layer.gap_inner_radius_mm, False)]
-    outer = Manifold.extrude(m3d.CrossSection(cap, even_odd), L)
-    cavities = Manifold.extrude(m3d.CrossSection(gaps, even_odd), span).translate((0.0, 0.0, z0))
+    outer = Manifold.extrude(m3d.CrossSection.even_odd(cap), L)
+    cavities = Manifold.extrude(m3d.CrossSection.even_odd(gaps), span).translate((0.0, 0.0, z0))
     solid = _check_status(outer - cavities, "kernel")
 
     ties = design.tie_positions()
     if ties:
-        rho = 0.5 * design.ties.diameter_mm
-        n_tie = segments[rho]
+        tie_section = m3d.CrossSection(tie_polygon(design, segments))
         protos = {}
         for g, layer in enumerate(design.layers):
             s_in, s_out = tie_sinks_mm(design, g)
             start = layer.gap_inner_radius_mm - s_in
             length = layer.gap_outer_radius_mm + s_out - start
-            # along +X from r = start: a Z cylinder turned by +90 degrees about Y
-            proto = Manifold.cylinder(length, rho, circular_segments=n_tie).rotate((0.0, 90.0, 0.0))
-            protos[layer.number] = proto.translate((start, 0.0, 0.0))
+            # extruded along local z, then local (x, y, z) -> world (y, z, x): a radial
+            # prism along +X from r = start, its polygon in the (tangential, axial) plane
+            frame = np.array([[0.0, 0.0, 1.0, start], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]])
+            protos[layer.number] = Manifold.extrude(tie_section, length).transform(frame)
         placed = [
             protos[t.layer].translate((0.0, 0.0, t.z_mm)).rotate((0.0, 0.0, t.angle_deg)) for t in ties
         ]
-        # One batch union of the ties among themselves (they may touch inside a wall, so no
-        # compose), then one union with the body: ~2x faster than one batch over both.
+        # One batch union of the ties among themselves (they may touch inside a wall),
+        # then one union with the body: ~2x faster than one batch over both.
         solid = _check_status(solid + Manifold.batch_boolean(placed, Op.Add), "kernel")
     return Part(design=design, manifold=solid, segments=segments, estimated_triangles=estimate)
 

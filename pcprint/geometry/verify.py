@@ -31,18 +31,16 @@ from pcprint.geometry.build import segment_table
 CROSS_SECTION_GRID_MM = 1e-8
 
 
-def split_components(solid) -> tuple[list, list]:
-    """(positive-volume bodies, negative-volume components) of ``decompose()``."""
-    pos, neg = [], []
-    for comp in solid.decompose():
-        (pos if comp.volume() > 0 else neg).append(comp)
-    return pos, neg
+def kernel_tolerance_mm(solid) -> float:
+    """The kernel's absolute vertex tolerance for ``solid`` (its relative precision times
+    its size), and never below the 1e-8 mm grid CrossSection stores coordinates on."""
+    b = solid.bounding_box()
+    scale = max(abs(float(x)) for x in b) if not solid.is_empty() else 0.0
+    return max(solid.get_precision() * scale, CROSS_SECTION_GRID_MM)
 
 
-def _radial_extent(comp) -> tuple[float, float, float, float]:
-    v = np.asarray(comp.to_mesh64().vert_properties)[:, :3]
-    r = np.hypot(v[:, 0], v[:, 1])
-    return float(r.min()), float(r.max()), float(v[:, 2].min()), float(v[:, 2].max())
+#: float32 keeps 24 bits: a coordinate x moves by at most |x| * 2**-24 when it is written.
+FLOAT32_RELATIVE = 2.0**-24
 
 
 def cavity_volume_bound(
@@ -92,112 +90,108 @@ def cavity_volume_bound(
     return expected, bound
 
 
-def verify_part(design: Design, part) -> None:
-    """Check the part from its mesh; fill ``part.geometry`` and ``part.cavities``."""
-    import manifold3d as m3d
+def _verify_shells(design: Design, facts, segs: dict[float, int], kernel_tol: float, *,
+                   fluid: bool = False, where: str = "") -> tuple[dict[int, Any], list[dict[str, Any]]]:
+    """The stages every mesh of the part must pass, from its shells alone: a clean closed
+    2-manifold; one body (or, for the fluid file, no body); one sealed cavity per layer
+    identified by its radii; genus; cavity volumes within the bound. Returns the cavity
+    shell per layer number and the report's ``cavities`` rows."""
+    from pcprint.geometry.meshcheck import split_shells
 
-    solid = part.manifold
-    status = solid.status()
-    if status != m3d.Error.NoError:
-        raise GeometryError("status", f"manifold status is {status.name}, expected NoError")
+    problems = facts.problems()
+    if problems:
+        raise GeometryError("mesh", f"{where}not a clean closed 2-manifold: " + ", ".join(problems))
 
     # ---- bodies ------------------------------------------------------------------------------
-    bodies, holes = part.components()
-    if len(bodies) != 1:
-        vols = ", ".join(f"{b.volume():.6g}" for b in bodies)
-        raise GeometryError("bodies", f"expected exactly one solid body, found {len(bodies)} (volumes {vols} mm3)")
+    bodies, holes = split_shells(facts)
+    if fluid:  # the fluid file: the cavities turned outward, so every shell is a body
+        bodies, holes = [], bodies + holes
+        if any(not h.volume_mm3 > 0 for h in holes):
+            raise GeometryError("bodies", f"{where}a fluid shell encloses negative volume")
+    elif len(bodies) != 1:
+        vols = ", ".join(f"{b.volume_mm3:.6g}" for b in bodies)
+        raise GeometryError("bodies", f"{where}expected exactly one solid body, found {len(bodies)} (volumes {vols} mm3)")
 
     # ---- cavities: one per layer, identified by radius -----------------------------------------
     n_layers = len(design.layers)
-    # what the design implies (not what the part says it used): an independent expectation
-    segs = segment_table(design)
-    extents = [_radial_extent(h) for h in holes]
     z0, z1 = design.cavity_z_mm
     assigned: dict[int, list[int]] = {layer.number: [] for layer in design.layers}
-    # the kernel's vertex tolerance, and the 1e-8 mm grid CrossSection stores coordinates on
-    kernel_tol = max(solid.get_tolerance(), CROSS_SECTION_GRID_MM)
-    for k, (rmin, rmax, zmin, zmax) in enumerate(extents):
+    slack = 1e3 * kernel_tol
+    for k, h in enumerate(holes):
         match = None
         for layer in design.layers:
             r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
-            slack = 1e3 * kernel_tol
             lo = r_a * math.cos(math.pi / segs[r_a]) - slack
-            if lo <= rmin <= r_a + slack and r_b * math.cos(math.pi / segs[r_b]) - slack <= rmax <= r_b + slack:
+            if lo <= h.r_min_mm <= r_a + slack and r_b * math.cos(math.pi / segs[r_b]) - slack <= h.r_max_mm <= r_b + slack:
                 match = layer.number
                 break
         if match is None:
-            where = (
+            what = (
                 "it reaches the bore"
-                if design.has_bore and rmin <= design.bore_radius_mm
+                if design.has_bore and h.r_min_mm <= design.bore_radius_mm
                 else "it reaches the outside"
-                if rmax >= design.outer_radius_mm
+                if h.r_max_mm >= design.outer_radius_mm
                 else "it matches no layer's gap"
             )
             raise GeometryError(
                 "cavities",
-                f"an enclosed void at radii {rmin:.6g}..{rmax:.6g} mm, z {zmin:.6g}..{zmax:.6g} mm: {where}",
+                f"{where}an enclosed void at radii {h.r_min_mm:.6g}..{h.r_max_mm:.6g} mm, "
+                f"z {h.z_min_mm:.6g}..{h.z_max_mm:.6g} mm: {what}",
             )
-        if abs(zmin - z0) > 1e3 * kernel_tol or abs(zmax - z1) > 1e3 * kernel_tol:
+        if abs(h.z_min_mm - z0) > slack or abs(h.z_max_mm - z1) > slack:
             raise GeometryError(
                 "cavities",
-                f"layer {match}'s cavity spans z {zmin:.6g}..{zmax:.6g} mm, expected {z0:g}..{z1:g} mm",
+                f"{where}layer {match}'s cavity spans z {h.z_min_mm:.6g}..{h.z_max_mm:.6g} mm, expected {z0:g}..{z1:g} mm",
             )
         assigned[match].append(k)
     for number, ks in assigned.items():
         if len(ks) != 1:
             raise GeometryError(
                 "cavities",
-                f"layer {number} has {len(ks)} sealed cavities, expected exactly one "
+                f"{where}layer {number} has {len(ks)} sealed cavities, expected exactly one "
                 f"({len(holes)} cavities for {n_layers} layers)",
             )
-    if len(holes) != n_layers:  # unreachable after the above, kept as a statement of intent
-        raise GeometryError("cavities", f"{len(holes)} sealed cavities for {n_layers} layers")
+    shell_of = {number: holes[ks[0]] for number, ks in assigned.items()}
 
     # ---- genus ---------------------------------------------------------------------------------
-    ties = design.tie_positions()
     ties_per_layer = {layer.number: 0 for layer in design.layers}
-    for t in ties:
+    for t in design.tie_positions():
         ties_per_layer[t.layer] += 1
     bore = 1 if design.has_bore else 0
-    expected_genus = bore + len(ties)
-    genus = solid.genus()
-    body_genus = bodies[0].genus()
-    cavity_genus = {number: holes[ks[0]].genus() for number, ks in assigned.items()}
-    if genus != expected_genus or body_genus != bore or any(
-        cavity_genus[n] != 1 + ties_per_layer[n] for n in cavity_genus
-    ):
-        bad = [
-            f"layer {n}'s cavity has genus {g}, expected {1 + ties_per_layer[n]} (1 + {ties_per_layer[n]} ties)"
-            for n, g in sorted(cavity_genus.items())
-            if g != 1 + ties_per_layer[n]
-        ]
-        detail = "; ".join(bad) if bad else f"the body has genus {body_genus}, expected {bore}"
+    bad = [
+        f"layer {n}'s cavity has genus {h.genus}, expected {1 + ties_per_layer[n]} (1 + {ties_per_layer[n]} ties)"
+        for n, h in sorted(shell_of.items())
+        if h.genus != 1 + ties_per_layer[n]
+    ]
+    shells = holes if fluid else [bodies[0], *holes]
+    # the genus of the whole surface: chi adds over shells, genus = 1 - chi / 2
+    genus = 1 - len(shells) + sum(s.genus for s in shells)
+    n_ties = sum(ties_per_layer.values())
+    # the part: the body (genus = bore) and k cavities of genus 1 + ties each give
+    # 1 - (k + 1) + bore + k + ties = bore + ties; the fluid alone: 1 - k + k + ties
+    expected = 1 + n_ties if fluid else bore + n_ties
+    if bad or (not fluid and bodies[0].genus != bore) or genus != expected:
+        detail = "; ".join(bad) if bad else f"the body has genus {bodies[0].genus}, expected {bore}"
+        what = "" if fluid else f" = {bore} (bore) + {n_ties} ties"
         raise GeometryError(
             "genus",
-            f"genus {genus}, expected {expected_genus} = {bore} (bore) + {len(ties)} ties: {detail}"
+            f"{where}genus {genus}, expected {expected}{what}: {detail}"
             " - a tie that misses a wall, or ties that touch, change it",
         )
 
-    # ---- bore ----------------------------------------------------------------------------------
-    L = design.length_mm
-    hits = solid.ray_cast((0.0, 0.0, -1.0), (0.0, 0.0, L + 1.0))
-    if design.has_bore and hits:
-        raise GeometryError("bore", f"a ray along the axis hits the part {len(hits)} times: the bore is not open end to end")
-    if not design.has_bore and not hits:
-        raise GeometryError("bore", "a ray along the axis of a solid core hits nothing")
-
     # ---- cavity volumes --------------------------------------------------------------------------
     analytic = cavity_analytic(design)
+    sign = 1.0 if fluid else -1.0
     cavities = []
     for g, layer in enumerate(design.layers):
-        hole = holes[assigned[layer.number][0]]
-        measured = -hole.volume()
-        expected, bound = cavity_volume_bound(design, g, segs, hole.surface_area(), kernel_tol, analytic)
+        hole = shell_of[layer.number]
+        measured = sign * hole.volume_mm3
+        expected, bound = cavity_volume_bound(design, g, segs, hole.area_mm2, kernel_tol, analytic)
         exact = analytic[g]["analytic_mm3"]
         if not abs(measured - expected) <= bound:
             raise GeometryError(
                 "volume",
-                f"layer {layer.number}'s cavity is {measured:.9g} mm3; its tessellation implies "
+                f"{where}layer {layer.number}'s cavity is {measured:.9g} mm3; its tessellation implies "
                 f"{expected:.9g} +- {bound:.3g} mm3 (exact {exact:.9g} mm3)",
             )
         cavities.append(
@@ -211,9 +205,39 @@ def verify_part(design: Design, part) -> None:
                 "inner_radius_mm": layer.gap_inner_radius_mm,
                 "outer_radius_mm": layer.gap_outer_radius_mm,
                 "ties": ties_per_layer[layer.number],
-                "genus": cavity_genus[layer.number],
+                "genus": hole.genus,
             }
         )
+    return shell_of, cavities
+
+
+def verify_part(design: Design, part) -> None:
+    """Check the part from its mesh; fill ``part.geometry`` and ``part.cavities``."""
+    import manifold3d as m3d
+
+    solid = part.manifold
+    status = solid.status()
+    if status != m3d.Error.NoError:
+        raise GeometryError("status", f"manifold status is {status.name}, expected NoError")
+
+    # what the design implies (not what the part says it used): an independent expectation
+    segs = segment_table(design)
+    kernel_tol = kernel_tolerance_mm(solid)
+    facts = part.facts()
+    _, cavities = _verify_shells(design, facts, segs, kernel_tol)
+    bodies, holes = part.components()
+
+    ties = design.tie_positions()
+    expected_genus = (1 if design.has_bore else 0) + len(ties)
+    genus = solid.genus()  # the kernel's own count agrees with the shells' (checked above)
+
+    # ---- bore ----------------------------------------------------------------------------------
+    L = design.length_mm
+    hits = solid.ray_cast((0.0, 0.0, -1.0), (0.0, 0.0, L + 1.0))
+    if design.has_bore and hits:
+        raise GeometryError("bore", f"a ray along the axis hits the part {len(hits)} times: the bore is not open end to end")
+    if not design.has_bore and not hits:
+        raise GeometryError("bore", "a ray along the axis of a solid core hits nothing")
 
     # ---- measurements ------------------------------------------------------------------------------
     lo, hi = _bbox(solid)
@@ -239,6 +263,23 @@ def verify_part(design: Design, part) -> None:
     }
     part.geometry = geometry
     part.cavities = cavities
+
+
+def verify_written(design: Design, vertices: np.ndarray, faces: np.ndarray, *, fluid: bool = False,
+                   what: str = "the written file") -> None:
+    """Check a mesh as a client reads it back from the file's bytes (float32 for STL, the
+    3MF's decimal text), welded by exact position: the same stages as the in-memory mesh,
+    with the volume bound widened by the float32 rounding of every coordinate.
+
+    Raises GeometryError (exit 3) naming ``what`` on the first failure."""
+    from pcprint.geometry.meshcheck import analyse, weld
+
+    segs = segment_table(design)
+    v, f = weld(vertices, faces)
+    scale = float(np.abs(v).max()) if len(v) else 0.0
+    # the kernel's rounding, plus float32 rounding (one ulp per coordinate, 3 coordinates)
+    tol = max(1.2e-7 * scale, CROSS_SECTION_GRID_MM) + math.sqrt(3.0) * FLOAT32_RELATIVE * scale
+    _verify_shells(design, analyse(v, f), segs, tol, fluid=fluid, where=f"{what}: ")
 
 
 def _bbox(solid) -> tuple[list[float], list[float]]:

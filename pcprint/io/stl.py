@@ -36,6 +36,19 @@ def stl_bytes(vertices: np.ndarray, faces: np.ndarray) -> bytes:
     return HEADER + np.uint32(len(f)).astype("<u4").tobytes() + rec.tobytes()
 
 
+def read_stl(data: bytes) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, faces) of a binary STL as a reader gets them: three float32 corners per
+    facet, one vertex per corner (:func:`pcprint.geometry.meshcheck.weld` merges them)."""
+    if len(data) < 84:
+        raise ValueError(f"a binary STL has at least 84 bytes, this has {len(data)}")
+    count = int(np.frombuffer(data, dtype="<u4", count=1, offset=80)[0])
+    if len(data) != 84 + 50 * count:
+        raise ValueError(f"the header says {count} facets, the size {len(data)} bytes does not match")
+    rec = np.frombuffer(data, dtype=_RECORD, count=count, offset=84)
+    corners = np.stack([rec["v0"], rec["v1"], rec["v2"]], axis=1).astype(np.float64)  # (m, 3, 3)
+    return corners.reshape(-1, 3), np.arange(3 * count, dtype=np.int64).reshape(-1, 3)
+
+
 def write_stl(path: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray) -> Path:
     """Write a binary STL atomically (a temp file renamed into place)."""
     return atomic_write(path, stl_bytes(vertices, faces))
