@@ -8,9 +8,12 @@ process is started fresh (interpreter start-up and imports count, as for a user)
 commands alternate so that load on the machine hits both alike, and the median of the
 repeats is reported with the ratio pcprint / bare. ``bench/bare_build.py`` builds the same
 5-layer geometry with one segment count for every circle and writes the STL with numpy,
-without verification. Then the 60-layer stack (``bench/stack60.yaml``) whole-process.
+without verification. Then the same build to 3MF against the build to STL, alternating
+(both verify the file's bytes as read back), and the 60-layer stack (``bench/stack60.yaml``)
+whole-process.
 
-Target (issue 2): ratio <= 1.5 with verification included; 60 layers in a few seconds.
+Targets: pcprint / bare <= 1.5 with verification included (issue 2); 3MF / STL <= 1.3
+(issue 8); 60 layers in a few seconds.
 """
 
 from __future__ import annotations
@@ -58,7 +61,6 @@ def stages(spec: str) -> str:
     from pcprint import api
     from pcprint.geometry import build_part, verify_part
     from pcprint.io.jsonio import dumps
-    from pcprint.io.stl import stl_bytes
 
     out = []
     t0 = time.perf_counter()
@@ -73,12 +75,14 @@ def stages(spec: str) -> str:
     t4 = time.perf_counter()
     response = api.respond(design)
     t5 = time.perf_counter()
-    stl_bytes(*part.mesh_arrays())
+    api.mesh_file(part, ".stl")
     t6 = time.perf_counter()
     dumps(api.report(design, part=part, response=response, check_result=check_result))
     t7 = time.perf_counter()
+    api.mesh_file(part, ".3mf")
+    t8 = time.perf_counter()
     marks = (("load", t0, t1), ("build", t1, t2), ("verify", t2, t3), ("check", t3, t4), ("response", t4, t5),
-             ("mesh+STL", t5, t6), ("report", t6, t7))
+             ("STL bytes + read-back verify", t5, t6), ("report", t6, t7), ("3MF bytes + read-back verify", t7, t8))
     for name, a, b in marks:
         out.append(f"{name} {(b - a) * 1e3:.0f} ms")
     return ", ".join(out)
@@ -103,6 +107,15 @@ def main(argv=None) -> int:
         print(f"bare manifold3d script (5-layer, one segment count): median {mb:.3f} s over {a.repeat}")
         print(f"pcprint build {Path(a.spec).name} (verified, per-radius segments): median {mp:.3f} s over {a.repeat}")
         print(f"ratio pcprint / bare: {mp / mb:.2f}  (target <= 1.5)")
+        ours_3mf = build_args(a.spec) + ["-o", "pcprint.3mf"]
+        timed(ours_3mf, tmp)
+        t_stl, t_3mf = [], []
+        for _ in range(a.repeat):
+            t_stl.append(timed(ours, tmp))
+            t_3mf.append(timed(ours_3mf, tmp))
+        ms, m3 = statistics.median(t_stl), statistics.median(t_3mf)
+        print(f"pcprint build {Path(a.spec).name} -o pc.stl: median {ms:.3f} s; -o pc.3mf: median {m3:.3f} s")
+        print(f"ratio 3MF / STL build: {m3 / ms:.2f}  (target <= 1.3)")
         print(f"  in-process stages of {Path(a.spec).name}: {stages(a.spec)}")
         if a.stack:
             stack = build_args(a.stack) + ["-o", "stack.stl"]

@@ -6,6 +6,7 @@ Exit codes (a public contract, documented in ``--help`` and the README):
 * 1 - design-rule errors
 * 2 - bad input (spec file, options, geometry that cannot exist)
 * 3 - could not finish (geometry verification failed, output could not be written)
+* 4 - internal error: an unexpected exception (a bug; ``PCPRINT_DEBUG=1`` shows the traceback)
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ EXIT_OK = 0
 EXIT_RULES = 1
 EXIT_INPUT = 2
 EXIT_FAILED = 3
+EXIT_INTERNAL = 4
 
 
 class PcprintError(Exception):
@@ -79,3 +81,14 @@ class OutputError(PcprintError):
     """An output file could not be written: exit 3."""
 
     exit_code = EXIT_FAILED
+
+
+def internal_error_line(exc: BaseException) -> str:
+    """The one line an unexpected exception becomes (exit 4): the exception, the versions a
+    bug report needs, and how to see the traceback."""
+    from pcprint.versions import versions
+
+    v = versions()
+    msg = " ".join(f"{type(exc).__name__}: {exc}".split())
+    return (f"internal error: {msg} (pcprint {v['pcprint']}, manifold3d {v['manifold3d']}; "
+            "set PCPRINT_DEBUG=1 for a traceback)")

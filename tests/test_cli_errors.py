@@ -34,4 +34,4 @@ def test_help_and_version_still_exit_0():
     assert CliRunner().invoke(main, ["--help"]).exit_code == 0
     assert CliRunner().invoke(main, ["build", "--help"]).exit_code == 0
     res = CliRunner().invoke(main, ["--version"], prog_name="pcprint")
-    assert res.exit_code == 0 and res.stdout.startswith("pcprint, version ")
+    assert res.exit_code == 0 and res.stdout.startswith("pcprint 0.1.0\n")

@@ -3,7 +3,7 @@
 Each spec is loaded, optionally built (for the mesh rules; nothing is written) and
 checked. A spec that cannot be loaded or built is recorded with its error and exit
 code, and the others are still checked. The overall exit code is the worst one:
-0 clean < 1 rule errors < 2 bad input < 3 could not finish.
+0 clean < 1 rule errors < 2 bad input < 3 could not finish < 4 internal error.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import os
 from dataclasses import dataclass
 from typing import Sequence
 
-from pcprint.errors import EXIT_FAILED, PcprintError, SpecError
+from pcprint.errors import EXIT_INTERNAL, PcprintError, SpecError, internal_error_line
 
 
 @dataclass(frozen=True)
@@ -64,9 +64,9 @@ def check_one(
     except Exception as exc:  # never a traceback; this file could not be finished
         if os.environ.get("PCPRINT_DEBUG"):
             raise
-        err = PcprintError(f"internal error: {type(exc).__name__}: {exc} (set PCPRINT_DEBUG=1 for a traceback)")
+        err = PcprintError(internal_error_line(exc))
         file = display_path(design.source if design else None) or spec_ref
-        return SpecCheck(spec_ref, file, design.name if design else None, None, err, EXIT_FAILED)
+        return SpecCheck(spec_ref, file, design.name if design else None, None, err, EXIT_INTERNAL)
     if warnings_as_errors:
         result = result.as_strict()
     return SpecCheck(spec_ref, display_path(design.source) or spec_ref, design.name, result, None, result.exit_code)

@@ -11,7 +11,6 @@ import sys
 
 import click
 
-from pcprint import __version__
 from pcprint.cli.common import EXIT_CODES_HELP
 from pcprint.errors import EXIT_INPUT
 
@@ -39,8 +38,18 @@ class _OneLineErrors(click.Group):
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
+def _print_version(ctx: click.Context, _param, value: bool) -> None:
+    if not value or ctx.resilient_parsing:
+        return
+    from pcprint.versions import version_text
+
+    click.echo(version_text())
+    ctx.exit()
+
+
 @click.group(cls=_OneLineErrors, epilog=EXIT_CODES_HELP, context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(__version__, prog_name="pcprint")
+@click.option("--version", is_flag=True, expose_value=False, is_eager=True, callback=_print_version,
+              help="Show pcprint's version, its dependencies' and Python's, and exit.")
 def main() -> None:
     """Turn a YAML layer spec into a print-ready artificial Pacinian corpuscle for the
     Formlabs Form 2, check it against the printer's design rules, and predict how it

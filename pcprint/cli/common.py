@@ -9,11 +9,12 @@ from typing import Callable
 
 import click
 
-from pcprint.errors import EXIT_FAILED, PcprintError
+from pcprint.errors import EXIT_FAILED, EXIT_INTERNAL, PcprintError, internal_error_line
 
 EXIT_CODES_HELP = (
     "Exit codes: 0 ok; 1 design-rule errors; 2 bad input (spec, options, impossible "
-    "geometry); 3 could not finish (verification failed, output not written)."
+    "geometry); 3 could not finish (verification failed, output not written); 4 internal "
+    "error (a bug: PCPRINT_DEBUG=1 shows the traceback)."
 )
 
 PRESET_PATH_ENV = "PCPRINT_PRESET_PATH"
@@ -22,7 +23,7 @@ PRESET_PATH_ENV = "PCPRINT_PRESET_PATH"
 def guard(fn: Callable) -> Callable:
     """Run a command body; turn pcprint errors into one line on stderr and an exit code.
 
-    Unexpected exceptions also become one line (exit 3) unless PCPRINT_DEBUG is set."""
+    Unexpected exceptions also become one line (exit 4) unless PCPRINT_DEBUG is set."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
@@ -47,9 +48,8 @@ def guard(fn: Callable) -> Callable:
         except Exception as exc:  # never a traceback for users
             if os.environ.get("PCPRINT_DEBUG"):
                 raise
-            msg = " ".join(f"{type(exc).__name__}: {exc}".split())
-            click.echo(f"Error: internal error: {msg} (set PCPRINT_DEBUG=1 for a traceback)", err=True)
-            sys.exit(EXIT_FAILED)
+            click.echo(f"Error: {internal_error_line(exc)}", err=True)
+            sys.exit(EXIT_INTERNAL)
 
     return wrapper
 

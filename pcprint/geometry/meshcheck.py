@@ -136,6 +136,8 @@ def analyse(vertices: np.ndarray, faces: np.ndarray) -> MeshFacts:
     # in each direction
     a = f.reshape(-1)
     b = np.roll(f, -1, axis=1).reshape(-1)
+    proper = a != b  # an edge from a vertex to itself is a degenerate facet's, counted above
+    a, b = a[proper], b[proper]
     key_lo, key_hi = np.minimum(a, b), np.maximum(a, b)
     forward = a < b
     key = key_lo * max(nv, 1) + key_hi

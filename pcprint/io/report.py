@@ -8,7 +8,8 @@ Keys (public contract; extend, never rename):
 * ``fluid.{total_mm3, total_ml, mass_g, ...}`` - trapped resin
 * ``response``, ``layers``, ``core``, ``model`` - from the frequency model
 * ``drc`` - from the design-rule check
-* ``provenance`` - versions (kept apart so the rest is comparable between runs)
+* ``tool`` - pcprint's version and those of its dependencies and Python, and
+  ``provenance`` - pcprint's version (both kept apart so the rest is comparable between runs)
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any
 
 from pcprint import __version__
 from pcprint.design import Design
+from pcprint.versions import versions
 
 
 def build_report(design: Design, *, part=None, response=None, check_result=None) -> dict[str, Any]:
@@ -36,5 +38,6 @@ def build_report(design: Design, *, part=None, response=None, check_result=None)
         out.update(response.report_sections())
     if check_result is not None:
         out["drc"] = check_result.to_dict()
+    out["tool"] = versions()
     out["provenance"] = {"pcprint_version": __version__}
     return out

@@ -1,0 +1,81 @@
+"""Versions are visible (`pcprint --version`, the report's `tool`), and an unexpected
+exception is one line with exit 4 that names it and the versions a bug report needs."""
+
+from __future__ import annotations
+
+import json
+import platform
+from importlib import metadata
+
+import pytest
+from click.testing import CliRunner
+
+from pcprint import __version__, api
+from pcprint.cli import main
+from pcprint.versions import PACKAGES
+
+
+def invoke(*args, **kw):
+    return CliRunner().invoke(main, list(args), prog_name="pcprint", **kw)
+
+
+def test_version_lists_pcprint_every_dependency_and_python():
+    res = invoke("--version")
+    assert res.exit_code == 0 and res.stderr == ""
+    lines = res.stdout.splitlines()
+    expected = [f"pcprint {__version__}", *(f"{p} {metadata.version(p)}" for p in PACKAGES)]
+    assert lines[:-1] == expected
+    assert [p.split()[0] for p in lines] == ["pcprint", "manifold3d", "trimesh", "numpy", "scipy", "click",
+                                             "ruamel.yaml", "matplotlib", "python"]
+    assert lines[-1].startswith(f"python {platform.python_version()} (")
+
+
+def test_the_report_records_the_versions_under_tool(tmp_path):
+    res = invoke("build", "minimal", "-o", str(tmp_path / "m.stl"), "--json")
+    assert res.exit_code == 0, res.stderr
+    tool = json.loads(res.stdout)["tool"]
+    assert tool["pcprint"] == __version__ and tool["manifold3d"] == metadata.version("manifold3d")
+    assert set(tool) == {"pcprint", *PACKAGES, "python"}
+
+
+def _boom(*_a, **_k):
+    raise ZeroDivisionError("float division by zero")
+
+
+LINE = (f"Error: internal error: ZeroDivisionError: float division by zero (pcprint {__version__}, "
+        f"manifold3d {metadata.version('manifold3d')}; set PCPRINT_DEBUG=1 for a traceback)\n")
+
+
+def test_an_unexpected_exception_is_one_line_exit_4_and_nothing_written(tmp_path, monkeypatch):
+    monkeypatch.setattr(api, "respond", _boom)
+    monkeypatch.delenv("PCPRINT_DEBUG", raising=False)
+    res = invoke("build", "minimal", "-o", str(tmp_path / "m.stl"))
+    assert res.exit_code == 4
+    assert res.stderr == LINE
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_check_reports_an_internal_error_as_exit_4(monkeypatch):
+    import pcprint.checks
+
+    monkeypatch.setattr(pcprint.checks, "run_checks", _boom)
+    monkeypatch.delenv("PCPRINT_DEBUG", raising=False)
+    res = invoke("check", "minimal", "--no-mesh")
+    assert res.exit_code == 4
+    assert "internal error: ZeroDivisionError: float division by zero (pcprint " in res.output
+
+
+def test_pcprint_debug_shows_the_traceback(monkeypatch, tmp_path):
+    monkeypatch.setattr(api, "respond", _boom)
+    monkeypatch.setenv("PCPRINT_DEBUG", "1")
+    res = invoke("build", "minimal", "-o", str(tmp_path / "m.stl"))
+    assert isinstance(res.exception, ZeroDivisionError)
+
+
+def test_exit_4_is_documented_where_the_codes_are_listed():
+    from pathlib import Path
+
+    for args in (["--help"], ["build", "--help"], ["check", "--help"]):
+        assert "4 internal error" in " ".join(invoke(*args).stdout.split())
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    assert "| 4 | internal error" in readme
