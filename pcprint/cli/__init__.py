@@ -15,6 +15,19 @@ from pcprint.cli.common import EXIT_CODES_HELP
 from pcprint.errors import EXIT_INPUT
 
 
+def _sigterm_as_interrupt() -> None:
+    """SIGTERM is handled like SIGINT (KeyboardInterrupt): outputs in progress are removed
+    and the command says "interrupted" (exit 3)."""
+    import signal
+    import threading
+
+    def interrupt(_signum, _frame):
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, interrupt)
+
+
 class _OneLineErrors(click.Group):
     """Usage errors (unknown option, bad option value, missing argument) as one line,
     ``Error: ...``, exit 2 - like every other bad input - instead of click's three."""
@@ -22,6 +35,7 @@ class _OneLineErrors(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        _sigterm_as_interrupt()
         try:
             rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         except click.UsageError as exc:

@@ -13,6 +13,9 @@ from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, spec_o
 def _kind(path: str, option: str) -> str:
     from pcprint.errors import SpecError
 
+    if path == "":
+        raise SpecError("an empty file name", file=option, expected="a file name ending in .stl or .3mf")
+
     from pcprint.api import MESH_FORMATS
 
     ext = Path(path).suffix.lower()
@@ -94,14 +97,14 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
     includes the frequency model (-3 dB point, static level, peak) and the trapped
     fluid. Nothing is written unless the whole build and verification succeed."""
     from pcprint import api
-    from pcprint.io.atomic import atomic_write, prepare_target
+    from pcprint.io.atomic import write_all
     from pcprint.io.jsonio import dumps
 
     design = load_design(spec_ref, overrides, preset_dirs)
     default = output is None
-    out = output or str(Path("out") / f"{design.name}.stl")
+    out = output if output is not None else str(Path("out") / f"{design.name}.stl")
     ext = _kind(out, "-o")
-    fluid_ext = _kind(fluid_out, "--fluid-out") if fluid_out else None
+    fluid_ext = _kind(fluid_out, "--fluid-out") if fluid_out is not None else None
     if default and report_path is None:
         report_path = str(Path("out") / f"{design.name}.json")
     _refuse_same_targets({"-o": out, "--fluid-out": fluid_out, "--report": report_path})
@@ -119,15 +122,12 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
     # anywhere before this point leaves no file behind.
     # Each mesh file is verified as read back from its own bytes (api.mesh_file).
     files = [(out, api.mesh_file(part, ext))]
-    if fluid_out:
+    if fluid_out is not None:
         files.append((fluid_out, api.mesh_file(part, fluid_ext, fluid=True)))
     text = dumps(report)
-    if report_path:
+    if report_path is not None:
         files.append((report_path, text))
-    for path, _ in files:  # every folder first: a bad last path must not leave the first written
-        prepare_target(path)
-    for path, data in files:
-        atomic_write(path, data)
+    write_all(files)  # all or nothing: a failure leaves every target as it was
 
     g, fl = report["geometry"], report["fluid"]
     info(

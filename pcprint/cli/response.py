@@ -127,24 +127,9 @@ def command(spec_refs, csv_path, plot_path, phase, json_out, fmin_hz, fmax_hz, p
 
 
 def _write(files) -> None:
-    from pcprint.io.atomic import atomic_write
-    from pcprint.io.plots import _SAVE_META
+    """Render every output to bytes (a bad --plot name fails here), then write them all or
+    none: a failing plot never leaves a CSV behind."""
+    from pcprint.io.atomic import write_all
+    from pcprint.io.plots import figure_bytes
 
-    # check plot types first so a bad --plot name does not leave a CSV behind
-    for path, kind, _ in files:
-        if kind == "plot":
-            from pathlib import Path
-
-            from pcprint.errors import SpecError
-
-            ext = Path(path).suffix.lower()
-            if ext not in _SAVE_META:
-                raise SpecError(f"unsupported plot type '{ext or '(none)'}'", file=path,
-                                expected="a file name ending in .png, .svg or .pdf")
-    for path, kind, payload in files:
-        if kind == "csv":
-            atomic_write(path, payload)
-        else:
-            from pcprint.io.plots import save_figure
-
-            save_figure(payload, path)
+    write_all([(path, payload if kind == "csv" else figure_bytes(payload, path)) for path, kind, payload in files])

@@ -143,15 +143,15 @@ def sweep_plot(sweep, *, axes=None, band_hz: tuple[float, float] | None = PC_BAN
             "corner_lines": lines}
 
 
-def save_figure(fig, path: str) -> None:
-    """Write a figure atomically; the extension (.png, .svg, .pdf) picks the format.
+def figure_bytes(fig, path: str) -> bytes:
+    """A figure rendered in the format of ``path``'s extension (.png, .svg, .pdf).
     Metadata that would change between runs (software version, dates) is left out."""
+    import io
     from pathlib import Path
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     from pcprint.errors import SpecError
-    from pcprint.io.atomic import atomic_write
 
     ext = Path(path).suffix.lower()
     if ext not in _SAVE_META:
@@ -159,4 +159,13 @@ def save_figure(fig, path: str) -> None:
             f"unsupported plot type '{ext or '(none)'}'", file=str(path), expected="a file name ending in .png, .svg or .pdf"
         )
     FigureCanvasAgg(fig)
-    atomic_write(path, lambda tmp: fig.savefig(tmp, format=ext[1:], dpi=150, metadata=_SAVE_META[ext]))
+    buf = io.BytesIO()
+    fig.savefig(buf, format=ext[1:], dpi=150, metadata=_SAVE_META[ext])
+    return buf.getvalue()
+
+
+def save_figure(fig, path: str) -> None:
+    """Write a figure atomically (:func:`figure_bytes`)."""
+    from pcprint.io.atomic import atomic_write
+
+    atomic_write(path, figure_bytes(fig, path))

@@ -19,6 +19,8 @@ module costs nothing.
 
 from __future__ import annotations
 
+import io
+
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -308,7 +310,6 @@ def render_section(
             loc="lower left", fontsize=8, frameon=False, bbox_to_anchor=(0.0, 0.0),
         )
 
-    def write(tmp: str) -> None:
-        fig.savefig(tmp, format="png", dpi=dpi, facecolor="white", metadata={"Software": None})
-
-    return atomic_write(path, write)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, facecolor="white", metadata={"Software": None})
+    return atomic_write(path, buf.getvalue())
