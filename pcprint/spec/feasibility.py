@@ -9,6 +9,7 @@ import math
 from typing import Iterator
 
 from pcprint.design import Design
+from pcprint.spec.fields import MAX_TIES
 
 Problem = tuple[str, str, str]  # (spec path, what is wrong, what is expected)
 
@@ -57,6 +58,15 @@ def problems(design: Design) -> Iterator[Problem]:
 
     t = design.ties
     if t is None or not design.layers:
+        return
+    n_ties = len(design.layers) * t.rings * t.per_ring  # counted, never listed: a bomb stops here
+    if n_ties > MAX_TIES:
+        yield (
+            "ties.per_ring",
+            f"{len(design.layers)} layers x {t.rings} rings x {t.per_ring} per ring = {n_ties:,} ties, "
+            f"more than any printable part holds",
+            f"at most {MAX_TIES:,} ties in all",
+        )
         return
     d = t.diameter_mm
     span = design.cavity_span_mm

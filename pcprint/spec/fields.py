@@ -28,6 +28,7 @@ from pcprint.spec.yamltree import Tree, error, join
 
 FORMAT_VERSION = 1
 MAX_LAYERS = 1000  # a guard against `count: 1e9`; the biological corpuscle has 20-60
+MAX_TIES = 100_000  # per_ring, rings, and their product over every layer (spec.feasibility)
 
 
 class _Marker:
@@ -209,7 +210,8 @@ class Integer(Type):
         if self.ge is not None and v < self.ge:
             raise ctx.fail(path, f"{v} is not >= {self.ge}", self.expected(unit))
         if self.le is not None and v > self.le:
-            raise ctx.fail(path, f"{v} is not <= {self.le}", self.expected(unit))
+            shown = str(v) if v < 10**15 else f"an integer of {len(str(v))} digits"
+            raise ctx.fail(path, f"{shown} is not <= {self.le}", self.expected(unit))
         return v
 
     def schema(self, unit):
@@ -572,8 +574,8 @@ _LAYER_SHORTHAND = Block(
 
 _TIES = Block(
     (
-        Field("per_ring", Integer(ge=1), "Ties in each ring, evenly spaced in angle (tie j at 360*j/per_ring degrees from +X)."),
-        Field("rings", Integer(ge=1), "Rings along the cavity span, evenly spaced: ring k of n at end_cap_mm + span*(k+1)/(n+1)."),
+        Field("per_ring", Integer(ge=1, le=MAX_TIES), "Ties in each ring, evenly spaced in angle (tie j at 360*j/per_ring degrees from +X)."),
+        Field("rings", Integer(ge=1, le=MAX_TIES), "Rings along the cavity span, evenly spaced: ring k of n at end_cap_mm + span*(k+1)/(n+1)."),
         Field("diameter_mm", POS, "Diameter of each radial tie cylinder.", "mm"),
         Field("stagger_deg", FINITE, "Extra rotation of the rings in gap g (0-based): stagger_deg*g degrees.", "deg", 0.0),
     )
