@@ -165,3 +165,34 @@ def test_sigterm_is_an_interrupt_and_leaves_no_stray_file(tmp_path):
         pytest.skip("the build finished before SIGTERM arrived")
     assert proc.returncode == 3 and err.strip().endswith("Error: interrupted"), err
     assert [p for p in listing(tmp_path) if p != "out"] == []
+
+
+def test_sigkill_at_random_moments_leaves_old_or_complete_files_and_nothing_else(tmp_path):
+    import random
+    import signal
+
+    cmd = [sys.executable, "-m", "pcprint", "build", "5layer", "-o", "pc.stl", "--report", "pc.json",
+           "--fluid-out", "fluid.stl"]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, cwd=tmp_path, check=True, capture_output=True)
+    duration = time.perf_counter() - t0
+    new = {name: (tmp_path / name).read_bytes() for name in ("pc.stl", "pc.json", "fluid.stl")}
+    old = {name: f"old {name}".encode() for name in new}
+    rng = random.Random(8)
+    outcomes = []
+    for _ in range(30):
+        for name, data in old.items():
+            (tmp_path / name).write_bytes(data)
+        proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(0.0, 1.1 * duration))
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=60)
+        assert listing(tmp_path) == sorted(new), listing(tmp_path)  # no stray temp file
+        state = {}
+        for name in new:
+            data = (tmp_path / name).read_bytes()
+            assert data in (old[name], new[name]), f"{name} is neither the old nor the complete new file"
+            state[name] = "new" if data == new[name] else "old"
+        outcomes.append(tuple(sorted(set(state.values()))))
+    # the kills hit both before and after the files were committed
+    assert ("old",) in outcomes and ("new",) in outcomes, outcomes

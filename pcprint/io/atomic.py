@@ -9,8 +9,10 @@ none changes:
    a socket, a block device) is refused (exit 2) and nothing is written;
 2. every temp file is written, flushed and fsynced; on Linux it is *unnamed*
    (``O_TMPFILE``), so a process killed at any moment leaves no stray file;
-3. only then is each linked under a short hidden name (``.pcp-XXXXXXXX``, so a legal
-   255-byte target name still fits) and renamed over its target, one after the other;
+3. only then is each linked under a short hidden name (``.pcp-PID-XXXXXX``, so a legal
+   255-byte target name still fits) and renamed over its target, one after the other (a
+   name left by a process killed in that microsecond window is removed by the next write
+   into the folder: its pid is gone);
 4. a failure before step 3 leaves every target as it was.
 
 New files get the mode ``0666`` less the umask; a replaced file keeps its mode (a private
@@ -92,8 +94,33 @@ def _open_temp(folder: Path) -> tuple[int, str | None]:
             return os.open(folder, os.O_TMPFILE | os.O_WRONLY, 0o600), None
         except OSError:
             pass  # a file system without O_TMPFILE: fall back to a named temp
-    name = str(folder / f"{_TEMP_PREFIX}{secrets.token_hex(4)}")
+    name = _temp_name(folder)
     return os.open(name, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600), name
+
+
+def _temp_name(folder: Path) -> str:
+    # the writer's pid in the name tells a stale temp (its process is gone) from one in use
+    return str(folder / f"{_TEMP_PREFIX}{os.getpid():x}-{secrets.token_hex(3)}")
+
+
+def _remove_stale_temps(folder: Path) -> None:
+    """Remove temp names left by a pcprint process that was killed between linking a temp
+    and renaming it (a window of microseconds; SIGKILL cannot be caught)."""
+    try:
+        names = [n for n in os.listdir(folder) if n.startswith(_TEMP_PREFIX)]
+    except OSError:
+        return
+    for name in names:
+        try:
+            pid = int(name[len(_TEMP_PREFIX):].split("-", 1)[0], 16)
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            try:
+                os.unlink(folder / name)
+            except OSError:
+                pass
+        except (ValueError, OSError):
+            continue  # not one of ours, or a live process we may not signal
 
 
 def _named_temp(folder: Path, raw: bytes, mode: int) -> str:
@@ -101,7 +128,7 @@ def _named_temp(folder: Path, raw: bytes, mode: int) -> str:
     fd, name = -1, None
     try:
         while name is None:
-            candidate = str(folder / f"{_TEMP_PREFIX}{secrets.token_hex(4)}")
+            candidate = _temp_name(folder)
             try:
                 fd = os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
                 name = candidate
@@ -120,11 +147,28 @@ def _named_temp(folder: Path, raw: bytes, mode: int) -> str:
             os.close(fd)
 
 
+def _linkat_empty_path(fd: int, name: str) -> bool:
+    """linkat(fd, "", AT_FDCWD, name, AT_EMPTY_PATH): name an O_TMPFILE file (Linux; the
+    standard library has no call for it)."""
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.linkat(fd, b"", -100, os.fsencode(name), 0x1000) == 0  # AT_FDCWD, AT_EMPTY_PATH
+    except (OSError, AttributeError):
+        return False
+
+
 def _link_temp(fd: int, folder: Path, raw: bytes, mode: int) -> str:
-    """Give an unnamed temp file a short hidden name in its folder; where the system will
-    not link it (some sandboxes refuse ``linkat`` of /proc/self/fd), write a named copy."""
+    """Give an unnamed temp file a short hidden name in its folder: by linkat with
+    AT_EMPTY_PATH, else through /proc/self/fd, else (both refused, as some sandboxes do)
+    by writing a named copy."""
     for _ in range(16):
-        name = str(folder / f"{_TEMP_PREFIX}{secrets.token_hex(4)}")
+        name = _temp_name(folder)
+        if os.path.lexists(name):
+            continue
+        if _linkat_empty_path(fd, name):
+            return name
         try:
             os.link(f"/proc/self/fd/{fd}", name, follow_symlinks=True)
             return name
@@ -141,6 +185,8 @@ def write_all(files: Sequence[tuple[str | os.PathLike, bytes | str]]) -> list[Pa
     Raises SpecError (exit 2) for a target that is neither a regular file, a new path nor
     a stream, OutputError (exit 3) when writing fails."""
     items = [(prepare_target(p), d.encode("utf-8") if isinstance(d, str) else bytes(d)) for p, d in files]
+    for folder in {target.parent for target, _ in items}:
+        _remove_stale_temps(folder)
     temps: list[tuple[Path, int, str | None, bytes]] = []  # target, fd, named path, data
     streams = []
     try:
