@@ -55,3 +55,104 @@ def test_a_huge_integer_is_one_located_line(tmp_path):
     assert res.stderr.splitlines()[0] == (
         "Error: big.yaml:8:18: ties.per_ring: an integer of 401 digits is not <= 100000 "
         "(an integer >= 1 and <= 100000)")
+
+
+def pcprint(args, cwd: Path, **kw):
+    return subprocess.run([sys.executable, "-m", "pcprint", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=kw.pop("timeout", 120), **kw)
+
+
+@pytest.mark.parametrize("override, line", [
+    ("mesh.chord_tolerance_mm=1e-20", "mesh.chord_tolerance_mm: 1e-20 is not >= 1e-06 (a number in mm, >= 1e-06 and <= 1000)"),
+    ("mesh.chord_tolerance_mm=1e-16", "mesh.chord_tolerance_mm: 1e-16 is not >= 1e-06 (a number in mm, >= 1e-06 and <= 1000)"),
+    ("length_mm=1e308", "length_mm: 1e+308 is not <= 1000000 (a number in mm, > 0 and <= 1000000)"),
+    ("lamella_material.modulus_pa=1e308",
+     "lamella_material.modulus_pa: 1e+308 is not <= 1e+13 (a number in Pa, >= 1e-06 and <= 1e+13)"),
+    ("lamella_material.modulus_pa=5e-324",
+     "lamella_material.modulus_pa: 5e-324 is not >= 1e-06 (a number in Pa, >= 1e-06 and <= 1e+13)"),
+    ("layers.².gap_mm=1", "layers.²: unknown field (expected one of: count, gap_mm, wall_mm)"),
+    ("layers.\u0660.gap_mm=1", "layers.\u0660: unknown field (expected one of: count, gap_mm, wall_mm)"),
+])
+def test_valid_typed_extremes_are_located_exit_2(tmp_path, override, line):
+    res = pcprint(["build", "3layer", "-o", "x.stl", "--set", override], tmp_path)
+    assert res.returncode == 2
+    assert res.stderr == f"Error: --set {override}: {line}\n"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_shorthand_index_in_arabic_indic_digits_is_not_layer_0(tmp_path):
+    # int('\u0660') == 0: the old parser took it as layer 0 of a list
+    res = pcprint(["check", "minimal", "--no-mesh", "--set", "layers=[{gap_mm: 2, wall_mm: 1}]",
+                   "--set", "layers.\u0660.gap_mm=3"], tmp_path)
+    assert res.returncode == 2
+    assert "layers is a list; '\u0660' is not an index" in res.stderr
+
+
+@pytest.mark.parametrize("angle", ["inf", "nan", "-inf", "1e400"])
+def test_render_refuses_a_non_finite_angle(tmp_path, angle):
+    res = pcprint(["render", "minimal", "--angle-deg", angle, "-o", "x.png"], tmp_path)
+    assert res.returncode == 2
+    assert res.stderr == (f"Error: pcprint render: Invalid value for '--angle-deg': '{angle}' is not a finite "
+                          "number of at most 1e+09 in size (see 'pcprint render --help')\n")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_symlink_loop_in_the_output_folder_is_one_line_exit_3(tmp_path):
+    (tmp_path / "loop").symlink_to("loop")
+    res = pcprint(["build", "minimal", "-o", "loop/x.stl"], tmp_path)
+    assert res.returncode == 3
+    assert res.stderr.splitlines() == ["Error: cannot write loop/x.stl: Too many levels of symbolic links"]
+
+
+def _own_device(path: Path, minor: int) -> Path:
+    import os
+    import stat
+
+    try:
+        os.mknod(path, 0o666 | stat.S_IFCHR, os.makedev(1, minor))
+    except PermissionError:
+        pytest.skip("mknod needs root")
+    return path
+
+
+def test_json_onto_a_full_device_is_one_line_exit_3(tmp_path):
+    full = _own_device(tmp_path / "full", 7)  # a private /dev/full
+    with open(full, "w") as out:
+        res = subprocess.run([sys.executable, "-m", "pcprint", "check", "minimal", "--json", "--no-mesh"],
+                             cwd=tmp_path, stdout=out, stderr=subprocess.PIPE, text=True, timeout=60)
+    assert res.returncode == 3
+    assert res.stderr == "Error: cannot write to standard output: No space left on device\n"
+
+
+def test_special_files_and_huge_files_as_spec_are_refused_before_reading(tmp_path):
+    import os
+
+    os.mkfifo(tmp_path / "spec.fifo")
+    zero = _own_device(tmp_path / "zero", 5)  # a private /dev/zero
+    (tmp_path / "big.yaml").write_bytes(b"#" * (2 << 20))
+    for ref, what, expected in (
+        ("spec.fifo", "is a FIFO", "a regular spec file (.yaml)"),
+        (zero.name, "is a character device", "a regular spec file (.yaml)"),
+        ("big.yaml", "is 2,097,152 bytes, more than any spec (1,048,576 at most)", "a spec file of at most 1 MiB"),
+    ):
+        res = pcprint(["response", ref], tmp_path, timeout=20)
+        assert res.returncode == 2
+        assert res.stderr == f"Error: {ref}: {what} ({expected})\n"
+
+
+def test_deep_nesting_is_refused_before_composing(tmp_path):
+    import time
+
+    (tmp_path / "deep.yaml").write_text("pcprint: 1\nx: " + "[" * 1000 + "]" * 1000 + "\n")
+    t0 = time.perf_counter()
+    res = pcprint(["response", "deep.yaml"], tmp_path, timeout=20)
+    assert res.returncode == 2
+    assert res.stderr == "Error: deep.yaml:2:68: collections nested more than 64 deep (a spec of plain fields and lists)\n"
+    assert time.perf_counter() - t0 < 15  # not the composer's seconds of recursion (a generous bound)
+
+
+def test_extreme_valid_values_leave_only_pcprint_lines_on_stderr(tmp_path):
+    res = pcprint(["response", "3layer", "--set", "lamella_material.modulus_pa=1e-6", "--set",
+                   "fluid.viscosity_pa_s=1e15", "--set", "fluid.density_kg_m3=1e5", "--json"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "Warning" not in res.stderr and "RuntimeWarning" not in res.stderr

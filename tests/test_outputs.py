@@ -196,3 +196,18 @@ def test_sigkill_at_random_moments_leaves_old_or_complete_files_and_nothing_else
         outcomes.append(tuple(sorted(set(state.values()))))
     # the kills hit both before and after the files were committed
     assert ("old",) in outcomes and ("new",) in outcomes, outcomes
+
+
+def test_dash_writes_the_stl_to_stdout_when_it_is_not_a_terminal(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "pcprint", "build", "minimal", "-o", "-"], cwd=tmp_path,
+                          capture_output=True)
+    assert proc.returncode == 0, proc.stderr
+    ref = subprocess.run([sys.executable, "-m", "pcprint", "build", "minimal", "-o", "ref.stl"], cwd=tmp_path,
+                         capture_output=True)
+    assert ref.returncode == 0
+    assert proc.stdout == (tmp_path / "ref.stl").read_bytes()
+    assert proc.stderr.decode().splitlines()[-1] == "wrote stdout"
+    assert listing(tmp_path) == ["ref.stl"]  # no default report with -o given
+    both = run("build", "minimal", "-o", "-", "--json", cwd=tmp_path)
+    assert both.exit_code == 2
+    assert both.stderr == "Error: -o -: writes the STL to stdout, and so would --json its report (one of them)\n"

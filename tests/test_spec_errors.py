@@ -42,12 +42,12 @@ def test_field_at_the_wrong_level_says_where_it_belongs():
 
 def test_wrong_type():
     text = replace(MINI, "length_mm: 20", "length_mm: twenty")
-    assert spec_error(text) == "t.yaml:2:12: length_mm: got a string 'twenty' (a number in mm, > 0)"
+    assert spec_error(text) == "t.yaml:2:12: length_mm: got a string 'twenty' (a number in mm, > 0 and <= 1000000)"
 
 
 def test_boolean_is_not_a_number():
     text = replace(MINI, "length_mm: 20", "length_mm: true")
-    assert spec_error(text) == "t.yaml:2:12: length_mm: got true, a boolean (a number in mm, > 0)"
+    assert spec_error(text) == "t.yaml:2:12: length_mm: got true, a boolean (a number in mm, > 0 and <= 1000000)"
 
 
 @pytest.mark.parametrize(
@@ -62,7 +62,7 @@ def test_boolean_is_not_a_number():
 )
 def test_integer_fields_want_integers(value, message):
     text = replace(MINI, "per_ring: 8", f"per_ring: {value}")
-    assert spec_error(text) == f"t.yaml:8:18: ties.per_ring: {message} (an integer >= 1)"
+    assert spec_error(text) == f"t.yaml:8:18: ties.per_ring: {message} (an integer >= 1 and <= 100000)"
 
 
 def test_yes_is_a_string_not_a_boolean():
@@ -72,7 +72,7 @@ def test_yes_is_a_string_not_a_boolean():
 
 def test_missing_required_field_points_at_its_block():
     text = replace(MINI, "{radius_mm: 4, ", "{")
-    assert spec_error(text) == "t.yaml:4:7: core.radius_mm: missing required field (radius_mm: a number in mm, > 0)"
+    assert spec_error(text) == "t.yaml:4:7: core.radius_mm: missing required field (radius_mm: a number in mm, > 0 and <= 1000000)"
 
 
 def test_missing_required_top_level_field():
@@ -84,19 +84,19 @@ def test_missing_required_top_level_field():
 @pytest.mark.parametrize("value, shown", [("0", "0 is not > 0"), ("-20", "-20 is not > 0"), ("-0.5", "-0.5 is not > 0")])
 def test_non_positive_sizes(value, shown):
     text = replace(MINI, "length_mm: 20", f"length_mm: {value}")
-    assert spec_error(text) == f"t.yaml:2:12: length_mm: {shown} (a number in mm, > 0)"
+    assert spec_error(text) == f"t.yaml:2:12: length_mm: {shown} (a number in mm, > 0 and <= 1000000)"
 
 
 @pytest.mark.parametrize("value, shown", [(".nan", "nan"), (".inf", "inf"), ("-.inf", "-inf"), (".NaN", "nan"), ("1e400", "inf")])
 def test_non_finite_sizes(value, shown):
     text = replace(MINI, "wall_mm: 1}\n  - {", f"wall_mm: {value}}}\n  - {{")
-    assert spec_error(text) == f"t.yaml:6:26: layers.0.wall_mm: {shown} is not a finite number (a number in mm, > 0)"
+    assert spec_error(text) == f"t.yaml:6:26: layers.0.wall_mm: {shown} is not a finite number (a number in mm, > 0 and <= 1000000)"
 
 
 def test_bore_may_be_zero_but_not_negative():
     assert parse_design(replace(MINI, "bore_diameter_mm: 3", "bore_diameter_mm: 0"), "t.yaml").has_bore is False
     text = replace(MINI, "bore_diameter_mm: 3", "bore_diameter_mm: -1")
-    assert spec_error(text) == "t.yaml:4:40: core.bore_diameter_mm: -1 is not >= 0 (a number in mm, >= 0)"
+    assert spec_error(text) == "t.yaml:4:40: core.bore_diameter_mm: -1 is not >= 0 (a number in mm, >= 0 and <= 1000000)"
 
 
 def test_enum_lists_the_allowed_values():

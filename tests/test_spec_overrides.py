@@ -43,16 +43,16 @@ def test_missing_blocks_are_created():
 
 def test_override_values_are_validated_and_name_the_override():
     assert spec_error(MINI, overrides=["layers.0.wall_mm=-1"]) == (
-        "--set layers.0.wall_mm=-1: layers.0.wall_mm: -1 is not > 0 (a number in mm, > 0)"
+        "--set layers.0.wall_mm=-1: layers.0.wall_mm: -1 is not > 0 (a number in mm, > 0 and <= 1000000)"
     )
     assert spec_error(MINI, overrides=["ties.per_ring=true"]) == (
-        "--set ties.per_ring=true: ties.per_ring: got true, a boolean (an integer >= 1)"
+        "--set ties.per_ring=true: ties.per_ring: got true, a boolean (an integer >= 1 and <= 100000)"
     )
     assert spec_error(MINI, overrides=["core.radius=4"]) == (
         "--set core.radius=4: core.radius: unknown field (did you mean 'radius_mm'?)"
     )
     assert spec_error(MINI, overrides=["ties={per_ring: 8}"]) == (
-        "--set ties={per_ring: 8}: ties.rings: missing required field (rings: an integer >= 1)"
+        "--set ties={per_ring: 8}: ties.rings: missing required field (rings: an integer >= 1 and <= 100000)"
     )
 
 
@@ -66,7 +66,7 @@ def test_feasibility_problems_from_an_override_name_the_override():
 def test_unchanged_values_keep_their_file_positions():
     assert spec_error(MINI, overrides=["length_mm=30", "core.bore_diameter_mm=-3"]).startswith("--set core.bore")
     assert spec_error(replace(MINI, "end_cap_mm: 1", "end_cap_mm: -1"), overrides=["length_mm=30"]) == (
-        "t.yaml:3:13: end_cap_mm: -1 is not > 0 (a number in mm, > 0)"
+        "t.yaml:3:13: end_cap_mm: -1 is not > 0 (a number in mm, > 0 and <= 1000000)"
     )
     d = d_with("layers.0.wall_mm=0.8")
     assert "layers.0.wall_mm" not in d.locations and d.locations["layers.0.gap_mm"] == (6, 14)
@@ -83,7 +83,7 @@ def test_unchanged_values_keep_their_file_positions():
         ("core..radius_mm=3", "--set core..radius_mm=3: core..radius_mm: empty part in the dotted path (names separated by single dots, e.g. core.radius_mm)"),
         ("length_mm.x=3", "--set length_mm.x=3: length_mm.x: cannot set a field inside length_mm: it is a number (length_mm has no fields inside; set it with --set length_mm=VALUE)"),
         ("layers.0.wall_mm=[1", "--set layers.0.wall_mm=[1: YAML syntax error: while parsing a flow sequence, expected ',' or ']', but got '<stream end>' (valid YAML 1.2)"),
-        ("length_mm=", "--set length_mm=: length_mm: got an empty value (null) (a number in mm, > 0)"),
+        ("length_mm=", "--set length_mm=: length_mm: got an empty value (null) (a number in mm, > 0 and <= 1000000)"),
     ],
 )
 def test_override_errors(override, message):

@@ -134,9 +134,9 @@ def test_markdown_field_reference_lists_every_field():
     rows = [ln for ln in md.splitlines()[2:]]
     paths = [p for p, _ in iter_fields()]
     assert [r.split("|")[1].strip().strip("`") for r in rows] == paths
-    assert "| `layers.gap_mm.from` | a number in mm, > 0 | mm | required |" in md
-    assert "| `mesh.chord_tolerance_mm` | a number in mm, > 0 | mm | `0.005` |" in md
-    assert "| `model.core.series_stiffness_n_per_m` | a number in N/m, > 0 or null | N/m | null |" in md
+    assert "| `layers.gap_mm.from` | a number in mm, > 0 and <= 1000000 | mm | required |" in md
+    assert "| `mesh.chord_tolerance_mm` | a number in mm, >= 1e-06 and <= 1000 | mm | `0.005` |" in md
+    assert "| `model.core.series_stiffness_n_per_m` | a number in N/m, >= 1e-12 and <= 1e+15 or null | N/m | null |" in md
     res = CliRunner().invoke(main, ["schema", "--format", "markdown"])
     assert res.exit_code == 0 and res.stdout == md
 

@@ -36,6 +36,12 @@ class _OneLineErrors(click.Group):
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         _sigterm_as_interrupt()
+        # numpy's floating-point RuntimeWarnings (overflow in an intermediate at extreme
+        # valid values) are not for users: results are checked for finiteness and a
+        # non-finite quantity is reported as null. stderr carries only pcprint's lines.
+        import warnings
+
+        warnings.filterwarnings("ignore", category=RuntimeWarning)
         try:
             rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         except click.UsageError as exc:

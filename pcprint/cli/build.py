@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -37,11 +38,13 @@ def _refuse_same_targets(targets: dict[str, str | None]) -> None:
     """Two outputs onto one file would silently replace the printable part: refuse (exit 2)."""
     from pcprint.errors import SpecError
 
-    seen: dict[Path, str] = {}
+    import os
+
+    seen: dict[str, str] = {}
     for option, path in targets.items():
         if path is None:
             continue
-        key = Path(path).resolve()
+        key = os.path.realpath(path)  # (Path.resolve raises on a symlink loop; the write reports it)
         if key in seen:
             raise SpecError(f"{option} names the same file as {seen[key]}", file=path,
                             expected="a different file for each output")
@@ -76,8 +79,9 @@ def _refuse_on_rule_errors(result, force: bool, already_shown=None) -> None:
 
 @click.command("build", epilog=EXIT_CODES_HELP)
 @click.argument("spec_ref", metavar="SPEC")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=str), default=None,
-              help="Printable file; .stl or .3mf picks the format (default: out/<name>.stl, plus out/<name>.json).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True, path_type=str), default=None,
+              help="Printable file; .stl or .3mf picks the format (default: out/<name>.stl, plus out/<name>.json); "
+              "'-' writes the STL to stdout.")
 @click.option("--json", "json_out", is_flag=True, help="Print the JSON report on stdout (the summary goes to stderr).")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Also write the JSON report to this file.")
@@ -100,10 +104,21 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
     from pcprint.io.atomic import write_all
     from pcprint.io.jsonio import dumps
 
+    from pcprint.errors import SpecError
+
     design = load_design(spec_ref, overrides, preset_dirs)
     default = output is None
     out = output if output is not None else str(Path("out") / f"{design.name}.stl")
-    ext = _kind(out, "-o")
+    if out == "-":  # the STL on stdout, as OpenSCAD's `-o -`
+        if json_out:
+            raise SpecError("writes the STL to stdout, and so would --json its report", file="-o -",
+                            expected="one of them")
+        if sys.stdout.isatty():
+            raise SpecError("a binary STL is not for a terminal", file="-o -",
+                            expected="stdout redirected to a file or a pipe")
+        ext = ".stl"
+    else:
+        ext = _kind(out, "-o")
     fluid_ext = _kind(fluid_out, "--fluid-out") if fluid_out is not None else None
     if default and report_path is None:
         report_path = str(Path("out") / f"{design.name}.json")
@@ -138,6 +153,6 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
     r = report["response"]
     corner = f"{r['corner_hz']:.4g} Hz" if r["corner_hz"] is not None else "none"
     info(f"-3 dB point {corner} ({r['reference']}); design rules: {_drc_summary(check_result)}")
-    info("wrote " + ", ".join(path for path, _ in files))
+    info("wrote " + ", ".join("stdout" if path == "-" else path for path, _ in files))
     if json_out:
         click.echo(text, nl=False)

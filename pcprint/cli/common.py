@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import functools
 import os
 import sys
@@ -18,6 +19,26 @@ EXIT_CODES_HELP = (
 )
 
 PRESET_PATH_ENV = "PCPRINT_PRESET_PATH"
+
+
+class FiniteFloat(click.ParamType):
+    """A finite number (click's float takes 'nan' and 'inf'), at most ``limit`` in size."""
+
+    name = "float"
+
+    def __init__(self, limit: float = 1e9):
+        self.limit = limit
+
+    def convert(self, value, param, ctx):
+        import math
+
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if not math.isfinite(x) or abs(x) > self.limit:
+            self.fail(f"{value!r} is not a finite number of at most {self.limit:g} in size", param, ctx)
+        return x
 
 
 def guard(fn: Callable) -> Callable:
@@ -42,16 +63,33 @@ def guard(fn: Callable) -> Callable:
             os.dup2(devnull, sys.stdout.fileno())  # so the interpreter's final flush is silent
             ctx = click.get_current_context(silent=True)
             sys.exit(ctx.meta.get(_PIPE_EXIT_KEY, 0) if ctx else 0)
+        except OSError as exc:
+            if exc.errno not in _OUTPUT_ERRNOS:
+                raise_internal(exc)
+            # standard output could not take the data (`--json > /dev/full`)
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            click.echo(f"Error: cannot write to standard output: {exc.strerror or exc}", err=True)
+            sys.exit(EXIT_FAILED)
         except KeyboardInterrupt:
             click.echo("Error: interrupted", err=True)
             sys.exit(EXIT_FAILED)
         except Exception as exc:  # never a traceback for users
-            if os.environ.get("PCPRINT_DEBUG"):
-                raise
-            click.echo(f"Error: {internal_error_line(exc)}", err=True)
-            sys.exit(EXIT_INTERNAL)
+            raise_internal(exc)
 
     return wrapper
+
+
+def raise_internal(exc: BaseException):
+    """An unexpected exception: one line and exit 4, or the traceback with PCPRINT_DEBUG."""
+    if os.environ.get("PCPRINT_DEBUG"):
+        raise exc
+    click.echo(f"Error: {internal_error_line(exc)}", err=True)
+    sys.exit(EXIT_INTERNAL)
+
+
+# errors of a stream that cannot take more (full disk, quota, I/O error on the device)
+_OUTPUT_ERRNOS = {errno.ENOSPC, errno.EIO, errno.EDQUOT, errno.EFBIG}
 
 
 _PIPE_EXIT_KEY = "pcprint.exit_code_on_closed_pipe"

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from pcprint.cli.common import guard, info, load_design, spec_options
+from pcprint.cli.common import FiniteFloat, guard, info, load_design, spec_options
 
 
 @click.command("render")
@@ -21,7 +21,7 @@ from pcprint.cli.common import guard, info, load_design, spec_options
 )
 @click.option(
     "--angle-deg",
-    type=float,
+    type=FiniteFloat(),
     default=None,
     help="Direction of the cutting plane through the axis, degrees from +X "
     "(default: through the first tie of layer 1, so the ties show).",

@@ -29,6 +29,7 @@ from typing import Sequence
 from pcprint.errors import OutputError, SpecError
 
 _TEMP_PREFIX = ".pcp-"
+STDOUT = "-"  # a target named "-" is standard output
 
 
 def _kind(mode: int) -> str:
@@ -61,6 +62,8 @@ def prepare_target(path: str | os.PathLike) -> Path:
     target = Path(path)
     if str(path) == "":
         raise SpecError("an empty output file name", file="''", expected="a file name")
+    if str(path) == STDOUT:
+        return target
     if _is_stream(target):
         return target
     try:
@@ -185,13 +188,13 @@ def write_all(files: Sequence[tuple[str | os.PathLike, bytes | str]]) -> list[Pa
     Raises SpecError (exit 2) for a target that is neither a regular file, a new path nor
     a stream, OutputError (exit 3) when writing fails."""
     items = [(prepare_target(p), d.encode("utf-8") if isinstance(d, str) else bytes(d)) for p, d in files]
-    for folder in {target.parent for target, _ in items}:
+    for folder in {target.parent for target, _ in items if str(target) != STDOUT}:
         _remove_stale_temps(folder)
     temps: list[tuple[Path, int, str | None, bytes]] = []  # target, fd, named path, data
     streams = []
     try:
         for target, raw in items:
-            if _is_stream(target):
+            if str(target) == STDOUT or _is_stream(target):
                 streams.append((target, raw))
                 continue
             fd, name = -1, None
@@ -215,6 +218,13 @@ def write_all(files: Sequence[tuple[str | os.PathLike, bytes | str]]) -> list[Pa
                 raise OutputError(f"cannot write {target}: {exc.strerror or exc}") from exc
         for target, raw in streams:
             try:
+                if str(target) == STDOUT:
+                    import sys
+
+                    sys.stdout.flush()
+                    sys.stdout.buffer.write(raw)
+                    sys.stdout.buffer.flush()
+                    continue
                 with open(target, "wb") as fh:
                     fh.write(raw)
             except OSError as exc:

@@ -78,9 +78,10 @@ def fmt(v: Any) -> str:
     if isinstance(v, float):
         if not math.isfinite(v):
             return str(v)
-        if v.is_integer() and abs(v) < 1e15:
+        if v.is_integer() and abs(v) < 1e9:
             return str(int(v))
-        return repr(v)
+        short, exact = f"{v:g}", repr(v)
+        return short if float(short) == v and len(short) <= len(exact) else exact
     return repr(v) if isinstance(v, str) else str(v)
 
 
@@ -557,18 +558,28 @@ def _default(cls, name: str) -> Any:
 POS = Number(gt=0)
 NONNEG = Number(ge=0)
 FINITE = Number()
+# Validity ranges: far wider than any corpuscle, printed or biological, and narrow enough
+# that no intermediate (volumes, grids, stiffness matrices) overflows or underflows.
+LENGTH_MM = Number(gt=0, le=1e6)  # up to 1 km
+LENGTH0_MM = Number(ge=0, le=1e6)
+MODULUS_PA = Number(ge=1e-6, le=1e13)  # 1e13 Pa: ten times diamond
+VISCOSITY_PA_S = Number(ge=1e-12, le=1e15)
+DENSITY_KG_M3 = Number(ge=1e-3, le=1e5)
+STIFFNESS_N_PER_M = Number(ge=1e-12, le=1e15)
+DAMPING_N_S_PER_M = Number(ge=0, le=1e15)
+MASS_KG = Number(ge=0, le=1e6)
 NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
 
 _LAYER_FIELDS = (
-    Field("gap_mm", POS, "Radial width of the fluid gap inside this layer's lamella.", "mm"),
-    Field("wall_mm", POS, "Radial thickness of this layer's lamella (wall).", "mm"),
+    Field("gap_mm", LENGTH_MM, "Radial width of the fluid gap inside this layer's lamella.", "mm"),
+    Field("wall_mm", LENGTH_MM, "Radial thickness of this layer's lamella (wall).", "mm"),
 )
 
 _LAYER_SHORTHAND = Block(
     (
         Field("count", Integer(ge=1, le=MAX_LAYERS), "Number of identical or graded layers."),
-        Field("gap_mm", Profile(POS, "mm"), "Fluid gap width: one value for every layer, or {from, to} graded linearly from layer 1 to the last.", "mm"),
-        Field("wall_mm", Profile(POS, "mm"), "Lamella thickness: one value for every layer, or {from, to} graded linearly from layer 1 to the last.", "mm"),
+        Field("gap_mm", Profile(LENGTH_MM, "mm"), "Fluid gap width: one value for every layer, or {from, to} graded linearly from layer 1 to the last.", "mm"),
+        Field("wall_mm", Profile(LENGTH_MM, "mm"), "Lamella thickness: one value for every layer, or {from, to} graded linearly from layer 1 to the last.", "mm"),
     )
 )
 
@@ -576,7 +587,7 @@ _TIES = Block(
     (
         Field("per_ring", Integer(ge=1, le=MAX_TIES), "Ties in each ring, evenly spaced in angle (tie j at 360*j/per_ring degrees from +X)."),
         Field("rings", Integer(ge=1, le=MAX_TIES), "Rings along the cavity span, evenly spaced: ring k of n at end_cap_mm + span*(k+1)/(n+1)."),
-        Field("diameter_mm", POS, "Diameter of each radial tie cylinder.", "mm"),
+        Field("diameter_mm", LENGTH_MM, "Diameter of each radial tie cylinder.", "mm"),
         Field("stagger_deg", FINITE, "Extra rotation of the rings in gap g (0-based): stagger_deg*g degrees.", "deg", 0.0),
     )
 )
@@ -584,10 +595,10 @@ _TIES = Block(
 _CORE_MODEL = Block(
     (
         Field("damping_ratio", NONNEG, "Core damping ratio zeta; B_sc = 2*zeta*sqrt(K_pc*M_c) (an assumed value, model.md section 4).", None, _default(CoreModel, "damping_ratio")),
-        Field("parallel_stiffness_n_per_m", POS, "K_pc override; null = derived from the elastic tube (model.md section 4).", "N/m", _default(CoreModel, "parallel_stiffness_n_per_m")),
-        Field("damping_n_s_per_m", NONNEG, "B_sc override; null = from damping_ratio.", "N*s/m", _default(CoreModel, "damping_n_s_per_m")),
-        Field("mass_kg", NONNEG, "M_c override; null = core density * volume.", "kg", _default(CoreModel, "mass_kg")),
-        Field("series_stiffness_n_per_m", POS, "K_sc, a series core spring; null = infinite (no series spring).", "N/m", _default(CoreModel, "series_stiffness_n_per_m")),
+        Field("parallel_stiffness_n_per_m", STIFFNESS_N_PER_M, "K_pc override; null = derived from the elastic tube (model.md section 4).", "N/m", _default(CoreModel, "parallel_stiffness_n_per_m")),
+        Field("damping_n_s_per_m", DAMPING_N_S_PER_M, "B_sc override; null = from damping_ratio.", "N*s/m", _default(CoreModel, "damping_n_s_per_m")),
+        Field("mass_kg", MASS_KG, "M_c override; null = core density * volume.", "kg", _default(CoreModel, "mass_kg")),
+        Field("series_stiffness_n_per_m", STIFFNESS_N_PER_M, "K_sc, a series core spring; null = infinite (no series spring).", "N/m", _default(CoreModel, "series_stiffness_n_per_m")),
     )
 )
 
@@ -611,27 +622,27 @@ SPEC = Block(
         Field("name", String(pattern=NAME_PATTERN, what="letters, digits, '.', '_' or '-', starting with a letter or digit"), "Design name, used for output files (out/<name>.stl). Default: the spec file's stem.", None, STEM),
         Field("description", String(), "Free text describing the design.", None, ""),
         Field("printer", String(nonempty=True, what="a printer profile id, e.g. form2"), "Printer profile id; the design-rule check validates it.", None, "form2"),
-        Field("length_mm", POS, "Overall length of the part along its axis (Z), end caps included.", "mm"),
-        Field("end_cap_mm", POS, "Thickness of each of the two end caps that seal every cavity.", "mm"),
+        Field("length_mm", LENGTH_MM, "Overall length of the part along its axis (Z), end caps included.", "mm"),
+        Field("end_cap_mm", LENGTH_MM, "Thickness of each of the two end caps that seal every cavity.", "mm"),
         Field(
             "core",
             Block(
                 (
-                    Field("radius_mm", POS, "Outer radius of the elastic core (the inner wall of layer 1's gap).", "mm"),
-                    Field("bore_diameter_mm", NONNEG, "Diameter of the axial bore through the whole part (e.g. for a piezo cable); 0 = solid core.", "mm"),
+                    Field("radius_mm", LENGTH_MM, "Outer radius of the elastic core (the inner wall of layer 1's gap).", "mm"),
+                    Field("bore_diameter_mm", LENGTH0_MM, "Diameter of the axial bore through the whole part (e.g. for a piezo cable); 0 = solid core.", "mm"),
                 )
             ),
             "The elastic core inside layer 1.",
         ),
         Field("layers", Layers(Block(_LAYER_FIELDS), _LAYER_SHORTHAND), "The layers, innermost first; each is a fluid gap followed by the lamella around it. A list of {gap_mm, wall_mm}, or the shorthand {count, gap_mm, wall_mm}."),
         Field("ties", Ties(_TIES), "Radial spacer ties bridging every gap (printed designs), or none."),
-        Field("matrix", Block((Field("modulus_pa", POS, "Young's modulus E_M of the continuous interlamellar matrix (K_M = E_M*A/H).", "Pa"),)), "Continuous interlamellar matrix (biological designs); only allowed with ties: none.", None, OMIT),
+        Field("matrix", Block((Field("modulus_pa", MODULUS_PA, "Young's modulus E_M of the continuous interlamellar matrix (K_M = E_M*A/H).", "Pa"),)), "Continuous interlamellar matrix (biological designs); only allowed with ties: none.", None, OMIT),
         Field(
             "lamella_material",
             Block(
                 (
-                    Field("modulus_pa", POS, "Young's modulus E_L of the cured lamella resin.", "Pa"),
-                    Field("density_kg_m3", POS, "Density of the cured resin (lamellae and core).", "kg/m^3"),
+                    Field("modulus_pa", MODULUS_PA, "Young's modulus E_L of the cured lamella resin.", "Pa"),
+                    Field("density_kg_m3", DENSITY_KG_M3, "Density of the cured resin (lamellae and core).", "kg/m^3"),
                     Field("poisson_ratio", Number(gt=-1, lt=0.5), "Poisson ratio of the cured resin (0.45 is an assumed value for flexible resin).", None),
                 )
             ),
@@ -641,8 +652,8 @@ SPEC = Block(
             "fluid",
             Block(
                 (
-                    Field("viscosity_pa_s", POS, "Dynamic viscosity mu of the trapped liquid resin.", "Pa*s"),
-                    Field("density_kg_m3", POS, "Density of the trapped liquid resin.", "kg/m^3"),
+                    Field("viscosity_pa_s", VISCOSITY_PA_S, "Dynamic viscosity mu of the trapped liquid resin.", "Pa*s"),
+                    Field("density_kg_m3", DENSITY_KG_M3, "Density of the trapped liquid resin.", "kg/m^3"),
                 )
             ),
             "Uncured resin trapped in the gaps (required, as the materials).",
@@ -652,7 +663,7 @@ SPEC = Block(
             Block(
                 (
                     Field("orientation", Enum(("axis-vertical", "axis-horizontal")), "Build orientation of the part's axis.", None, _default(PrintSettings, "orientation")),
-                    Field("layer_height_mm", POS, "Printer layer height.", "mm", _default(PrintSettings, "layer_height_mm")),
+                    Field("layer_height_mm", Number(gt=0, le=10), "Printer layer height.", "mm", _default(PrintSettings, "layer_height_mm")),
                     Field("resin", String(nonempty=True, what="a Formlabs material code, e.g. FLFL8001"), "Formlabs material code; null = unknown.", None, _default(PrintSettings, "resin")),
                 )
             ),
@@ -664,7 +675,7 @@ SPEC = Block(
             "mesh",
             Block(
                 (
-                    Field("chord_tolerance_mm", POS, "Maximum distance between a true circle and its tessellation; sets the segment count at each radius.", "mm", _default(MeshSettings, "chord_tolerance_mm")),
+                    Field("chord_tolerance_mm", Number(ge=1e-6, le=1e3), "Maximum distance between a true circle and its tessellation; sets the segment count at each radius.", "mm", _default(MeshSettings, "chord_tolerance_mm")),
                     Field("max_triangles", Integer(ge=1), "Mesh size budget: specs whose triangle estimate exceeds it are refused.", None, _default(MeshSettings, "max_triangles")),
                 )
             ),

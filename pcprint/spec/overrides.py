@@ -40,7 +40,7 @@ def apply_override(tree: Tree, text: str) -> None:
     for i, part in enumerate(parts):
         last = i == len(parts) - 1
         if isinstance(node, list):
-            if not part.isdigit():
+            if not _is_index(part):
                 raise error(origin, join(here, part), f"{here} is a list; {part!r} is not an index", f"a number from 0 to {len(node) - 1}")
             idx = int(part)
             if idx >= len(node):
@@ -54,9 +54,9 @@ def apply_override(tree: Tree, text: str) -> None:
             key: Any = idx
         elif isinstance(node, dict):
             key = part
-            if here == "layers" and part.isdigit() and not node:
+            if here == "layers" and _is_index(part) and not node:
                 raise error(origin, join(here, part), "no such layer", "the spec has no layers; set layers=[...] or layers={count: ...}")
-            if here == "layers" and part.isdigit():
+            if here == "layers" and _is_index(part):
                 expanded = _expand_shorthand(node)
                 if expanded is None:
                     raise error(
@@ -139,3 +139,9 @@ def _retarget(tree: Tree, path: str, value: Any, origin: Where) -> None:
                 walk(x, join(p, i))
 
     walk(value, path)
+
+
+def _is_index(part: str) -> bool:
+    """A list index in a dotted path: ASCII digits only ('²' and Arabic-Indic digits are
+    digits to str.isdigit, and int() takes the latter as numbers)."""
+    return part.isascii() and part.isdigit()

@@ -70,14 +70,34 @@ def error(where: Where, path: str | None, message: str, expected: str | None = N
 # ---- reading a file ----------------------------------------------------------------------
 
 
+#: No real spec comes near this; a larger file is refused before it is read.
+MAX_SPEC_BYTES = 1 << 20
+#: Flow collections ([...], {...}) nested deeper than this are refused before composing.
+MAX_FLOW_DEPTH = 64
+
+
 def read_text(path: str) -> str:
-    """The file's text, or a clean SpecError (missing, directory, unreadable, not UTF-8)."""
+    """The file's text, or a clean SpecError (missing, directory, not a regular file, too
+    large, unreadable, not UTF-8). Only a regular file is opened: a FIFO would block and
+    /dev/zero never ends."""
+    import stat
+
     where = Where(path)
     if os.path.isdir(path):
         raise error(where, None, "is a directory", "a spec file (.yaml) or a preset name")
     try:
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode):
+            kind = ("a FIFO" if stat.S_ISFIFO(st.st_mode) else "a character device" if stat.S_ISCHR(st.st_mode)
+                    else "a socket" if stat.S_ISSOCK(st.st_mode) else "not a regular file")
+            raise error(where, None, f"is {kind}", "a regular spec file (.yaml)")
+        if st.st_size > MAX_SPEC_BYTES:
+            raise error(where, None, f"is {st.st_size:,} bytes, more than any spec ({MAX_SPEC_BYTES:,} at most)",
+                        "a spec file of at most 1 MiB")
         with open(path, "rb") as fh:
-            raw = fh.read()
+            raw = fh.read(MAX_SPEC_BYTES + 1)
+        if len(raw) > MAX_SPEC_BYTES:  # it grew while we looked
+            raise error(where, None, f"is more than {MAX_SPEC_BYTES:,} bytes", "a spec file of at most 1 MiB")
     except FileNotFoundError:
         raise error(where, None, "no such file", "a spec file (.yaml) or a preset name") from None
     except PermissionError:
@@ -120,6 +140,23 @@ def _only_comments(text: str) -> bool:
     return all(not ln.strip() or ln.lstrip().startswith("#") or ln.strip() in ("---", "...") for ln in text.splitlines())
 
 
+def _refuse_deep_flow(text: str, label: str, fixed: Where | None) -> None:
+    """Refuse flow collections nested deeper than MAX_FLOW_DEPTH before the composer sees
+    them (its recursion costs seconds at a depth of 1000). A plain character count: a
+    bracket inside a quoted string counts too, which no real spec comes near."""
+    depth = 0
+    for pos, ch in enumerate(text):
+        if ch in "[{":
+            depth += 1
+            if depth > MAX_FLOW_DEPTH:
+                line = text.count("\n", 0, pos) + 1
+                col = pos - (text.rfind("\n", 0, pos) + 1) + 1
+                raise error(fixed or Where(label, line, col), None,
+                            f"collections nested more than {MAX_FLOW_DEPTH} deep", "a spec of plain fields and lists")
+        elif ch in "]}":
+            depth = max(0, depth - 1)
+
+
 def compose_value(text: str, label: str, fallback: Where, *, fixed: Where | None = None):
     """Compose ``text`` -> (plain value, value origins, key origins).
 
@@ -128,6 +165,7 @@ def compose_value(text: str, label: str, fallback: Where, *, fixed: Where | None
     from ruamel.yaml.error import MarkedYAMLError, YAMLError
     from ruamel.yaml.reader import ReaderError
 
+    _refuse_deep_flow(text, label, fixed)
     for i, ln in enumerate(text.splitlines()):
         # A %YAML 1.1 directive would switch ruamel to 1.1 scalars (`yes` a boolean, 010 octal).
         if ln.startswith("%YAML") and ln.split()[1:2] != ["1.2"]:
