@@ -15,13 +15,16 @@ from typing import Any, Sequence
 from pcprint.design import Design
 
 
-def load(spec_ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[str] = ()) -> Design:
+def load(spec_ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[str] = (), *,
+         mesh: bool = True) -> Design:
     """A spec file path or preset name (plus ``path=value`` overrides) -> Design.
 
+    ``mesh=False`` for work that builds no mesh (the frequency model): the tessellation
+    feasibility rules are skipped, so a physics-only design (0.1 um walls) loads.
     Raises :class:`pcprint.errors.SpecError` (exit 2) on bad input."""
     from pcprint import spec
 
-    return spec.load_design(spec_ref, overrides=overrides, preset_dirs=preset_dirs)
+    return spec.load_design(spec_ref, overrides=overrides, preset_dirs=preset_dirs, mesh=mesh)
 
 
 def build(design: Design, *, verify: bool = True):

@@ -90,6 +90,16 @@ def _bad_status():
     return d, Manifold(Mesh64(np.ascontiguousarray(v), np.ascontiguousarray(f, dtype=np.uint64)))
 
 
+def _coarse_mesh():
+    # a 0.3 mm chord tolerance: every circle a 16-gon, the cavities 1-2 % short of exact
+    from dataclasses import replace
+
+    from pcprint.design import MeshSettings
+
+    d = replace(design2(), mesh=MeshSettings(chord_tolerance_mm=0.3))
+    return d, real(d)
+
+
 def _two_bodies():
     d = design2()
     return d, concentric(d) + Manifold.cube((2, 2, 2)).translate((30, 0, 0))
@@ -142,6 +152,7 @@ MESH_FIXTURES = {
     "mesh.cavities": (_extra_void, lambda: (design2(), real(design2()))),
     "mesh.cavity_volume": (_volume_off, lambda: (design2(), concentric(design2()))),
     "mesh.genus": (_missing_tie, lambda: (design2(), concentric(design2()))),
+    "mesh.fluid_volume_drift": (_coarse_mesh, lambda: (design2(), real(design2()))),
     "mesh.wall_thickness": (
         _thin_wall,
         lambda: (design2(wall_mm=0.4, end_cap_mm=0.4), real(design2(wall_mm=0.4, end_cap_mm=0.4))),
@@ -169,7 +180,9 @@ def test_break_fixture_breaks_only_its_rule(rule_id):
     design, part = MESH_FIXTURES[rule_id][0]()
     r = run_checks(design, part)
     assert r.fired() == {rule_id}
-    assert r.exit_code == 1
+    # an error is exit 1; a warning is exit 0, and exit 1 under --warnings-as-errors
+    assert r.exit_code == (1 if RULES[rule_id].severity == "error" else 0)
+    assert r.as_strict().exit_code == 1
 
 
 @pytest.mark.parametrize("rule_id", sorted(MESH_FIXTURES))

@@ -32,7 +32,7 @@ def test_the_paper_design_is_feasible():
 
 
 def test_bore_must_be_narrower_than_the_core():
-    assert first(make_design(bore_diameter_mm=7.97)) is None
+    assert first(make_design(bore_diameter_mm=7.97, ties=None)) is None
     assert refused(make_design(bore_diameter_mm=8.0)) == (
         "<spec>: core.bore_diameter_mm: the bore (8 mm) is not narrower than the core (diameter 8 mm) "
         "(bore_diameter_mm < 2 * core.radius_mm)"
@@ -42,7 +42,7 @@ def test_bore_must_be_narrower_than_the_core():
 def test_core_wall_around_the_bore_must_exceed_twice_the_chord_tolerance():
     # core wall = 4 - 3.99 = 0.01 = 2 * 0.005: at the limit is refused (strictly greater needed)
     assert first(make_design(bore_diameter_mm=7.98))[0] == "core.bore_diameter_mm"
-    assert first(make_design(bore_diameter_mm=7.978)) is None
+    assert first(make_design(bore_diameter_mm=7.978, ties=None)) is None
     path, msg, expected = first(make_design(bore_diameter_mm=7.99))
     assert path == "core.bore_diameter_mm"
     assert msg == (
@@ -96,7 +96,31 @@ def test_a_single_tie_must_be_narrower_than_the_core():
     d = make_design(core_radius_mm=1.0, bore_diameter_mm=0.5, length_mm=40.0, ties=TieLayout(per_ring=1, rings=1, diameter_mm=2.0))
     assert first(d)[1] == "a tie of 2 mm is not narrower than the surface it stands on (diameter 2 mm at layer 1)"
     d = make_design(core_radius_mm=1.0, bore_diameter_mm=0.5, length_mm=40.0, ties=TieLayout(per_ring=1, rings=1, diameter_mm=1.99))
-    assert first(d) is None
+    assert next(iter(problems(d, mesh=False)), None) is None
+    # ... but it cannot be sunk into the 0.75 mm core wall without poking into the gap: a
+    # tessellation rule, found when the spec is loaded for a command that builds a mesh
+    assert first(d)[:2] == ("ties.diameter_mm", "a 1.99 mm tie cannot be sunk into the wall inside layer 1 "
+                                                "(radius 1 mm, sink 0.375 mm): its end would poke into the gap")
+
+
+def test_mesh_level_impossibility_is_refused_when_the_spec_is_loaded(tmp_path):
+    """`check --no-mesh` builds nothing, and still refuses ties that would poke through a
+    wall (they were found only inside `build` before); `response` needs no mesh and takes
+    the same spec, as it takes a physics-only design."""
+    from click.testing import CliRunner
+
+    from pcprint.cli import main
+
+    spec = tmp_path / "poke.yaml"
+    spec.write_text(replace(MINI, "bore_diameter_mm: 3", "bore_diameter_mm: 7.97"))  # a 0.015 mm core wall
+    res = CliRunner().invoke(main, ["check", str(spec), "--no-mesh"], prog_name="pcprint")
+    assert res.exit_code == 2
+    assert res.stderr.startswith(f"Error: {spec}:8:")
+    assert ("ties.diameter_mm: a 0.8 mm tie cannot be sunk into the wall inside layer 1 (radius 4 mm, sink 0.0075 mm): "
+            "its end would poke into the gap (ties thinner than the walls they join)") in res.stderr
+    assert CliRunner().invoke(main, ["response", str(spec)], prog_name="pcprint").exit_code == 0
+    bio = CliRunner().invoke(main, ["response", "biological", "--set", "mesh.chord_tolerance_mm=0.05"], prog_name="pcprint")
+    assert bio.exit_code == 0, bio.stderr
 
 
 def test_tie_thinner_than_the_tolerance():

@@ -416,6 +416,46 @@ def cavity_volume(ctx: Context) -> Iterator[Finding]:
             )
 
 
+#: A printed cavity may hold this much more or less fluid than the exact value the report
+#: states before pcprint warns (percent). The default chord tolerance keeps every printable
+#: design far below it (a polygonal annulus differs by about (2/3) t / r, t the sagitta).
+FLUID_DRIFT_PCT = 1.0
+
+
+@rule(
+    "mesh.fluid_volume_drift",
+    severity="warning",
+    description=f"each printed cavity holds within {FLUID_DRIFT_PCT:g} % of the exact fluid volume the "
+    "report states (a coarse chord tolerance on a thin gap moves it further)",
+    kind="mesh",
+    source="issue 13 section 5; exact volumes as in mesh.cavity_volume",
+)
+def fluid_volume_drift(ctx: Context) -> Iterator[Finding]:
+    a = _analysis(ctx)
+    if not a.status_ok:
+        return
+    d = ctx.design
+    for i, (layer, exact) in enumerate(zip(d.layers, analytic_cavity_mm3(d))):
+        vi = a.matched.get(layer.number)
+        if vi is None or not exact > 0:
+            continue
+        printed = -a.voids[vi][0]
+        if abs(printed - exact) > cavity_volume_tolerance_mm3(d, layer, _ties(ctx)):
+            continue  # beyond what tessellation explains: mesh.cavity_volume's error
+        pct = 100.0 * (printed - exact) / exact
+        if abs(pct) > FLUID_DRIFT_PCT:
+            yield Finding(
+                message=f"cavity {layer.number} as printed holds {_fmt(printed)} mm3, {_fmt(pct)} % off the exact "
+                f"{_fmt(exact)} mm3 the report states (more than {FLUID_DRIFT_PCT:g} %): lower "
+                f"mesh.chord_tolerance_mm",
+                path="mesh.chord_tolerance_mm",
+                measured=abs(pct),
+                limit=FLUID_DRIFT_PCT,
+                unit="%",
+                data={"printed_mm3": printed, "exact_mm3": exact},
+            )
+
+
 @rule(
     "mesh.genus",
     severity="error",

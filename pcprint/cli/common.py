@@ -141,10 +141,11 @@ def preset_dirs_from(cli_dirs: tuple[str, ...]) -> tuple[str, ...]:
     return tuple(cli_dirs) + tuple(p for p in env.split(os.pathsep) if p)
 
 
-def load_design(spec_ref: str, overrides: tuple[str, ...] = (), preset_dirs: tuple[str, ...] = ()):
+def load_design(spec_ref: str, overrides: tuple[str, ...] = (), preset_dirs: tuple[str, ...] = (), *,
+                mesh: bool = True):
     from pcprint import spec
 
-    return spec.load_design(spec_ref, overrides=overrides, preset_dirs=preset_dirs_from(preset_dirs))
+    return spec.load_design(spec_ref, overrides=overrides, preset_dirs=preset_dirs_from(preset_dirs), mesh=mesh)
 
 
 def info(msg: str) -> None:

@@ -101,7 +101,7 @@ def command(spec_refs, csv_path, plot_path, phase, json_out, fmin_hz, fmax_hz, p
     from pcprint.io.jsonio import dumps
 
     grid = make_grid(fmin_hz, fmax_hz, points)
-    designs = [load_design(ref, overrides, preset_dirs) for ref in spec_refs]
+    designs = [load_design(ref, overrides, preset_dirs, mesh=False) for ref in spec_refs]  # no mesh: no tessellation rules
     responses = [api.respond(d, freq_hz=grid) for d in designs]
     reports = [api.report(d, response=r) for d, r in zip(designs, responses)]
 

@@ -22,40 +22,13 @@ import numpy as np
 
 from pcprint.design import Design
 
-#: Fewest segments any circle gets, however coarse the tolerance: a 16-gon keeps
-#: 97.4 % of the circle's area and keeps ties recognisably round.
-MIN_SEGMENTS = 16
-#: Segment counts are rounded up to a multiple of this, so that every polygon is
-#: symmetric about both axes (ties at 0/90/180/270 degrees meet equivalent facets).
-SEGMENT_MULTIPLE = 4
-
-
-# ---- tessellation arithmetic ---------------------------------------------------------
-def segments_for_radius(radius_mm: float, chord_tolerance_mm: float) -> int:
-    """Fewest segments n (>= MIN_SEGMENTS, a multiple of 4) with sagitta r(1-cos(pi/n)) <= tol."""
-    if not (radius_mm > 0.0):
-        raise ValueError(f"radius must be positive, got {radius_mm!r}")
-    ratio = chord_tolerance_mm / radius_mm
-    if ratio >= 1.0:
-        n = MIN_SEGMENTS
-    else:
-        n = math.ceil(math.pi / math.acos(1.0 - ratio) - 1e-9)
-    n = max(MIN_SEGMENTS, n)
-    n = SEGMENT_MULTIPLE * math.ceil(n / SEGMENT_MULTIPLE)
-    # guard the rounding of acos: the sagitta must really be within the tolerance
-    while sagitta_mm(radius_mm, n) > chord_tolerance_mm * (1.0 + 1e-12):
-        n += SEGMENT_MULTIPLE
-    return n
-
-
-def sagitta_mm(radius_mm: float, segments: int) -> float:
-    """Largest distance between the circle and its inscribed regular n-gon."""
-    return radius_mm * (1.0 - math.cos(math.pi / segments))
-
-
-def polygon_factor(segments: int) -> float:
-    """Area of the inscribed regular n-gon divided by the circle's area."""
-    return segments * math.sin(2.0 * math.pi / segments) / (2.0 * math.pi)
+from pcprint.tessellation import (  # noqa: F401  (re-exported: tests and callers use these names)
+    MIN_SEGMENTS,
+    SEGMENT_MULTIPLE,
+    polygon_factor,
+    sagitta_mm,
+    segments_for_radius,
+)
 
 
 # ---- the tie volume ----------------------------------------------------------------------

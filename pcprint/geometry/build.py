@@ -32,7 +32,14 @@ import numpy as np
 
 from pcprint.design import Design
 from pcprint.errors import GeometryError
-from pcprint.geometry.analytic import SEGMENT_MULTIPLE, segments_for_radius
+from pcprint.tessellation import (  # noqa: F401  (re-exported)
+    _has_ties,
+    buildable_problems,
+    segment_table,
+    surface_radii,
+    tie_sinks_mm,
+    tie_surface_radii,
+)
 
 # Triangle-count estimate (see estimate_triangles): every circular surface of n segments
 # costs 2n side triangles plus its share of the two annular caps (n each); a tie of n
@@ -42,46 +49,7 @@ _TRI_PER_SURFACE_SEGMENT = 4
 _TRI_PER_TIE_SEGMENT = 6
 
 
-# ---- the numbers the solid is made of ------------------------------------------------------
-def surface_radii(design: Design) -> list[float]:
-    """Every cylindrical surface radius, innermost first (bore, gap walls, outside)."""
-    radii = [design.bore_radius_mm] if design.has_bore else []
-    for layer in design.layers:
-        radii += [layer.gap_inner_radius_mm, layer.gap_outer_radius_mm]
-    radii.append(design.outer_radius_mm)
-    return radii
-
-
-def _has_ties(design: Design) -> bool:
-    t = design.ties
-    return t is not None and bool(design.layers) and t.rings > 0 and t.per_ring > 0
-
-
-def tie_surface_radii(design: Design) -> set[float]:
-    """The wall surfaces the ties cross: both walls of every gap."""
-    if not _has_ties(design):
-        return set()
-    return {r for layer in design.layers for r in (layer.gap_inner_radius_mm, layer.gap_outer_radius_mm)}
-
-
-def segment_table(design: Design) -> dict[float, int]:
-    """radius (mm) -> segment count, for every surface and the tie radius.
-
-    A wall the ties cross gets a multiple of ``ties.per_ring`` (and of 4) segments, so every
-    tie of a ring meets the wall's facets in the same place (see :func:`polygon_phases`)."""
-    tol = design.mesh.chord_tolerance_mm
-    radii = set(surface_radii(design))
-    table = {r: segments_for_radius(r, tol) for r in radii}
-    if _has_ties(design):
-        per_ring = design.ties.per_ring
-        step = per_ring * SEGMENT_MULTIPLE // math.gcd(per_ring, SEGMENT_MULTIPLE)
-        for r in tie_surface_radii(design):
-            table[r] = step * math.ceil(table[r] / step)
-        rho = 0.5 * design.ties.diameter_mm
-        table[rho] = segments_for_radius(rho, tol)
-    return dict(sorted(table.items()))
-
-
+# ---- the solid ------------------------------------------------------------------------------
 def tie_polygon(design: Design, segments: dict[float, int]) -> np.ndarray:
     """The tie's cross-section: an inscribed n-gon of radius d/2 in the (tangential, axial)
     plane, counter-clockwise from a vertex at the top, so the tie spans exactly z -+ d/2."""
@@ -119,22 +87,6 @@ def polygon_phases(design: Design, segments: dict[float, int]) -> dict[float, fl
     return phases
 
 
-def tie_sinks_mm(design: Design, layer_index: int) -> tuple[float, float]:
-    """How deep a tie of gap ``layer_index`` (0-based) is sunk into its inner and outer wall.
-
-    min(d/2, half the wall): deep enough that the tie's end disk sits wholly inside the
-    wall whatever the tessellation, never more than half a wall so the ties of
-    neighbouring gaps cannot meet inside it."""
-    assert design.ties is not None
-    rho = 0.5 * design.ties.diameter_mm
-    if layer_index == 0:
-        inner_wall = design.core_radius_mm - design.bore_radius_mm
-    else:
-        inner_wall = design.layers[layer_index - 1].wall_mm
-    outer_wall = design.layers[layer_index].wall_mm
-    return min(rho, 0.5 * inner_wall), min(rho, 0.5 * outer_wall)
-
-
 def estimate_triangles(design: Design, segments: dict[float, int] | None = None) -> int:
     """Upper estimate of the mesh's triangle count, from the segment counts alone."""
     segs = segments if segments is not None else segment_table(design)
@@ -145,63 +97,11 @@ def estimate_triangles(design: Design, segments: dict[float, int] | None = None)
     return int(total)
 
 
-def check_buildable(design: Design, segments: dict[float, int]) -> None:
-    """Refuse (SpecError, exit 2) what cannot be tessellated and built as a sealed solid.
-
-    These are conditions on the *mesh* (inscribed polygons at the chosen segment counts),
-    on top of the spec-level feasibility rules: a tolerance so coarse that two polygonal
-    surfaces cross, or ties whose ends would poke out of the walls they are sunk into or
-    that touch each other or the end caps."""
-    tol = design.mesh.chord_tolerance_mm
-    radii = surface_radii(design)
-    for r1, r2 in zip(radii, radii[1:]):
-        apothem = r2 * math.cos(math.pi / segments[r2])
-        if not apothem > r1:
-            raise design.spec_error(
-                "mesh.chord_tolerance_mm",
-                f"chord tolerance {tol:g} mm is too coarse for the {r2 - r1:g} mm between radii "
-                f"{r1:g} and {r2:g} mm: their polygons would cross",
-                f"a tolerance well below {r2 - r1:g} mm",
-            )
-    if not _has_ties(design):
-        return
-    # (ring spacing along the span is a spec-level rule: pcprint.spec.feasibility)
-    t = design.ties
-    rho = 0.5 * t.diameter_mm
-    for g, layer in enumerate(design.layers):
-        r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
-        s_in, s_out = tie_sinks_mm(design, g)
-        inner_apothem = r_a * math.cos(math.pi / segments[r_a])
-        if t.per_ring > 1:
-            clearance = 2.0 * inner_apothem * math.sin(math.pi / t.per_ring)
-            if not clearance > t.diameter_mm:
-                raise design.spec_error(
-                    "ties.per_ring",
-                    f"{t.per_ring} ties of {t.diameter_mm:g} mm do not fit around layer "
-                    f"{layer.number}'s inner wall (radius {r_a:g} mm): neighbours would touch",
-                    f"at most {max(1, int(math.pi / math.asin(min(1.0, t.diameter_mm / (2 * inner_apothem)))))} "
-                    "ties per ring, or thinner ties",
-                )
-        # the tie's inner end disk must lie inside the inner wall's polygon ...
-        if not math.hypot(r_a - s_in, rho) < inner_apothem:
-            raise design.spec_error(
-                "ties.diameter_mm",
-                f"a {t.diameter_mm:g} mm tie cannot be sunk into the wall inside layer "
-                f"{layer.number} (radius {r_a:g} mm, sink {s_in:g} mm): its end would poke "
-                "into the gap",
-                "ties thinner than the walls they join",
-            )
-        # ... and its outer end inside the lamella, not through it
-        # the same float the surface list (and so the segment table) holds
-        r_wall_out = design.layers[g + 1].gap_inner_radius_mm if g + 1 < len(design.layers) else design.outer_radius_mm
-        outer_apothem = r_wall_out * math.cos(math.pi / segments[r_wall_out])
-        if not math.hypot(r_b + s_out, rho) < outer_apothem:
-            raise design.spec_error(
-                "ties.diameter_mm",
-                f"a {t.diameter_mm:g} mm tie sunk {s_out:g} mm into layer {layer.number}'s "
-                f"{layer.wall_mm:g} mm lamella would poke through it",
-                "ties thinner than the walls they join",
-            )
+def check_buildable(design: Design, segments: dict[float, int] | None = None) -> None:
+    """Refuse (SpecError, exit 2) what cannot be tessellated and built as a sealed solid
+    (:func:`pcprint.tessellation.buildable_problems`; the loader runs it too)."""
+    for path, message, expected in buildable_problems(design, segments):
+        raise design.spec_error(path, message, expected)
 
 
 def _feasibility(design: Design) -> None:
@@ -324,7 +224,7 @@ def build_part(design: Design) -> Part:
             f"{design.mesh.chord_tolerance_mm:g} mm, over the budget of {budget:,}",
             f"a coarser mesh.chord_tolerance_mm, or raise the budget with --set mesh.max_triangles={estimate}",
         )
-    check_buildable(design, segments)
+    # (what cannot be tessellated was refused by _feasibility: tessellation.buildable_problems)
 
     import manifold3d as m3d
 

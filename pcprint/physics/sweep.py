@@ -99,7 +99,7 @@ def vary_designs(
         sets.append([f"{p}={x}" for p, x in zip(paths, combo)])
     try:
         # parsed once, validated per value: the same designs as one `api.load` per value
-        out = load_designs(spec_ref, [[*overrides, *items] for items in sets], preset_dirs=preset_dirs)
+        out = load_designs(spec_ref, [[*overrides, *items] for items in sets], preset_dirs=preset_dirs, mesh=False)
     except SpecError as exc:
         named = [it for items in sets for it in items if exc.file == f"--set {it}"]
         if not named:

@@ -10,6 +10,7 @@ from typing import Iterator
 
 from pcprint.design import Design
 from pcprint.spec.fields import MAX_TIES
+from pcprint.tessellation import buildable_problems
 
 Problem = tuple[str, str, str]  # (spec path, what is wrong, what is expected)
 
@@ -18,8 +19,19 @@ def _g(x: float) -> str:
     return f"{x:.6g}"
 
 
-def problems(design: Design) -> Iterator[Problem]:
-    """Every reason the design cannot be built, in spec order (the first is reported)."""
+def problems(design: Design, *, mesh: bool = True) -> Iterator[Problem]:
+    """Every reason the design cannot exist, in spec order (the first is reported).
+
+    With ``mesh`` (the commands that build a mesh: build, check, render, the gallery) also
+    every reason it cannot be tessellated at its ``mesh.chord_tolerance_mm``: surfaces
+    thinner than two chord tolerances, polygons that cross, ties that would poke through
+    a wall or touch. ``response`` and ``sweep`` need no mesh and skip these."""
+    yield from _shape_problems(design, mesh)
+    if mesh:
+        yield from buildable_problems(design)
+
+
+def _shape_problems(design: Design, mesh: bool) -> Iterator[Problem]:
     tol = design.mesh.chord_tolerance_mm
     min_t = 2.0 * tol
     fix_tol = f"> 2 * mesh.chord_tolerance_mm = {_g(min_t)} mm, or a lower mesh.chord_tolerance_mm"
@@ -30,7 +42,7 @@ def problems(design: Design) -> Iterator[Problem]:
             "its tessellated surfaces could cross"
         )
 
-    if design.end_cap_mm <= min_t:
+    if mesh and design.end_cap_mm <= min_t:
         yield "end_cap_mm", thin("the end cap", design.end_cap_mm), f"end_cap_mm {fix_tol}"
     if 2.0 * design.end_cap_mm >= design.length_mm:
         yield (
@@ -46,14 +58,14 @@ def problems(design: Design) -> Iterator[Problem]:
             f"the bore ({_g(bore)} mm) is not narrower than the core (diameter {_g(2.0 * r)} mm)",
             "bore_diameter_mm < 2 * core.radius_mm",
         )
-    elif bore > 0.0 and r - 0.5 * bore <= min_t:
+    elif mesh and bore > 0.0 and r - 0.5 * bore <= min_t:
         yield "core.bore_diameter_mm", thin("the core wall around the bore", r - 0.5 * bore), f"core.radius_mm - bore_diameter_mm/2 {fix_tol}"
-    elif bore == 0.0 and r <= min_t:
+    elif mesh and bore == 0.0 and r <= min_t:
         yield "core.radius_mm", thin("the solid core", r), f"radius_mm {fix_tol}"
     for i, layer in enumerate(design.layers):
-        if layer.gap_mm <= min_t:
+        if mesh and layer.gap_mm <= min_t:
             yield f"layers.{i}.gap_mm", thin(f"the gap of layer {layer.number}", layer.gap_mm), f"gap_mm {fix_tol}"
-        if layer.wall_mm <= min_t:
+        if mesh and layer.wall_mm <= min_t:
             yield f"layers.{i}.wall_mm", thin(f"the wall of layer {layer.number}", layer.wall_mm), f"wall_mm {fix_tol}"
 
     t = design.ties
@@ -95,11 +107,12 @@ def problems(design: Design) -> Iterator[Problem]:
                 f"layer 1's gap (radius {_g(r_in)} mm: centres {_g(chord)} mm apart)",
                 f"diameter_mm < {_g(chord)} mm, or fewer ties per ring",
             )
-    if d <= min_t:
+    if mesh and d <= min_t:
         yield "ties.diameter_mm", thin("a tie", d), f"diameter_mm {fix_tol}"
 
 
-def check_feasible(design: Design) -> None:
-    """Raise :class:`SpecError` (exit 2) for the first reason ``design`` cannot exist."""
-    for path, message, expected in problems(design):
+def check_feasible(design: Design, *, mesh: bool = True) -> None:
+    """Raise :class:`SpecError` (exit 2) for the first reason ``design`` cannot exist
+    (with ``mesh``: or cannot be tessellated)."""
+    for path, message, expected in problems(design, mesh=mesh):
         raise design.spec_error(path, message, expected)

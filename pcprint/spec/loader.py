@@ -31,17 +31,20 @@ from pcprint.spec.presets import find_preset, looks_like_file, preset_hint
 from pcprint.spec.yamltree import Tree, error, join, parse_tree, read_text
 
 
-def load_design(ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[str] = ()) -> Design:
+def load_design(ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[str] = (), *,
+                mesh: bool = True) -> Design:
     """A spec file path or a preset name (plus ``path=value`` overrides) -> Design.
 
     ``ref`` is a file if it exists, has a .yaml/.yml suffix or contains a path separator;
     otherwise ``<ref>.yaml`` is looked up in ``preset_dirs``, then in the built-in presets.
-    A bare name that is a folder in the working directory is the preset, if there is one."""
+    A bare name that is a folder in the working directory is the preset, if there is one.
+    ``mesh=False`` (commands that build no mesh) skips the tessellation feasibility rules."""
     path, text = _resolve(str(ref), preset_dirs)
-    return parse_design(text, path, overrides)
+    return parse_design(text, path, overrides, mesh=mesh)
 
 
-def load_designs(ref: str, override_sets: Sequence[Sequence[str]], preset_dirs: Sequence[str] = ()) -> list[Design]:
+def load_designs(ref: str, override_sets: Sequence[Sequence[str]], preset_dirs: Sequence[str] = (), *,
+                 mesh: bool = True) -> list[Design]:
     """One Design per set of overrides, from one spec read and parsed once (a sweep:
     YAML parsing is most of a load). Each equals ``load_design(ref, overrides)``."""
     import copy
@@ -49,7 +52,7 @@ def load_designs(ref: str, override_sets: Sequence[Sequence[str]], preset_dirs: 
     path, text = _resolve(str(ref), preset_dirs)
     tree = parse_tree(text, path)
     # overrides mutate the tree they are applied to: each set gets its own copy
-    return [design_from_tree(copy.deepcopy(tree), overrides, source=path) for overrides in override_sets]
+    return [design_from_tree(copy.deepcopy(tree), overrides, source=path, mesh=mesh) for overrides in override_sets]
 
 
 def _resolve(ref: str, preset_dirs: Sequence[str]) -> tuple[str, str]:
@@ -68,10 +71,10 @@ def _resolve(ref: str, preset_dirs: Sequence[str]) -> tuple[str, str]:
     return str(found), read_text(str(found))
 
 
-def parse_design(text: str, filename: str, overrides: Sequence[str] = ()) -> Design:
+def parse_design(text: str, filename: str, overrides: Sequence[str] = (), *, mesh: bool = True) -> Design:
     """An in-memory spec (``filename`` names it in messages and gives the default name)."""
     tree = parse_tree(text, filename)
-    return design_from_tree(tree, overrides, source=filename)
+    return design_from_tree(tree, overrides, source=filename, mesh=mesh)
 
 
 def default_name(filename: str) -> str:
@@ -93,7 +96,8 @@ def _kind(v: Any) -> str:
     return "a single value"
 
 
-def design_from_tree(tree: Tree, overrides: Sequence[str] = (), *, source: str | None = None) -> Design:
+def design_from_tree(tree: Tree, overrides: Sequence[str] = (), *, source: str | None = None,
+                     mesh: bool = True) -> Design:
     apply_overrides(tree, overrides)
     data = tree.data
     if not isinstance(data, dict):
@@ -114,7 +118,7 @@ def design_from_tree(tree: Tree, overrides: Sequence[str] = (), *, source: str |
             key=True,
         )
     design = _build(spec, ctx, source)
-    for path, message, expected in feasibility.problems(design):
+    for path, message, expected in feasibility.problems(design, mesh=mesh):
         raise ctx.fail(path, message, expected)
     return design
 
