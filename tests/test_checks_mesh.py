@@ -83,6 +83,10 @@ def _bad_status():
     mesh = real(d).manifold.to_mesh64()
     v = np.asarray(mesh.vert_properties)[:, :3]
     f = np.asarray(mesh.tri_verts).astype(np.int64)
+    # a facet with a vertical edge (a, b): its midpoint m shares their x and y exactly, so
+    # (a, b, m) has exactly zero area however the cross product is rounded
+    k = next(i for i, (p, q, _) in enumerate(f) if v[p][0] == v[q][0] and v[p][1] == v[q][1] and v[p][2] != v[q][2])
+    f = np.vstack([f[k:k + 1], np.delete(f, k, axis=0)])
     a, b, c = f[0]
     m = len(v)
     v = np.vstack([v, 0.5 * (v[a] + v[b])])

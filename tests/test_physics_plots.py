@@ -30,7 +30,8 @@ def test_bode_draws_one_curve_per_response_with_corner_and_band():
     for pt, r in zip(h["corners"], rs):
         assert pt.get_xdata()[0] == r.corner_hz and pt.get_ydata()[0] == pytest.approx(DB_3)
     band = h["band"]  # a Rectangle spanning the band in data x
-    assert band.get_x() == PC_BAND_HZ[0] and band.get_x() + band.get_width() == pytest.approx(PC_BAND_HZ[1])
+    lo, hi = _span_x(band)
+    assert lo == PC_BAND_HZ[0] and hi == pytest.approx(PC_BAND_HZ[1])
     assert h["axes"][0].get_xscale() == "log"
 
 
@@ -109,3 +110,11 @@ def test_response_csv_refuses_mixed_grids_and_marks_missing_crossings():
     none = Sweep(path="x", values=["p"], designs=[], responses=[a])  # no crossing below 500 Hz (it is at 945 Hz)
     assert a.corner_hz is None
     assert sweep_csv(none).splitlines()[1].startswith("p,,")
+
+
+def _span_x(patch) -> tuple[float, float]:
+    """The x extent of an axvspan: a Rectangle from matplotlib 3.9, a Polygon before."""
+    if hasattr(patch, "get_width"):
+        return patch.get_x(), patch.get_x() + patch.get_width()
+    xs = patch.get_xy()[:, 0]
+    return float(xs.min()), float(xs.max())
