@@ -173,17 +173,25 @@ def test_one_massless_stage_on_spring_core(k, mu, gap):
     s = 2j * math.pi * r.freq_hz
     np.testing.assert_allclose(r.transmittance, b * s / (b * s + k), rtol=1e-12)
     f_c = k / (2 * math.pi * b)
-    if r.freq_hz[0] < f_c < r.freq_hz[-1]:
-        assert r.corner_hz == pytest.approx(f_c, rel=1e-8)
+    assert r.corner_hz == pytest.approx(f_c, rel=1e-8)  # wherever it is, on the grid or not
     assert r.static_magnitude == 0.0 and r.static_db is None  # no ties, no matrix
     assert r.upper_corner_hz is None  # a first-order high-pass never rolls off
-    assert r.resonances == [] and r.poles_rad_s.size == 0  # no mass: no dynamics to resonate
+    # no mass: no dynamics to resonate; one real pole, -K/B
+    assert r.resonances == []
+    np.testing.assert_allclose(r.poles_rad_s, [-k / b], rtol=1e-9)
 
 
-def test_corner_none_when_never_reached_and_when_already_passing():
+def test_corner_found_off_the_grid_none_when_never_reached_and_when_already_passing():
     core = CoreModel(parallel_stiffness_n_per_m=1e12, mass_kg=0.0, damping_n_s_per_m=0.0)
     d = make_design(1, ties=None, model=ModelOptions(lamella_mass="none", core=core))
-    r = respond(d, frequency_grid(1, 1e4, 50))  # corner ~ 3.4e9 Hz: far above the grid
+    r = respond(d, frequency_grid(1, 1e4, 50))  # corner K/(2 pi B) ~ 3.4e9 Hz: far above the grid
+    b = network_elements(d).layers()[0]["B"]
+    assert r.corner_hz == pytest.approx(1e12 / (2 * math.pi * b), rel=1e-8)
+    assert r.upper_corner_hz is None
+    # a heavy, well damped core: |T| never reaches the level at any frequency
+    heavy = CoreModel(mass_kg=1.0, damping_n_s_per_m=1e3)
+    r = respond(make_design(1, ties=None, model=ModelOptions(core=heavy)), frequency_grid(1e-3, 1e9, 3000))
+    assert r.magnitude.max() < 0.1 and r.static_magnitude == 0.0
     assert r.corner_hz is None and r.upper_corner_hz is None
     assert r.report_sections()["response"]["corner_hz"] is None
     # ties far stiffer than a soft core: |T| >= 1/sqrt(2) from f = 0 on - no rising crossing
@@ -468,8 +476,11 @@ def test_non_finite_magnitudes_never_become_summary_numbers():
     # the finite part still gives the peak (refined at the resonance), not an overflow point
     assert wide.peak_hz == pytest.approx(good.peak_hz, rel=1e-5)
     assert wide.peak_db == pytest.approx(good.peak_db, abs=1e-6)
-    assert huge.corner_hz is None and huge.upper_corner_hz is None  # was corner_hz = inf
-    assert beyond.peak_hz is None and beyond.peak_db is None and beyond.corner_hz is None
+    # the corner is the design's, whatever the grid (was inf, then None, on this grid)
+    assert huge.corner_hz == pytest.approx(good.corner_hz, rel=1e-8)
+    assert huge.upper_corner_hz == pytest.approx(good.upper_corner_hz, rel=1e-8)
+    assert beyond.peak_hz is None and beyond.peak_db is None
+    assert beyond.corner_hz == pytest.approx(good.corner_hz, rel=1e-8)
     for r in (wide, huge, beyond):
         json.dumps(r.report_sections(), allow_nan=False)  # no inf/NaN anywhere in the report
         for key in ("corner_hz", "upper_corner_hz", "peak_hz", "peak_db", "static_db"):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import make_design
+from pcprint.design import CoreModel, ModelOptions
 from pcprint.physics.response import frequency_grid, respond
 from pcprint.physics.sweep import Sweep, respond_many
 
@@ -106,6 +107,9 @@ def test_response_csv_refuses_mixed_grids_and_marks_missing_crossings():
         response_csv([a, b])
     text = response_csv([a, a])  # same name twice: columns kept apart
     assert text.splitlines()[0].startswith("freq_hz,test_magnitude,test_db,test_phase_deg,test#2_magnitude")
-    none = Sweep(path="x", values=["p"], designs=[], responses=[a])  # no crossing below 500 Hz (it is at 945 Hz)
-    assert a.corner_hz is None
+    # a heavy, well damped core: |T| never reaches -3 dB, so there is no corner to write
+    heavy = CoreModel(mass_kg=1.0, damping_n_s_per_m=1e3)
+    c = respond(make_design(1, ties=None, model=ModelOptions(core=heavy)), frequency_grid(1, 500, 10))
+    none = Sweep(path="x", values=["p"], designs=[], responses=[c])
+    assert c.corner_hz is None and a.corner_hz is not None  # a's is above its grid (945 Hz)
     assert sweep_csv(none).splitlines()[1].startswith("p,,")

@@ -15,7 +15,8 @@ Also here, for tests and for the resonances:
 
 * :func:`nodal_transmittance` - an independent direct solve of the nodal (force
   balance) equations, one dense linear system per frequency;
-* :func:`poles` - eigenvalues of the network with the outer lamella held.
+* :func:`poles` - eigenvalues of the network with the outer lamella held (the poles of T);
+* :func:`zeros` - the zeros of T (roots of the series branches, by the chain's structure).
 """
 
 from __future__ import annotations
@@ -117,6 +118,28 @@ def static_transmittance(net: NetworkBatch) -> np.ndarray:
     return t
 
 
+def static_stages(net: NetworkBatch) -> np.ndarray:
+    """Each stage's X_{i-1}/X_i at f = 0, shape (D, N) (the factors of
+    :func:`static_transmittance`)."""
+    g = 1.0 / net.K_pc + 1.0 / net.K_sc
+    out = np.empty((net.n_designs, net.n_layers))
+    for i in range(net.n_layers):
+        km = net.K_M[:, i]
+        w = km * g
+        out[:, i] = w / (1.0 + w)
+        g = 1.0 / (net.K_L[:, i] + km / (1.0 + w))
+    return out
+
+
+def truncate(net: NetworkBatch, n_layers: int) -> NetworkBatch:
+    """The network of layers 1..n_layers only (the inside of stage n_layers + 1)."""
+    cut = slice(0, n_layers)
+    return NetworkBatch(
+        Ms=net.Ms[:, cut], B=net.B[:, cut], K_M=net.K_M[:, cut], K_L=net.K_L[:, cut], Mn=net.Mn[:, cut],
+        K_pc=net.K_pc, B_sc=net.B_sc, M_c=net.M_c, K_sc=net.K_sc, info=net.info,
+    )
+
+
 def assemble(net: NetworkBatch, with_series_core_node: bool | None = None):
     """Nodal mass, damping and stiffness matrices of every design, shape (D, n, n).
 
@@ -198,7 +221,9 @@ def poles(net: NetworkBatch) -> np.ndarray:
     sigma: ``(A - sigma E)^-1 E v = v / (s - sigma)``; the eigenvalue 0 of that matrix is
     the pencil's infinite eigenvalue and is dropped. Each design is scaled first (time by
     ``sqrt(max m / max k)``, forces by ``max k``) so its eigenproblem is O(1).
-    Vectorised: one stacked solve and eigenvalue call per group of designs."""
+    Vectorised: one stacked solve and eigenvalue call per group of designs. A network
+    without any mass is first order (``B s + K``): its poles are real, and time is then
+    scaled by ``max b / max k`` instead."""
     finite = np.isfinite(net.K_sc)
     width = 2 * (net.n_layers + (1 if finite.any() else 0))
     out = np.full((net.n_designs, width), np.nan + 0j)
@@ -211,12 +236,14 @@ def poles(net: NetworkBatch) -> np.ndarray:
         diag = np.arange(m.shape[1])
         k_s = np.max(np.abs(k[:, diag, diag]), axis=1)
         m_s = np.max(np.abs(m[:, diag, diag]), axis=1)
-        ok = (k_s > 0) & (m_s > 0)
+        b_s = np.max(np.abs(b[:, diag, diag]), axis=1)
+        ok = (k_s > 0) & ((m_s > 0) | (b_s > 0))
         if not ok.any():
             continue
         m, b, k = m[ok], b[ok], k[ok]
-        k_s, m_s = k_s[ok], m_s[ok]
-        w0 = np.sqrt(k_s / m_s)
+        k_s, m_s, b_s = k_s[ok], m_s[ok], b_s[ok]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            w0 = np.where(m_s > 0, np.sqrt(k_s / np.where(m_s > 0, m_s, 1.0)), k_s / np.where(b_s > 0, b_s, 1.0))
         n = m.shape[1]
         a_mat = np.zeros((m.shape[0], 2 * n, 2 * n))
         e_mat = np.zeros_like(a_mat)
@@ -225,7 +252,7 @@ def poles(net: NetworkBatch) -> np.ndarray:
         a_mat[:, n:, :n] = -k / k_s[:, None, None]
         a_mat[:, n:, n:] = -b * (w0 / k_s)[:, None, None]
         e_mat[:, :n, :n] = eye
-        e_mat[:, n:, n:] = m / m_s[:, None, None]
+        e_mat[:, n:, n:] = m * (w0 * w0 / k_s)[:, None, None]  # = m / max m when there is mass
         mu = np.linalg.eigvals(np.linalg.solve(a_mat - _SIGMA * e_mat, e_mat))
         scale = np.max(np.abs(mu), axis=1, keepdims=True)
         keep = np.abs(mu) > 1e-9 * np.maximum(scale, 1e-300)
@@ -234,6 +261,38 @@ def poles(net: NetworkBatch) -> np.ndarray:
         s_hat = np.where(np.abs(s_hat) < 1e7, s_hat, np.nan)  # tiny mu: defective infinite eigenvalue
         out[idx[ok], : 2 * n] = s_hat * w0[:, None]
     return out
+
+
+def _quadratic_roots(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Roots of ``a s^2 + b s + c`` (a, b, c >= 0, shape (D,)), shape (D, 2) complex, NaN
+    where the polynomial has fewer roots (a = 0: one; a = b = 0: none). Without
+    cancellation: ``q = -(b + sqrt(b^2 - 4ac)) / 2``, roots ``q / a`` and ``c / q``."""
+    a, b, c = (np.asarray(x, float) for x in (a, b, c))
+    out = np.full(a.shape + (2,), np.nan + 0j)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = -0.5 * (b + np.sqrt((b * b - 4.0 * a * c).astype(complex)))
+        quad = a > 0
+        out[..., 0] = np.where(quad, q / np.where(quad, a, 1.0), np.where(b > 0, -c / np.where(b > 0, b, 1.0), np.nan))
+        out[..., 1] = np.where(quad, np.where(q != 0, c / np.where(q != 0, q, 1.0), 0.0), np.nan)
+    return out
+
+
+def zeros(net: NetworkBatch) -> np.ndarray:
+    """Finite zeros (rad/s) of T = X_0/X_N for every design, complex (D, Z), NaN padded.
+
+    The network is a chain (core inner node - core surface - lamella 1 - ... - lamella N),
+    so by Cramer's rule the numerator of X_0/X_N is the product of the couplings between
+    the driven node and node 0, the series branches ``Z_s,i = M_i s^2 + B_i s + K_M,i``,
+    times the part of the chain beyond node 0: the core's inner node ``M_c s^2 + B_sc s +
+    K_pc + K_sc`` when a finite series spring K_sc is present. So the zeros are the roots
+    of those quadratics (a zero at s = 0 when K_M,i = 0)."""
+    parts = [_quadratic_roots(net.Ms[:, i], net.B[:, i], net.K_M[:, i]) for i in range(net.n_layers)]
+    finite = np.isfinite(net.K_sc)
+    if finite.any():
+        core = _quadratic_roots(net.M_c, net.B_sc, net.K_pc + np.where(finite, net.K_sc, 0.0))
+        core[~finite] = np.nan
+        parts.append(core)
+    return np.concatenate(parts, axis=1)
 
 
 def resonances_batch(pole_array: np.ndarray, zeta_max: float = RESONANCE_ZETA_MAX) -> list[list[dict[str, float]]]:

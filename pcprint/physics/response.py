@@ -6,17 +6,23 @@ the summary numbers, each ``None`` when the crossing it names does not exist.
 
 The -3 dB point follows the bandwidth contract of python-control: a stated reference
 (``REFERENCE``: ``|T| = 1``, the locked-fluid limit), a stated drop (``DBDROP``,
--3.0103 dB = 1/sqrt(2)), a bracket on the log grid, then bisection in log frequency to
-``CORNER_RTOL``. The refinement is plain numpy on purpose: ``import scipy.optimize``
-would add 0.3 s to every ``pcprint build``.
+-3.0103 dB = 1/sqrt(2)), a bracket, then bisection in log frequency to ``CORNER_RTOL``.
+The bracket is the design's, not the caller's grid: |T| is a rational function whose
+poles (the held network, :func:`pcprint.physics.network.poles`) and zeros (the series
+branches, :func:`pcprint.physics.network.zeros`) are known, so it is sampled from far
+below the lowest of them to far above the highest, and densely around every lightly
+damped one (:func:`_search_samples`); the caller's grid is sampled too. The refinement
+is plain numpy on purpose: ``import scipy.optimize`` would add 0.3 s to every
+``pcprint build``.
 
 Definitions (where model.md leaves room):
 
-* ``corner_hz``: the lowest grid interval where |T| goes from below 1/sqrt(2) to at or
-  above it, refined; None when |T| never rises through it on the grid (including a
-  design that already passes at f_min, e.g. very stiff ties on a soft core).
-* ``upper_corner_hz``: the first fall back below 1/sqrt(2) above the corner (or above
-  f_min when the design already passes there); None when there is none on the grid. A
+* ``corner_hz``: the lowest frequency where |T| reaches 1/sqrt(2), when it starts below
+  it (static level < 1/sqrt(2)), wherever that is - below or above the grid. None when
+  |T| never reaches the level, or when the design already passes at f = 0 (e.g. very
+  stiff ties on a soft core). So no frequency below the corner has |T| >= 1/sqrt(2).
+* ``upper_corner_hz``: the first fall back below 1/sqrt(2) after the corner (after
+  f = 0 when the static level passes), wherever it is; None when there is none. A
   lightly damped resonance can lift |T| above the level again after it; the peak is
   still reported.
 * ``peak_hz`` / ``peak_db``: the grid maximum refined by golden-section search in log f,
@@ -26,6 +32,8 @@ Definitions (where model.md leaves room):
   None when it is 0 (no ties and no matrix).
 * ``resonances``: poles of the network with the outer lamella held whose damping ratio
   is below ``RESONANCE_ZETA_MAX`` (0.2), one per conjugate pair, by frequency.
+* ``stage_corner_hz`` (report): each stage's own -3 dB point, the first crossing of
+  |X_{i-1}/X_i| found the same way (stage 1 of an N-layer part is the 1-layer part).
 
 Grid points where |T| is not a finite number (floating-point overflow on an extreme
 grid, far outside ``GRID_FMIN_LIMIT_HZ``..``GRID_FMAX_LIMIT_HZ``) are left out of every
@@ -185,7 +193,7 @@ class Response:
         """``response``, ``layers``, ``core``, ``model`` sections of the JSON report."""
         net = self.network
         resp = self.summary()
-        resp["stage_corner_hz"] = [_none_if_nan(x) for x in _stage_corners(net.batch)[0]]
+        resp["stage_corner_hz"] = [_none_if_nan(x) for x in _stage_corners(net.batch)]
         return {
             "response": resp,
             "layers": net.layers(),
@@ -200,51 +208,105 @@ def _db_or_none(mag: float) -> float | None:
 
 
 def _stage_corners(net: NetworkBatch) -> np.ndarray:
-    """Each stage's own K/(2 pi B) scale: (K_pc or K_L of the layer inside) / (2 pi B_i).
-    A reading aid only (the -3 dB point is from the full network)."""
-    inner_k = np.concatenate([net.K_pc[:, None], net.K_L[:, :-1]], axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return inner_k / (2.0 * math.pi * net.B)
+    """Each stage's own -3 dB point: the lowest crossing of |X_{i-1}/X_i| (one design,
+    shape (N,), NaN = none), found like the corner of T.
+
+    Stage i is ``Z_s,i Q_{i-1} / Q_i`` where ``Q_i`` is the denominator of the impedance
+    of layers 1..i: its poles are those of the network of layers 1..i held at lamella i,
+    its zeros those of ``Z_s,i`` and the poles of layers 1..i-1."""
+    one = net.take([0])
+    n = one.n_layers
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        inner = [_net.poles(_net.truncate(one, i + 1))[0] for i in range(n)]
+        zer = _net.zeros(one)[0]
+        rows = [np.concatenate([inner[i], inner[i - 1] if i else [], zer]) for i in range(n)]
+        width = max(r.size for r in rows)
+        roots = np.full((n, width), np.nan + 0j)
+        for i, r in enumerate(rows):
+            roots[i, : r.size] = r
+        static = _net.static_stages(one)[0]
+        corner, _, _, _ = _search(_StageMag(one.take([0] * n), np.arange(n)), static, roots)
+    return corner
 
 
 # --------------------------------------------------------------------------------------
-# Crossings and peaks, vectorised over designs
+# Magnitude evaluators: |T| (or one stage's |X_{i-1}/X_i|) at per-design frequencies
 # --------------------------------------------------------------------------------------
-def _mag_at(net: NetworkBatch, f: np.ndarray) -> np.ndarray:
-    return np.abs(_net.transmittance(net, f[:, None])[:, 0])
+class _Mag:
+    """|T| of every design of a batch; called with (D,) or (D, S) frequencies in Hz."""
+
+    def __init__(self, net: NetworkBatch):
+        self.net = net
+
+    def take(self, idx) -> "_Mag":
+        return _Mag(self.net.take(idx))
+
+    def values(self, f: np.ndarray) -> np.ndarray:
+        return _net.transmittance(self.net, f)
+
+    def __call__(self, f) -> np.ndarray:
+        f = np.asarray(f, float)
+        one = f.ndim == 1
+        m = np.abs(self.values(f[:, None] if one else f))
+        return m[:, 0] if one else m
 
 
-def _bisect(net: NetworkBatch, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+class _StageMag(_Mag):
+    """|X_{i-1}/X_i| of stage ``stage[d]`` of design row d (rows may repeat a design)."""
+
+    def __init__(self, net: NetworkBatch, stage: np.ndarray):
+        super().__init__(net)
+        self.stage = np.asarray(stage, int)
+
+    def take(self, idx) -> "_StageMag":
+        idx = np.atleast_1d(np.asarray(idx))
+        return _StageMag(self.net.take(idx), self.stage[idx])
+
+    def values(self, f: np.ndarray) -> np.ndarray:
+        _, st = _net.transmittance(self.net, f, stages=True)
+        return st[np.arange(st.shape[0]), self.stage]
+
+
+def _bisect(mag: _Mag, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Refine a level crossing bracketed by [lo, hi] (per design) in log frequency.
 
     Keeps the side whose sign of ``|T| - LEVEL`` matches ``lo``'s, so rising and falling
     crossings use the same loop."""
     lo = lo.copy()
     hi = hi.copy()
-    sign_lo = _mag_at(net, lo) >= LEVEL
-    width = float(np.max(np.log(hi / lo)))
-    n_iter = max(1, int(math.ceil(math.log2(width / math.log1p(CORNER_RTOL)))) + 1) if width > 0 else 0
-    for _ in range(n_iter):
+    sign_lo = mag(lo) >= LEVEL
+    # each design its own number of halvings (so a design's result never depends on the
+    # others in its batch)
+    width = np.log(hi / lo)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n_iter = np.where(width > 0, np.ceil(np.log2(width / math.log1p(CORNER_RTOL))) + 1, 0)
+    n_iter = np.maximum(np.nan_to_num(n_iter), 0)
+    for it in range(int(np.max(n_iter, initial=0))):
         mid = np.sqrt(lo) * np.sqrt(hi)  # not sqrt(lo * hi): that overflows above 1e154 Hz
-        same = (_mag_at(net, mid) >= LEVEL) == sign_lo
-        lo = np.where(same, mid, lo)
-        hi = np.where(same, hi, mid)
+        same = (mag(mid) >= LEVEL) == sign_lo
+        go = it < n_iter
+        lo = np.where(go & same, mid, lo)
+        hi = np.where(go & ~same, mid, hi)
     return np.sqrt(lo) * np.sqrt(hi)
 
 
 _GOLD = (math.sqrt(5.0) - 1.0) / 2.0
 
 
-def _golden_max(net: NetworkBatch, lo: np.ndarray, hi: np.ndarray):
+def _golden_max(mag: _Mag, lo: np.ndarray, hi: np.ndarray):
     """Maximise |T| on [lo, hi] (per design) by golden-section search in log frequency."""
     a, b = np.log(lo), np.log(hi)
     c = b - _GOLD * (b - a)
     d = a + _GOLD * (b - a)
-    fc, fd = _mag_at(net, np.exp(c)), _mag_at(net, np.exp(d))
-    width = float(np.max(b - a))
-    n_iter = int(math.ceil(math.log(max(width, 1e-300) / PEAK_RTOL) / -math.log(_GOLD))) if width > PEAK_RTOL else 0
-    for _ in range(max(n_iter, 0)):
+    fc, fd = mag(np.exp(c)), mag(np.exp(d))
+    width = b - a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n_iter = np.where(width > PEAK_RTOL, np.ceil(np.log(np.maximum(width, 1e-300) / PEAK_RTOL) / -math.log(_GOLD)), 0)
+    n_iter = np.maximum(np.nan_to_num(n_iter), 0)
+    for it in range(int(np.max(n_iter, initial=0))):
+        go = it < n_iter  # each design its own number of steps (batch-independent)
         left = fc > fd  # the maximum is in [a, d]
+        a_prev, b_prev = a, b
         b = np.where(left, d, b)
         a = np.where(left, a, c)
         new_c = b - _GOLD * (b - a)
@@ -253,80 +315,178 @@ def _golden_max(net: NetworkBatch, lo: np.ndarray, hi: np.ndarray):
         c_next = np.where(left, new_c, d)
         d_next = np.where(left, c, new_d)
         f_eval = np.exp(np.where(left, c_next, d_next))
-        m_eval = _mag_at(net, f_eval)
+        m_eval = mag(f_eval)
         fc_next = np.where(left, m_eval, fd)
         fd_next = np.where(left, fc, m_eval)
-        c, d, fc, fd = c_next, d_next, fc_next, fd_next
+        a, b = np.where(go, a, a_prev), np.where(go, b, b_prev)
+        c, d = np.where(go, c_next, c), np.where(go, d_next, d)
+        fc, fd = np.where(go, fc_next, fc), np.where(go, fd_next, fd)
     x = np.where(fc > fd, c, d)
     return np.exp(x), np.maximum(fc, fd)
 
 
-def _summaries(net: NetworkBatch, f: np.ndarray, t: np.ndarray):
-    """Corner, upper corner, peak for every design of a batch (arrays, NaN = none).
+# --------------------------------------------------------------------------------------
+# The -3 dB search: wherever the crossing is, independent of the caller's grid
+# --------------------------------------------------------------------------------------
+def _natural(roots: np.ndarray):
+    """(f_n in Hz, zeta) of complex roots in rad/s; NaN where absent or at s = 0."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        wn = np.abs(roots)
+        ok = np.isfinite(wn) & (wn > 0)
+        fn = np.where(ok, wn / (2.0 * math.pi), np.nan)
+        zeta = np.where(ok, -roots.real / np.where(ok, wn, 1.0), np.nan)
+    return fn, zeta
 
-    Non-finite |T| (overflow) is masked: it is neither below nor above the level, so no
-    crossing is bracketed by it, and it is never the peak."""
-    D, F = t.shape
-    mag = np.abs(t)
-    finite = np.isfinite(mag)
-    below = finite & (mag < LEVEL)
-    above = finite & (mag >= LEVEL)
-    rise = below[:, :-1] & above[:, 1:]
-    fall = above[:, :-1] & below[:, 1:]
-    has_rise = rise.any(axis=1)
-    k_rise = np.argmax(rise, axis=1)
-    # upper corner: first fall after the corner (or from f_min when already passing)
-    start = np.where(has_rise, k_rise + 1, 0)
-    cols = np.arange(F - 1)[None, :]
-    fall_after = fall & (cols >= start[:, None])
-    passing = has_rise | above[:, 0]
-    has_fall = fall_after.any(axis=1) & passing
-    k_fall = np.argmax(fall_after, axis=1)
 
+def _search_samples(roots: np.ndarray, peaks_hz: np.ndarray) -> np.ndarray:
+    """Frequencies (D, S) at which |T| is sampled to bracket every crossing (NaN = unused).
+
+    ``roots`` are the poles and zeros of T (rad/s). Far from all of them |T| is a power
+    law of f, so it is monotone there and a crossing is bracketed by the samples around
+    it: a log grid at ``SEARCH_POINTS_PER_DECADE`` from a decade below the lowest to a
+    decade above the highest; two end points far outside (below ``SEARCH_EPS`` times the
+    lowest, above the highest over it), where |T| equals its f -> 0 and f -> inf limits
+    to ~0.1 %; and around every lightly damped root (zeta < ``RESONANCE_ZETA_MAX``) a
+    window of +-8 zeta sampled every zeta/2, plus the refined maxima ``peaks_hz`` of the
+    resonances, so a narrow peak or notch is never stepped over."""
+    fn, zeta = _natural(roots)
+    D = roots.shape[0]
+    have = np.isfinite(fn).any(axis=1)
+    with np.errstate(invalid="ignore"):
+        lo = np.where(have, np.nanmin(np.where(np.isfinite(fn), fn, np.inf), axis=1), DEFAULT_FMIN_HZ)
+        hi = np.where(have, np.nanmax(np.where(np.isfinite(fn), fn, -np.inf), axis=1), DEFAULT_FMAX_HZ)
+    lo = np.clip(lo, SEARCH_FMIN_HZ, SEARCH_FMAX_HZ)
+    hi = np.clip(hi, lo, SEARCH_FMAX_HZ)
+    n_roots = np.maximum(np.isfinite(fn).sum(axis=1), 1)
+    eps = 1e-3 / n_roots  # (1 +- eps)^n_roots within 0.1 % of 1
+    g_lo, g_hi = np.log10(lo) - 1.0, np.log10(hi) + 1.0
+    # each design its own count (padded with NaN), so its samples do not depend on the batch
+    count = np.clip(np.ceil((g_hi - g_lo) * SEARCH_POINTS_PER_DECADE), 2, SEARCH_MAX_POINTS).astype(int) + 1
+    cols = np.arange(int(count.max()))[None, :]
+    u = cols / (count[:, None] - 1.0)
+    grid = np.where(cols < count[:, None], 10.0 ** (g_lo[:, None] + (g_hi - g_lo)[:, None] * u), np.nan)
+    ends = np.stack([np.maximum(lo * eps, SEARCH_FMIN_HZ), np.minimum(hi / eps, SEARCH_FMAX_HZ)], axis=1)
+    light = np.isfinite(zeta) & (zeta < _net.RESONANCE_ZETA_MAX) & (zeta >= 0)
+    z = np.maximum(np.where(light, zeta, np.nan), 1e-12)
+    win = fn[:, :, None] * np.exp(z[:, :, None] * _WINDOW[None, None, :])
+    win = win.reshape(D, -1)
+    return np.concatenate([grid, ends, win, peaks_hz], axis=1)
+
+
+#: samples per decade of the -3 dB search, and its guards (no overflow up to 1e100 Hz)
+SEARCH_POINTS_PER_DECADE = 24
+SEARCH_MAX_POINTS = 4000
+SEARCH_FMIN_HZ = 1e-100
+SEARCH_FMAX_HZ = 1e100
+_WINDOW = np.linspace(-8.0, 8.0, 33)  # resonance window, in units of zeta (relative)
+
+
+def _crossings(mag: _Mag, static: np.ndarray, f_s: np.ndarray, m_s: np.ndarray):
+    """Lowest rising and the next falling crossing of LEVEL from sampled magnitudes.
+
+    ``f_s``, ``m_s`` (D, S): frequencies (NaN = unused) and |T| there, in any order.
+    The corner is the lowest frequency where |T| reaches the level, when it starts below
+    it (``static < LEVEL``); NaN when |T| never reaches it, or already passes at f = 0.
+    The upper corner is the first fall back below the level after the corner (after 0
+    when the static level passes); NaN when there is none."""
+    D = f_s.shape[0]
+    valid = np.isfinite(f_s) & np.isfinite(m_s)
+    order = np.argsort(np.where(valid, f_s, np.inf), axis=1, kind="stable")
+    rows = np.arange(D)[:, None]
+    f = np.where(valid, f_s, np.inf)[rows, order]
+    m = m_s[rows, order]
+    valid = valid[rows, order]
+    n_valid = valid.sum(axis=1)
+    above = valid & (m >= LEVEL)
+    below = valid & (m < LEVEL)
+    start_below = static < LEVEL
+    has_rise = start_below & above.any(axis=1)
+    k = np.argmax(above, axis=1)  # first sample at or above the level
     corner = np.full(D, np.nan)
-    upper = np.full(D, np.nan)
     idx = np.nonzero(has_rise)[0]
     if idx.size:
-        corner[idx] = _bisect(net.take(idx), f[k_rise[idx]], f[k_rise[idx] + 1])
+        kk = k[idx]
+        hi = f[idx, kk]
+        lo = np.where(kk > 0, f[idx, np.maximum(kk - 1, 0)], hi * 1e-6)
+        corner[idx] = _bisect(mag.take(idx), lo, hi)
+    # upper corner: the first sample below the level after the first above it (or from
+    # the start when the static level passes)
+    passing = has_rise | (~start_below & (n_valid > 0))
+    start = np.where(has_rise, k, 0)
+    cols = np.arange(f.shape[1])[None, :]
+    after = below & (cols > start[:, None])
+    after |= below & (cols == 0) & ~start_below[:, None]
+    has_fall = passing & after.any(axis=1)
+    j = np.argmax(after, axis=1)
+    upper = np.full(D, np.nan)
     idx = np.nonzero(has_fall)[0]
     if idx.size:
-        upper[idx] = _bisect(net.take(idx), f[k_fall[idx]], f[k_fall[idx] + 1])
+        jj = j[idx]
+        hi = f[idx, jj]
+        lo = np.where(jj > 0, f[idx, np.maximum(jj - 1, 0)], hi * 1e-6)
+        upper[idx] = _bisect(mag.take(idx), lo, hi)
+    return corner, upper
 
+
+def _resonance_peaks(mag: _Mag, roots: np.ndarray):
+    """Refined maximum of |value| around every lightly damped pole (golden section in
+    +-4 zeta), as (D, P) frequencies and magnitudes (NaN where no such pole)."""
+    fn, zeta = _natural(roots)
+    light = np.isfinite(fn) & (roots.imag > 0) & (zeta < _net.RESONANCE_ZETA_MAX) & (zeta > -1e-9)
+    pf = np.full(roots.shape, np.nan)
+    pm = np.full(roots.shape, np.nan)
+    r, c = np.nonzero(light)
+    if r.size:
+        z = np.maximum(zeta[r, c], 1e-6)
+        lo = fn[r, c] * np.maximum(1.0 - 4.0 * z, 0.5)
+        hi = fn[r, c] * (1.0 + 4.0 * z)
+        x, y = _golden_max(mag.take(r), lo, hi)
+        pf[r, c], pm[r, c] = x, y
+    return pf, pm
+
+
+def _search(mag: _Mag, static: np.ndarray, roots: np.ndarray, f_known=None, m_known=None):
+    """Corner and upper corner (D,) of ``mag``, and the refined resonance peaks."""
+    pf, pm = _resonance_peaks(mag, roots)
+    f_s = _search_samples(roots, pf)
+    m_s = mag(np.where(np.isfinite(f_s), f_s, 1.0))
+    m_s = np.where(np.isfinite(f_s), m_s, np.nan)
+    if f_known is not None:
+        f_s = np.concatenate([np.broadcast_to(f_known, m_known.shape), f_s], axis=1)
+        m_s = np.concatenate([m_known, m_s], axis=1)
+    corner, upper = _crossings(mag, static, f_s, m_s)
+    return corner, upper, pf, pm
+
+
+# --------------------------------------------------------------------------------------
+# Summaries, vectorised over designs
+# --------------------------------------------------------------------------------------
+def _grid_peaks(mag: _Mag, f: np.ndarray, t: np.ndarray):
+    """Peak on the grid (refined between its neighbours) for every design.
+
+    Non-finite |T| (overflow) is masked: it is never the peak."""
+    D, F = t.shape
+    m = np.abs(t)
+    finite = np.isfinite(m)
     any_finite = finite.any(axis=1)
-    k_peak = np.argmax(np.where(finite, mag, -np.inf), axis=1)
+    k_peak = np.argmax(np.where(finite, m, -np.inf), axis=1)
     # a neighbour that is not finite ends the grid for the peak too (no refinement into it)
     left_ok = (k_peak > 0) & finite[np.arange(D), np.maximum(k_peak - 1, 0)]
     right_ok = (k_peak < F - 1) & finite[np.arange(D), np.minimum(k_peak + 1, F - 1)]
     edge = ~(left_ok & right_ok)
     peak_f = np.where(any_finite, f[k_peak], np.nan).astype(float)
-    peak_m = np.where(any_finite, mag[np.arange(D), k_peak], np.nan)
+    peak_m = np.where(any_finite, m[np.arange(D), k_peak], np.nan)
     idx = np.nonzero(~edge & any_finite)[0]
     if idx.size:
-        pf, pm = _golden_max(net.take(idx), f[k_peak[idx] - 1], f[k_peak[idx] + 1])
+        pf, pm = _golden_max(mag.take(idx), f[k_peak[idx] - 1], f[k_peak[idx] + 1])
         better = np.isfinite(pm) & (pm > peak_m[idx])
         peak_f[idx] = np.where(better, pf, peak_f[idx])
         peak_m[idx] = np.where(better, pm, peak_m[idx])
-    return corner, upper, peak_f, peak_m, edge
+    return peak_f, peak_m, edge
 
 
-def _refine_peaks_at_resonances(net: NetworkBatch, f, peak_f, peak_m, res) -> None:
-    """A lightly damped resonance can peak between grid points: search around every
-    resonance inside the grid too (one vectorised golden-section search for all)."""
-    rows, lo, hi = [], [], []
-    for i, rs in enumerate(res):
-        for r in rs:
-            fn, z = r["f_n_hz"], max(r["zeta"], 1e-6)
-            if f[0] < fn < f[-1]:
-                rows.append(i)
-                lo.append(max(fn * (1.0 - 4.0 * z), f[0]))
-                hi.append(min(fn * (1.0 + 4.0 * z), f[-1]))
-    if not rows:
-        return
-    rows_a = np.array(rows)
-    pf, pm = _golden_max(net.take(rows_a), np.array(lo), np.array(hi))
-    for i, x, m in zip(rows, pf, pm):
-        if math.isfinite(m) and not m <= peak_m[i]:  # also replaces a NaN peak (none on the grid)
-            peak_f[i], peak_m[i] = x, m
+def _roots(net: NetworkBatch, pole_arr: np.ndarray) -> np.ndarray:
+    return np.concatenate([pole_arr, _net.zeros(net)], axis=1)
 
 
 def _evaluate(net: NetworkBatch, f: np.ndarray, names: Sequence[str]) -> list[Response]:
@@ -335,10 +495,20 @@ def _evaluate(net: NetworkBatch, f: np.ndarray, names: Sequence[str]) -> list[Re
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         t = _net.transmittance(net, f)
         static = _net.static_transmittance(net)
-        corner, upper, peak_f, peak_m, edge = _summaries(net, f, t)
+        mag = _Mag(net)
         pole_arr = _net.poles(net)
         res = _net.resonances_batch(pole_arr)
-        _refine_peaks_at_resonances(net, f, peak_f, peak_m, res)
+        corner, upper, rf, rm = _search(mag, static, _roots(net, pole_arr), f[None, :], np.abs(t))
+        peak_f, peak_m, edge = _grid_peaks(mag, f, t)
+        # a sharp resonance inside the grid can peak between grid points
+        inside = np.isfinite(rm) & (rf > f[0]) & (rf < f[-1])
+        rm_in = np.where(inside, rm, -np.inf)
+        if rm_in.size:
+            j = np.argmax(rm_in, axis=1)
+            best = rm_in[np.arange(net.n_designs), j]
+            better = np.isfinite(best) & ~(best <= peak_m)  # also replaces a NaN peak
+            peak_f = np.where(better, rf[np.arange(net.n_designs), j], peak_f)
+            peak_m = np.where(better, best, peak_m)
     out = []
     for i in range(net.n_designs):
         out.append(
