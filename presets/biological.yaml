@@ -17,12 +17,14 @@ core:
                        # (lamellae around a nerve fibre) is not modelled.
 
 # 30 layers (Table 1 gives 20-60). ASSUMED PROFILE: the paper gives ranges only, so the
-# spacing grows linearly outward from 1 um to 8 um and the lamella thickness from 0.1 um
-# to 0.4 um, across the Table 1 ranges.
+# spacing grows linearly outward from 1 um by 0.24 um a layer (30 layers: 1 -> 7.96 um)
+# and the lamella thickness from 0.1 um by 0.01 um a layer (0.1 -> 0.39 um), across the
+# Table 1 ranges. By step, not by end value: `--set layers.count=60` adds layers outward
+# (as a corpuscle grows), it does not squeeze 60 layers into the same span.
 layers:
   count: 30
-  gap_mm: {from: 0.001, to: 0.008}
-  wall_mm: {from: 0.0001, to: 0.0004}
+  gap_mm: {from: 0.001, step: 0.00024}
+  wall_mm: {from: 0.0001, step: 0.00001}
 
 ties: none                   # no printed spacers: a continuous interlamellar matrix instead
 matrix: {modulus_pa: 1.0}    # model.md section 7: E_M ~ 1 Pa
@@ -54,7 +56,7 @@ meta:
 # predicts this design and checks every line.
 expect:
   cavities: 30                      # one sealed cavity per layer
-  fluid_ml: [7.235e-05, 7.381e-05]  # computed 7.308e-05 mL (analytic: 73 nL), +-1%
-  corner_hz: [185.6, 226.8]         # computed 206.2 Hz, +-10%; inside 5 Hz-1 kHz, where the
+  fluid_ml: [7.173e-05, 7.317e-05]  # computed 7.245e-05 mL (analytic: 72 nL), +-1%
+  corner_hz: [184.8, 225.8]         # computed 205.3 Hz, +-10%; inside 5 Hz-1 kHz, where the
                                     # paper's biological pass band rises (Fig. 2a)
   rules: fail                       # micron walls and gaps break the Form 2 rules

@@ -10,7 +10,8 @@ numbers in its reason.
 
 Numbers under the defaults (for the record): 1-5 layers: -3 dB at 945, 1164, 1270,
 1336, 1383 Hz; 3-layer over mu = 1..18 Pa s: 1953 -> 419 Hz; over E = 1..22 MPa:
-291 -> 3398 Hz; biological (30 layers): 206 Hz.
+291 -> 3398 Hz; biological (30 layers): 205 Hz; biological 10 -> 60 layers (added
+outward): 97 -> 242 Hz.
 """
 
 from __future__ import annotations
@@ -26,15 +27,15 @@ from pcprint.physics.response import respond
 from pcprint.physics.sweep import respond_many
 
 
-def biological_design():
+def biological_design(n=30):
     """model.md section 7 / paper Table 1: 30 layers, E 1 kPa, mu 3 mPa s, walls
-    0.1 -> 0.4 um and gaps 1 -> 8 um growing linearly outward, core radius 15 um (solid,
-    assumed: lamella material), length 1 mm, E_M = 1 Pa, no ties."""
-    n = 30
+    0.1 um + 0.01 um a layer and gaps 1 um + 0.24 um a layer, growing linearly outward
+    (30 layers: 0.1 -> 0.39 um and 1 -> 7.96 um), core radius 15 um (solid, assumed:
+    lamella material), length 1 mm, E_M = 1 Pa, no ties. ``n`` adds layers outward."""
     d = make_design(
         n,
-        [float(x) for x in np.linspace(0.001, 0.008, n)],
-        [float(x) for x in np.linspace(0.0001, 0.0004, n)],
+        [0.001 + 0.00024 * i for i in range(n)],
+        [0.0001 + 0.00001 * i for i in range(n)],
         core_radius_mm=0.015,
         bore_diameter_mm=0.0,
         length_mm=1.0,
@@ -119,6 +120,25 @@ def test_more_layers_raise_the_corner(source):
     assert all(a < b for a, b in zip(corners, corners[1:])), corners
 
 
+@pytest.mark.parametrize("source", SOURCES)
+def test_more_layers_raise_the_corner_biological(source):
+    """The paper's trend on the biological design: layers added outward at the preset's
+    step (10 -> 60 layers: 97 -> 242 Hz). The old {from, to} profile re-spread the same
+    span over more, thinner layers, which *lowered* it (385 -> 131 Hz)."""
+    counts = (10, 20, 30, 40, 60)
+    if source == "python":
+        ds = [biological_design(n) for n in counts]
+    else:
+        from pcprint import api
+
+        ds = [api.load("biological", overrides=[f"layers.count={n}"]) for n in counts]
+        # the preset's layers are the same at every count: only new ones are added outside
+        assert ds[-1].layers[:10] == ds[0].layers
+    corners = [r.corner_hz for r in respond_many(ds)]
+    assert all(a < b for a, b in zip(corners, corners[1:])), corners
+    np.testing.assert_allclose([corners[0], corners[-1]], [96.51, 241.95], rtol=1e-3)
+
+
 # ---------------------------------------------------------------------------------------
 # removing ties / matrix
 # ---------------------------------------------------------------------------------------
@@ -172,7 +192,7 @@ def test_paper_claim_ties_no_significant_effect_in_5hz_1khz_printed():
 @pytest.mark.parametrize("source", SOURCES)
 def test_biological_pass_band_rises_within_5hz_to_1khz(source):
     r = respond(_bio(source))
-    assert 5.0 < r.corner_hz < 1000.0  # model: 206 Hz
+    assert 5.0 < r.corner_hz < 1000.0  # model: 205 Hz
     band = (r.freq_hz >= 5.0) & (r.freq_hz <= 1000.0)
     db = r.db[band]
     assert np.all(np.diff(db) > 0)  # rising across the whole band

@@ -74,7 +74,7 @@ def _descend(node: dict, part: str, path: str) -> dict:
 def test_units_are_in_the_names():
     for path, field in iter_fields():
         name = path.rsplit(".", 1)[-1]
-        if name in ("from", "to"):  # a profile's ends carry the unit of the profiled field
+        if name in ("from", "to", "step"):  # a profile's ends and step carry the unit of the profiled field
             name = path.rsplit(".", 2)[-2]
         if field.unit == "mm":
             assert name.endswith("_mm"), path

@@ -433,40 +433,53 @@ def suggest(key: str, names: Sequence[str], path: str) -> str:
 
 
 class Profile(Type):
-    """A number, or a linear profile ``{from: a, to: b}`` across the layers of a shorthand."""
+    """A number, or a linear profile across the layers of a shorthand: ``{from: a, to: b}``
+    (spread over ``count``: adding layers re-spreads the same span) or ``{from: a, step: s}``
+    (layer i gets ``a + s * i``: adding layers adds them outward at the same step)."""
 
     __slots__ = ("number", "unit")
     _defaults = {"unit": None}
 
-    def _block(self) -> Block:
-        return Block(
-            (
-                Field("from", self.number, "Value for layer 1 (innermost).", self.unit),
-                Field("to", self.number, "Value for the last layer (outermost).", self.unit),
-            )
+    def _fields(self):
+        return (
+            Field("from", self.number, "Value for layer 1 (innermost).", self.unit),
+            Field("to", self.number, "Value for the last layer (outermost); the layers between are spread evenly.", self.unit),
+            Field("step", FINITE, "Change from one layer to the next, outward (layer i, 0-based, gets from + step*i); adding layers keeps it.", self.unit),
         )
 
+    def _block(self, ends: str) -> Block:
+        f = self._fields()
+        return Block((f[0], f[1] if ends == "to" else f[2]))
+
     def children(self):
-        return self._block().fields
+        return self._fields()
 
     def expected(self, unit):
-        return f"{self.number.expected(unit)}, or a linear profile {{from: a, to: b}}"
+        return f"{self.number.expected(unit)}, or a linear profile {{from: a, to: b}} or {{from: a, step: s}}"
 
     def check(self, v, path, ctx, unit):
         if isinstance(v, dict):
-            return self._block().check(v, path, ctx, unit)
+            ends = "step" if "step" in v and "to" not in v else "to"
+            if "step" in v and "to" in v:
+                raise ctx.fail(join(path, "step"), "a profile has either 'to' or 'step', not both",
+                               "{from: a, to: b} or {from: a, step: s}", key=True)
+            return self._block(ends).check(v, path, ctx, unit)
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise ctx.fail(path, got(v), self.expected(unit))
         return self.number.check(v, path, ctx, unit)
 
     def schema(self, unit):
-        return {"oneOf": [self.number.schema(unit), self._block().schema(unit)]}
+        return {"oneOf": [self.number.schema(unit), self._block("to").schema(unit), self._block("step").schema(unit)]}
 
 
 def profile_value(prof: Any, i: int, n: int) -> Any:
-    """Layer ``i`` (0-based) of ``n``: a plain value, or a linear profile ``{from, to}``."""
+    """Layer ``i`` (0-based) of ``n``: a plain value, or a linear profile ``{from, to}``
+    (spread over the n layers) or ``{from, step}`` (``from + step * i``)."""
     if isinstance(prof, dict):
-        a, b = prof["from"], prof["to"]
+        a = prof["from"]
+        if "step" in prof:
+            return a + prof["step"] * i
+        b = prof["to"]
         return a if n == 1 else a + (b - a) * i / (n - 1)
     return prof
 
@@ -503,6 +516,9 @@ class Layers(Type):
                 item = {}
                 for name in ("gap_mm", "wall_mm"):
                     item[name] = profile_value(s[name], i, n)
+                    if not item[name] > 0:  # a negative step can run out of room
+                        raise ctx.fail(join(path, name), f"layer {i + 1} of {n} gets {fmt(item[name])}",
+                                       f"every layer's {name} > 0: a smaller |step| or fewer layers")
                 out.append(item)
             return out
         raise ctx.fail(path, got(v), self.expected(unit))
@@ -565,8 +581,8 @@ _LAYER_FIELDS = (
 _LAYER_SHORTHAND = Block(
     (
         Field("count", Integer(ge=1, le=MAX_LAYERS), "Number of identical or graded layers."),
-        Field("gap_mm", Profile(POS, "mm"), "Fluid gap width: one value for every layer, or {from, to} graded linearly from layer 1 to the last.", "mm"),
-        Field("wall_mm", Profile(POS, "mm"), "Lamella thickness: one value for every layer, or {from, to} graded linearly from layer 1 to the last.", "mm"),
+        Field("gap_mm", Profile(POS, "mm"), "Fluid gap width: one value for every layer, {from, to} graded linearly from layer 1 to the last, or {from, step} growing by step per layer outward.", "mm"),
+        Field("wall_mm", Profile(POS, "mm"), "Lamella thickness: one value for every layer, {from, to} graded linearly from layer 1 to the last, or {from, step} growing by step per layer outward.", "mm"),
     )
 )
 

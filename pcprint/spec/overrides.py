@@ -101,7 +101,9 @@ def _expand_shorthand(node: dict) -> list | None:
         return isinstance(v, (int, float)) and not isinstance(v, bool)
 
     def profile(v: Any) -> bool:
-        return number(v) or (isinstance(v, dict) and set(v) == {"from", "to"} and all(map(number, v.values())))
+        return number(v) or (
+            isinstance(v, dict) and set(v) in ({"from", "to"}, {"from", "step"}) and all(map(number, v.values()))
+        )
 
     n = node.get("count")
     if set(node) != {"count", "gap_mm", "wall_mm"} or not (isinstance(n, int) and not isinstance(n, bool)):
