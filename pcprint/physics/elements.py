@@ -13,9 +13,12 @@ design in a batch may use its own options.
 
 Choices model.md leaves open, and where this module goes beyond it:
 
-* ``area: common`` uses one area for every element, the outer lamella's 2 pi R_N L
-  (any common choice gives the same T); the core's A_c becomes it too, and the
-  tie-derived K_M keeps its stiffness per area (K_M / A of its own layer).
+* ``area: common`` uses one area for every element, the outer lamella's 2 pi R_N L;
+  the core's A_c becomes it too, for its stiffness *and* its mass (M_c is scaled by
+  A_common / (2 pi b L), and B_sc follows from both), so the core's own resonance
+  sqrt(K_pc/M_c) does not move with the layer count; the tie-derived K_M keeps its
+  stiffness per area (K_M / A of its own layer). Every K, B and M is then proportional
+  to the one area, so any common choice gives the same T (a common factor cancels).
 * ``radius: gap_mid`` moves B, K_M and the fluid inertance M_f (the fluid elements) to
   the gap mid-radius; K_L and M stay on the lamella mid-surface.
 * ``formulas: paper`` changes only K_L (R for R^2) and B (H for H^3); the paper gives no
@@ -317,7 +320,10 @@ def _describe(d: Design, tube: bool, km_how: str, length_m: float) -> dict[str, 
         "K_pc": "override"
         if cm.parallel_stiffness_n_per_m is not None
         else f"derived: {shape} (exact plane-strain Michell solution, k_c = p/u_r) + axial membrane term, times A_c",
-        "M_c": "override" if cm.mass_kg is not None else f"derived: {shape}, rho pi (b^2 - a^2) L",
+        "M_c": "override"
+        if cm.mass_kg is not None
+        else f"derived: {shape}, rho pi (b^2 - a^2) L"
+        + (" times A_c / (2 pi b L) (area: common)" if d.model.area == "common" else ""),
         "B_sc": "override"
         if cm.damping_n_s_per_m is not None
         else f"derived: 2 zeta sqrt(K_pc M_c), zeta = {cm.damping_ratio:g}",
@@ -404,7 +410,7 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
     R_gmid = v["r_gap_inner"] + 0.5 * H
     R_fl = np.where(gap_radius, R_gmid, R_lam)  # radius for B, K_M (and M_f)
     # Area: per layer 2 pi R L; "common": one area for every element - the outer
-    # lamella's (any common choice gives the same T, model.md section 3).
+    # lamella's (the core's mass too, so any common choice gives the same T).
     A_common = 2.0 * math.pi * R_lam[:, -1] * L  # (D,)
     A_lam = np.where(common_area[:, None], A_common[:, None], 2.0 * math.pi * R_lam * Lc)
     A_fl_own = 2.0 * math.pi * R_fl * Lc
@@ -478,8 +484,10 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
     R_m = 0.5 * (a + b)
     k_axial = Ec * (b - a) / (R_m**2 * _f_factor(L, R_m) ** 2)
     k_c = k_plane + k_axial
-    A_c = np.where(common_area, A_common, 2.0 * math.pi * b * L)
-    M_c_derived = v["rho"] * math.pi * (b**2 - a**2) * L
+    A_c_own = 2.0 * math.pi * b * L
+    A_c = np.where(common_area, A_common, A_c_own)
+    # the core's mass on the same area as its stiffness (per unit area: rho (b^2 - a^2) / (2 b))
+    M_c_derived = v["rho"] * math.pi * (b**2 - a**2) * L * (A_c / A_c_own)
     K_pc_derived = k_c * A_c
 
     has_kpc, has_mc, has_bsc, has_ksc = flags[:, 8], flags[:, 9], flags[:, 10], flags[:, 11]
