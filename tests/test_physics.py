@@ -74,6 +74,7 @@ def designs(draw, min_layers=1, max_layers=5, ties=None, options=True):
                 fluid_inertance=draw(st.booleans()),
                 lamella_bending=draw(st.booleans()),
                 mechanical_length=draw(st.sampled_from(["part", "cavity_span"])),
+                squeeze_film=draw(st.sampled_from(["open-ends", "sealed-ends"])),
                 load_angle_deg=draw(st.floats(0, 90, **pos)),
                 core=core_model,
             ),

@@ -56,6 +56,7 @@ _RADIUS = ("lamella_mid", "gap_mid")
 _AREA = ("per_layer", "common")
 _MASS = ("series", "node", "none")
 _LENGTH = ("part", "cavity_span")
+_SQUEEZE = ("open-ends", "sealed-ends")
 
 
 # --------------------------------------------------------------------------------------
@@ -122,6 +123,52 @@ def tube_core_stiffness_pa_per_m(outer_radius_m, bore_radius_m, modulus_pa, pois
     g = np.asarray(modulus_pa) / (2.0 * (1.0 + np.asarray(poisson_ratio)))
     u_hat = tube_stiffness_factor(np.asarray(bore_radius_m) / b, poisson_ratio)
     return 2.0 * g / (b * u_hat)
+
+
+def sealed_ends_factor(radius_m, length_m, z0_m, z1_m, n_quad: int = 48) -> np.ndarray:
+    """B with the cavity's ends sealed over model.md's open-ends B, per gap (broadcasts).
+
+    The gap's Reynolds equation, unwrapped (x = R theta) with a uniform film H, under the
+    wall velocity of the mode ``w' cos 2theta sin(pi z / L)``::
+
+        (H^3 / 12 mu) (p_xx + p_zz) = w' cos 2theta sin(pi z / L)
+
+    is separable: ``p = -(12 mu w' / H^3) cos 2theta q(z)`` with ``q'' - k^2 q = -sin(m z)``
+    (k = 2/R, m = pi/L). model.md's B takes q = sin(m z)/(k^2 + m^2), which vanishes at
+    z = 0 and L (fluid free to leave: *open ends*). The printed cavity spans z0..z1 and
+    is sealed there: q'(z0) = q'(z1) = 0. Exactly::
+
+        q = sin(m z)/(k^2 + m^2) + P e^{-k (z - z0)} + Q e^{-k (z1 - z)}
+
+    (decaying exponentials, no overflow for any k (z1 - z0)), with P and Q from the two
+    no-flux conditions. The lumped B is the Galerkin projection of the pressure on the
+    mode (the power it dissipates), so the factor is
+    ``int_{z0}^{z1} q sin(m z) dz / int_0^L sin^2(m z)/(k^2 + m^2) dz``, evaluated by
+    Gauss-Legendre quadrature (``n_quad`` points: smooth integrands, exact to ~1e-12
+    for the printed and biological sizes)."""
+    R, L, z0, z1 = np.broadcast_arrays(*(np.asarray(x, float) for x in (radius_m, length_m, z0_m, z1_m)))
+    k = 2.0 / R
+    m = math.pi / L
+    s2 = k * k + m * m
+    lc = z1 - z0
+    e = np.exp(-k * lc)
+    # q'(z) = m cos(m z)/s2 - k P e^{-k(z-z0)} + k Q e^{-k(z1-z)} = 0 at z0 and z1
+    g0 = m * np.cos(m * z0) / s2
+    g1 = m * np.cos(m * z1) / s2
+    # -k P + k Q e = -g0 ;  -k P e + k Q = -g1
+    kp = (g0 - e * g1) / (1.0 - e * e)
+    kq = (e * g0 - g1) / (1.0 - e * e)
+    P, Q = kp / k, kq / k
+    x, w = np.polynomial.legendre.leggauss(n_quad)
+    zq = z0[..., None] + (0.5 * (x + 1.0)) * lc[..., None]
+    wq = 0.5 * w * lc[..., None]
+    sq = np.sin(m[..., None] * zq)
+    q = sq / s2[..., None] + P[..., None] * np.exp(-k[..., None] * (zq - z0[..., None])) + Q[..., None] * np.exp(
+        -k[..., None] * (z1[..., None] - zq)
+    )
+    sealed = np.sum(wq * q * sq, axis=-1)
+    open_ = 0.5 * L / s2
+    return sealed / open_
 
 
 def _f_factor(length_m, radius_m):
@@ -244,6 +291,7 @@ def _check_options(d: Design) -> None:
         ("model.area", m.area, _AREA),
         ("model.lamella_mass", m.lamella_mass, _MASS),
         ("model.mechanical_length", m.mechanical_length, _LENGTH),
+        ("model.squeeze_film", m.squeeze_film, _SQUEEZE),
     ):
         if value not in allowed:
             raise d.spec_error(path, f"unknown value {value!r}", "one of " + ", ".join(allowed))
@@ -342,6 +390,7 @@ def _describe(d: Design, tube: bool, km_how: str, length_m: float) -> dict[str, 
             "lamella_bending": bool(m.lamella_bending),
             "mechanical_length": m.mechanical_length,
             "mechanical_length_m": length_m,
+            "squeeze_film": m.squeeze_film,
             "load_angle_deg": float(m.load_angle_deg),
             "core": {
                 "damping_ratio": cm.damping_ratio,
@@ -391,7 +440,7 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
             ) + tuple(
                 np.nan if x is None else float(x)
                 for x in (c.parallel_stiffness_n_per_m, c.mass_kg, c.damping_n_s_per_m, c.series_stiffness_n_per_m)
-            ) + (float(c.damping_ratio),)
+            ) + (float(c.damping_ratio), m.squeeze_film == "sealed-ends")
         return r
 
     opts = np.array([opt_row(d.model) for d in designs], float)
@@ -401,6 +450,7 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
     mass_series, mass_node = flags[:, 3, None], flags[:, 4, None]
     inertance, bending = flags[:, 5, None], flags[:, 6, None]
     use_span = flags[:, 7]
+    sealed = opts[:, 17] > 0.5
 
     L = np.where(use_span, v["span"], v["length"])  # (D,)
     Lc = L[:, None]
@@ -434,6 +484,11 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
         12.0 * mu * Lc**2 * A_fl / (math.pi**2 * H * F_fl),
         12.0 * mu * Lc**2 * A_fl / (math.pi**2 * H**3 * F_fl),
     )
+    # sealed ends: the Reynolds equation with no flux through the caps (a factor on B)
+    z0 = np.where(use_span, 0.0, v["end_cap"])
+    z1 = z0 + v["span"]
+    seal = np.where(sealed[:, None], sealed_ends_factor(R_fl, Lc, z0[:, None], z1[:, None]), 1.0)
+    B = B * seal
     M_lam = v["rho"][:, None] * T * A_lam
     M_f = np.where(inertance, 1.2 * v["rho_f"][:, None] * A_fl * Lc**2 / (math.pi**2 * H * F_fl), 0.0)
     Ms = np.where(mass_series, M_lam, 0.0) + M_f
@@ -518,6 +573,7 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
         "K_L": K_L,
         "K_bending": K_bend,
         "B": B,
+        "B_sealed_over_open": seal,
         "K_M": K_M,
         "M": M_lam,
         "M_f": M_f,

@@ -614,6 +614,7 @@ _MODEL = Block(
         Field("fluid_inertance", Boolean(), "Add the fluid inertance M_f to the series branch.", None, _default(ModelOptions, "fluid_inertance")),
         Field("lamella_bending", Boolean(), "Add the Morley bending term to K_L.", None, _default(ModelOptions, "lamella_bending")),
         Field("mechanical_length", Enum(("part", "cavity_span")), "Mechanical length L: the part length, or the cavity span (length minus both end caps).", None, _default(ModelOptions, "mechanical_length")),
+        Field("squeeze_film", Enum(("open-ends", "sealed-ends")), "Squeeze-film resistance B: model.md's closed form, whose pressure sin(pi z/L) vanishes at the ends (fluid free to leave), or the Reynolds equation solved with no flow through the end caps that seal every printed cavity.", None, _default(ModelOptions, "squeeze_film")),
         Field("load_angle_deg", FINITE, "Direction alpha of the squeeze, for the tie stiffness sum.", "deg", _default(ModelOptions, "load_angle_deg")),
         Field("core", _CORE_MODEL, "How the core's lumped terms are obtained; any explicit value overrides the derived one.", None, FILL),
     )
