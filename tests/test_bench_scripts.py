@@ -21,8 +21,11 @@ BENCH = Path(__file__).resolve().parent.parent / "bench"
                            "--sweep-values", "3"], "ratio loop/batch"),
     ("bench_spec.py", [], "ratio"),
     ("bench_presets.py", ["--repeat", "1"], "build every printable preset"),
+    ("bench_continuum.py", ["--refine", "0"], "convergence"),
 ])
 def test_bench_script_runs(script, args, expect, tmp_path):
+    if script == "bench_continuum.py":
+        pytest.importorskip("skfem")
     res = subprocess.run([sys.executable, str(BENCH / script), *args], cwd=tmp_path, capture_output=True,
                          text=True, timeout=300)
     assert res.returncode == 0, res.stderr

@@ -1,0 +1,47 @@
+"""``pcprint validate SPEC``: the lumped elements against finite-element solutions."""
+
+from __future__ import annotations
+
+import click
+
+from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, spec_options
+
+
+def _lines(rep: dict) -> list[str]:
+    c = rep["core"]
+    rows = [
+        f"{rep['name']}: continuum check (refine {rep['refine']}; squeeze_film: {rep['model']['squeeze_film']})",
+        f"core k_c [Pa/m]  Michell {c['k_c_michell_pa_per_m']:.6g}  FE {c['k_c_fe_pa_per_m']:.6g}  "
+        f"FE/Michell {c['fe_over_michell']:.5f}  (+ axial membrane {c['k_c_axial_pa_per_m']:.4g}, lumped only)",
+        f"{'layer':>5} {'B lumped':>11} {'B open':>11} {'B sealed':>11} {'B FE':>11} {'FE/lumped':>9} {'FE/sealed':>9}",
+    ]
+    for la in rep["layers"]:
+        rows.append(
+            f"{la['layer']:>5} {la['B_lumped']:>11.5g} {la['B_open_ends']:>11.5g} {la['B_sealed_ends']:>11.5g} "
+            f"{la['B_fe']:>11.5g} {la['fe_over_lumped']:>9.4f} {la['fe_over_sealed_ends']:>9.5f}"
+        )
+    rows += [f"not checked: {x}" for x in rep["not_checked"]]
+    return rows
+
+
+@click.command("validate", epilog=EXIT_CODES_HELP)
+@click.argument("spec_ref", metavar="SPEC")
+@click.option("--refine", type=click.IntRange(0, 4), default=1, show_default=True,
+              help="Mesh refinement: each step halves the element size.")
+@click.option("--json", "json_out", is_flag=True, help="Print the comparison as JSON on stdout.")
+@spec_options
+@guard
+def command(spec_ref, refine, json_out, overrides, preset_dirs) -> None:
+    """Check SPEC's lumped elements against the continuum: the core's stiffness against the
+    exact Michell solution and each gap's squeeze-film resistance B against the open- and
+    sealed-ends closed forms, by finite elements (scikit-fem: pip install "pcprint[fe]").
+    Per layer: the lumped value, the continuum value and their ratio. The table goes to
+    stderr; --json prints the numbers on stdout."""
+    from pcprint.continuum import validate
+    from pcprint.io.jsonio import dumps
+
+    rep = validate(load_design(spec_ref, overrides, preset_dirs), refine=refine)
+    for line in _lines(rep):
+        info(line)
+    if json_out:
+        click.echo(dumps(rep), nl=False)

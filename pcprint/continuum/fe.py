@@ -1,0 +1,169 @@
+"""Finite-element solutions of the continuum problems behind the lumped elements.
+
+Each function returns a dimensionless or per-area quantity directly comparable to its
+lumped closed form, and takes ``refine`` (0, 1, 2, ...: the mesh is halved each step)
+so a convergence table can be made (``bench/bench_continuum.py``).
+
+* :func:`core_stiffness` - the core (model.md section 4): a plane-strain annulus (or
+  disk) loaded by ``sigma_rr = -p cos 2theta`` on r = b, bore traction-free, quadratic
+  (P2) triangles on a polar mesh; returns k_c = p / u (the inward amplitude of u_r at
+  r = b). Its exact answer is the Michell solution
+  (:func:`pcprint.physics.elements.tube_core_stiffness_pa_per_m`).
+* :func:`squeeze_film_factor` - the gap's Reynolds equation on the unwrapped gap
+  (quarter period in theta by symmetry, no flux through the sealed ends), P2 on a
+  rectangle; returns B over model.md's open-ends B, to compare with the closed form
+  :func:`pcprint.physics.elements.sealed_ends_factor`. The ties are not holes yet.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pcprint.errors import PcprintError
+
+
+class MissingExtra(PcprintError):
+    """An optional dependency is not installed: exit 3, with the install line."""
+
+    def __init__(self, exc: ImportError):
+        super().__init__(f"the continuum check needs scikit-fem: pip install \"pcprint[fe]\" ({exc})")
+
+
+def _skfem():
+    try:
+        import skfem
+    except ImportError as exc:
+        raise MissingExtra(exc) from None
+    import logging
+
+    logging.getLogger("skfem").setLevel(logging.ERROR)  # its info lines are not ours to print
+    return skfem
+
+
+def polar_mesh(outer_m: float, inner_m: float, n_theta: int, n_r: int):
+    """Triangles on the annulus inner < r < outer (a disk when inner = 0): n_theta points
+    round (periodic), n_r rings; geometric rings towards a small bore."""
+    skfem = _skfem()
+    th = 2 * math.pi * np.arange(n_theta) / n_theta
+    if inner_m > 0:
+        ratio = inner_m / outer_m
+        if ratio < 0.2:  # grade towards the bore: rings in geometric progression
+            r = inner_m * (outer_m / inner_m) ** np.linspace(0, 1, n_r + 1)
+        else:
+            r = np.linspace(inner_m, outer_m, n_r + 1)
+        pts = [(ri * np.cos(th), ri * np.sin(th)) for ri in r]
+        p = np.hstack([np.vstack(x) for x in pts])
+        tris = []
+        for i in range(n_r):
+            for j in range(n_theta):
+                a = i * n_theta + j
+                b = i * n_theta + (j + 1) % n_theta
+                c = (i + 1) * n_theta + j
+                d = (i + 1) * n_theta + (j + 1) % n_theta
+                tris += [(a, b, d), (a, d, c)]
+        return skfem.MeshTri(p, np.array(tris).T)
+    # disk: a centre node, then rings; the first ring's triangles are a fan
+    r = np.linspace(0, outer_m, n_r + 1)[1:]
+    p = [np.zeros((2, 1))] + [np.vstack((ri * np.cos(th), ri * np.sin(th))) for ri in r]
+    p = np.hstack(p)
+    tris = [(0, 1 + j, 1 + (j + 1) % n_theta) for j in range(n_theta)]
+    for i in range(n_r - 1):
+        for j in range(n_theta):
+            a = 1 + i * n_theta + j
+            b = 1 + i * n_theta + (j + 1) % n_theta
+            c = 1 + (i + 1) * n_theta + j
+            d = 1 + (i + 1) * n_theta + (j + 1) % n_theta
+            tris += [(a, b, d), (a, d, c)]
+    return skfem.MeshTri(p, np.array(tris).T)
+
+
+def core_stiffness(outer_m: float, bore_m: float, modulus_pa: float, poisson_ratio: float, refine: int = 1):
+    """k_c = p / u (Pa/m) of the plane-strain tube by P2 finite elements, and the mesh size.
+
+    Rigid-body modes are removed with constraints the exact (symmetric) solution already
+    satisfies: u_y = 0 at (b, 0) and (-b, 0), u_x = 0 at (0, b)."""
+    skfem = _skfem()
+    from skfem.helpers import dot
+    from skfem.models.elasticity import lame_parameters, linear_elasticity
+
+    n_theta = 32 * 2**refine
+    wall = (outer_m - bore_m) / outer_m
+    n_r = max(2, int(round(n_theta * wall / (2 * math.pi) * 2)))
+    if bore_m > 0 and bore_m / outer_m < 0.2:
+        n_r = max(n_r, int(round(n_theta / 4)))
+    mesh = polar_mesh(outer_m, bore_m, n_theta, n_r)
+    e = skfem.ElementVector(skfem.ElementTriP2())
+    basis = skfem.Basis(mesh, e)
+    lam, mu = lame_parameters(modulus_pa, poisson_ratio)  # plane strain
+    K = skfem.asm(linear_elasticity(lam, mu), basis)
+    chord = math.cos(math.pi / n_theta)  # facet midpoints of the polygonal boundary
+    outer = mesh.facets_satisfying(lambda x: np.hypot(x[0], x[1]) > outer_m * chord * (1 - 1e-9), boundaries_only=True)
+    fb = skfem.FacetBasis(mesh, e, facets=outer)
+
+    @skfem.LinearForm
+    def load(v, w):
+        x, y = w.x
+        r = np.sqrt(x * x + y * y)
+        c2 = (x * x - y * y) / (r * r)  # cos 2 theta
+        return -c2 * (v[0] * x / r + v[1] * y / r)  # traction sigma_rr = -p cos 2theta, p = 1
+
+    f = skfem.asm(load, fb)
+    dofs = basis.nodal_dofs
+    node = lambda x, y: int(np.argmin((mesh.p[0] - x) ** 2 + (mesh.p[1] - y) ** 2))  # noqa: E731
+    fixed = np.array([dofs[1, node(outer_m, 0)], dofs[1, node(-outer_m, 0)], dofs[0, node(0, outer_m)]])
+    u = skfem.solve(*skfem.condense(K, f, D=fixed))
+
+    @skfem.Functional
+    def radial_cos2(w):
+        x, y = w.x
+        r = np.sqrt(x * x + y * y)
+        c2 = (x * x - y * y) / (r * r)
+        return (w["u"][0] * x / r + w["u"][1] * y / r) * c2
+
+    amp = skfem.asm(radial_cos2, fb, u=fb.interpolate(u)) / (math.pi * outer_m)  # (1/pi) int u_r cos2th dth
+    return -1.0 / amp, {"n_theta": n_theta, "n_r": n_r, "elements": int(mesh.t.shape[1]), "dofs": int(basis.N)}
+
+
+def squeeze_film_factor(radius_m: float, length_m: float, z0_m: float, z1_m: float, refine: int = 1):
+    """Sealed-ends B over open-ends B by P2 finite elements on the unwrapped gap.
+
+    Quarter period x = R theta in [0, pi R / 2] (the mode's cos 2theta is symmetric about
+    theta = 0 and pi/2, so dp/dx = 0 there), z in [z0, z1] with no flux through the caps:
+    an all-Neumann Poisson problem ``lap q = -cos(2x/R) sin(pi z/L)`` (solvable: the
+    source has zero mean), its constant fixed at one node (the projection on the mode is
+    blind to it). B is the projection of the pressure on the mode, over the open-ends
+    value ``(pi R/2)(L/2)/(2 (k^2 + m^2))``."""
+    skfem = _skfem()
+    from skfem.helpers import dot, grad
+
+    wx = 0.5 * math.pi * radius_m
+    lz = z1_m - z0_m
+    n = 8 * 2**refine
+    nx = max(4 * 2**refine, int(round(n * wx / max(wx, lz))))  # a quarter period of cos 2theta: >= 4 elements
+    k, m = 2.0 / radius_m, math.pi / length_m
+    # resolve the end boundary layers (width 1/k, where the sealed caps turn the flow)
+    nz = max(2, int(round(n * lz / max(wx, lz))), int(math.ceil(2**refine * k * lz)))
+    mesh = skfem.MeshTri.init_tensor(np.linspace(0, wx, nx + 1), np.linspace(z0_m, z1_m, nz + 1))
+    basis = skfem.Basis(mesh, skfem.ElementTriP2())
+
+    @skfem.BilinearForm
+    def lap(u, v, w):
+        return dot(grad(u), grad(v))
+
+    @skfem.LinearForm
+    def src(v, w):
+        return np.cos(k * w.x[0]) * np.sin(m * w.x[1]) * v
+
+    A = skfem.asm(lap, basis)
+    b = skfem.asm(src, basis)
+    q = skfem.solve(*skfem.condense(A, b, D=np.array([0])))
+
+    @skfem.Functional
+    def proj(w):
+        return w["q"] * np.cos(k * w.x[0]) * np.sin(m * w.x[1])
+
+    sealed = skfem.asm(proj, basis, q=basis.interpolate(q))
+    open_ = wx * 0.5 * (0.5 * length_m) / (k * k + m * m)  # int cos^2 = wx/2, int_0^L sin^2 = L/2
+    return sealed / open_, {"nx": nx, "nz": nz, "elements": int(mesh.t.shape[1]), "dofs": int(basis.N)}

@@ -1,0 +1,66 @@
+"""The continuum check (issue 10, section 4): the FE against exact solutions, and
+``pcprint validate``. Needs the ``fe`` extra (scikit-fem); skipped without it."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+skfem = pytest.importorskip("skfem")
+
+from pcprint import api  # noqa: E402
+from pcprint.continuum import fe, validate  # noqa: E402
+from pcprint.physics.elements import sealed_ends_factor, tube_core_stiffness_pa_per_m  # noqa: E402
+
+
+@pytest.mark.parametrize("b, a", [(4e-3, 1.5e-3), (15e-6, 0.0), (4e-3, 3.6e-3)])
+def test_core_fe_agrees_with_michell_to_mesh_accuracy(b, a):
+    """The FE's own test: the plane-strain tube (printed), the solid core (biological)
+    and a thin tube, against the exact Michell solution; the error falls as h^2."""
+    exact = tube_core_stiffness_pa_per_m(b, a, 5.5e6, 0.45)
+    e0 = fe.core_stiffness(b, a, 5.5e6, 0.45, refine=0)[0] / exact - 1
+    e1 = fe.core_stiffness(b, a, 5.5e6, 0.45, refine=1)[0] / exact - 1
+    assert abs(e1) < (4e-3 if a / b > 0.8 else 2e-3)  # the thin tube bends: a harder problem
+    assert abs(e1) < abs(e0) / 3  # second order: ~4x per halving
+
+
+@pytest.mark.parametrize("R", [2e-3, 6.5e-3, 18.5e-3, 60e-3])
+def test_squeeze_film_fe_agrees_with_the_sealed_ends_closed_form(R):
+    exact = sealed_ends_factor(R, 20e-3, 1e-3, 19e-3)
+    assert fe.squeeze_film_factor(R, 20e-3, 1e-3, 19e-3, refine=1)[0] == pytest.approx(exact, rel=2e-4)
+
+
+def test_validate_reports_every_layer_and_the_core():
+    rep = validate(api.load("2layer"), refine=0)
+    assert [la["layer"] for la in rep["layers"]] == [1, 2]
+    for la in rep["layers"]:
+        assert la["B_lumped"] == pytest.approx(la["B_open_ends"], rel=1e-12)  # default: open-ends
+        assert la["fe_over_sealed_ends"] == pytest.approx(1.0, abs=1e-3)
+        assert la["fe_over_lumped"] > 1.1  # the sealed film resists more
+        assert la["K_L_fe"] is None  # not computed yet, and said so
+    assert rep["core"]["fe_over_michell"] == pytest.approx(1.0, abs=1e-2)
+    assert any(x.startswith("K_L") for x in rep["not_checked"])
+
+
+def test_validate_cli_json():
+    from click.testing import CliRunner
+
+    from pcprint.cli import main
+
+    res = CliRunner().invoke(main, ["validate", "minimal", "--refine", "0", "--json",
+                                    "--set", "model.squeeze_film=sealed-ends"])
+    assert res.exit_code == 0, res.output
+    rep = json.loads(res.stdout)
+    assert rep["model"]["squeeze_film"] == "sealed-ends"
+    assert rep["layers"][0]["fe_over_lumped"] == pytest.approx(1.0, abs=1e-3)
+
+
+def test_the_model_never_imports_skfem():
+    import subprocess
+    import sys
+
+    code = ("import sys; from pcprint import api; api.respond(api.load('3layer')); "
+            "import pcprint.cli; print('skfem' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
