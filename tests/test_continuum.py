@@ -38,9 +38,12 @@ def test_validate_reports_every_layer_and_the_core():
         assert la["B_lumped"] == pytest.approx(la["B_open_ends"], rel=1e-12)  # default: open-ends
         assert la["fe_over_sealed_ends"] == pytest.approx(1.0, abs=1e-3)
         assert la["fe_over_lumped"] > 1.1  # the sealed film resists more
-        assert la["K_L_fe"] is None  # not computed yet, and said so
+        # the thick printed lamellae (T/R 0.1-0.15) are stiffer than the membrane form
+        assert la["K_L_fe_clamped_over_lumped"] > 1.5
+        assert la["K_L_fe_simply_supported_over_membrane_morley"] > 1.0
     assert rep["core"]["fe_over_michell"] == pytest.approx(1.0, abs=1e-2)
-    assert any(x.startswith("K_L") for x in rep["not_checked"])
+    assert 1.0 < rep["core"]["fe_3d_over_lumped"] < 1.2
+    assert any("ties" in x for x in rep["not_checked"])
 
 
 def test_validate_cli_json():
@@ -64,3 +67,28 @@ def test_the_model_never_imports_skfem():
             "import pcprint.cli; print('skfem' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_thin_lamella_fe_tends_to_donnell():
+    """The n = 2 elasticity FE, simply supported like Donnell's mode, on a thin wall
+    (T/R = 0.01): Donnell's membrane plus bending, E T / (R^2 F^2) + D (lambda^2 + 4)^2 / R^4."""
+    import math
+
+    E, nu, R, T, L = 5.5e6, 0.45, 20e-3, 0.2e-3, 20e-3
+    lam, F = math.pi * R / L, 1 + 4 * L * L / (math.pi**2 * R * R)
+    donnell = E * T / (R * R * F * F) + E * T**3 / (12 * (1 - nu * nu)) * (lam * lam + 4) ** 2 / R**4
+    k, _ = fe.lamella_stiffness(R - T / 2, R + T / 2, L, 0.0, L, E, nu, "simply-supported", refine=1)
+    assert k == pytest.approx(donnell, rel=1e-2)
+
+
+def test_long_tube_fe_tends_to_michell():
+    """The same FE on the printed core made long (L = 80 b): the plane-strain Michell
+    value plus the axial membrane term, converging with the mesh."""
+    import math
+
+    E, nu, b, a, L = 5.5e6, 0.45, 4e-3, 1.5e-3, 320e-3
+    rm = 0.5 * (a + b)
+    exact = tube_core_stiffness_pa_per_m(b, a, E, nu) + E * (b - a) / (rm**2 * (1 + 4 * L * L / (math.pi**2 * rm**2)) ** 2)
+    e = [fe.lamella_stiffness(a, b, L, 0.0, L, E, nu, "simply-supported", r, measure="outer")[0] / exact - 1
+         for r in (0, 1)]
+    assert abs(e[1]) < 1e-2 and abs(e[1]) < abs(e[0])

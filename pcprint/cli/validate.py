@@ -13,12 +13,19 @@ def _lines(rep: dict) -> list[str]:
         f"{rep['name']}: continuum check (refine {rep['refine']}; squeeze_film: {rep['model']['squeeze_film']})",
         f"core k_c [Pa/m]  Michell {c['k_c_michell_pa_per_m']:.6g}  FE {c['k_c_fe_pa_per_m']:.6g}  "
         f"FE/Michell {c['fe_over_michell']:.5f}  (+ axial membrane {c['k_c_axial_pa_per_m']:.4g}, lumped only)",
-        f"{'layer':>5} {'B lumped':>11} {'B open':>11} {'B sealed':>11} {'B FE':>11} {'FE/lumped':>9} {'FE/sealed':>9}",
     ]
+    if c["k_c_3d_fe_clamped_pa_per_m"] is not None:
+        rows.append(f"core k_c 3D FE, clamped to the caps {c['k_c_3d_fe_clamped_pa_per_m']:.6g}  "
+                    f"FE/lumped {c['fe_3d_over_lumped']:.4f}")
+    rows.append(f"{'layer':>5} {'B lumped':>11} {'B open':>11} {'B sealed':>11} {'B FE':>11} {'FE/lumped':>9} "
+                f"{'FE/sealed':>9} {'T/R':>6} {'K_L/A memb.':>11} {'FE clamped':>11} {'FE/lumped':>9} {'FE ss/m+M':>9}")
     for la in rep["layers"]:
         rows.append(
             f"{la['layer']:>5} {la['B_lumped']:>11.5g} {la['B_open_ends']:>11.5g} {la['B_sealed_ends']:>11.5g} "
-            f"{la['B_fe']:>11.5g} {la['fe_over_lumped']:>9.4f} {la['fe_over_sealed_ends']:>9.5f}"
+            f"{la['B_fe']:>11.5g} {la['fe_over_lumped']:>9.4f} {la['fe_over_sealed_ends']:>9.5f} "
+            f"{la['T_over_R']:>6.3f} {la['K_L_per_area_membrane_pa_per_m']:>11.5g} "
+            f"{la['K_L_per_area_fe_clamped_pa_per_m']:>11.5g} {la['K_L_fe_clamped_over_lumped']:>9.3f} "
+            f"{la['K_L_fe_simply_supported_over_membrane_morley']:>9.3f}"
         )
     rows += [f"not checked: {x}" for x in rep["not_checked"]]
     return rows
@@ -32,9 +39,11 @@ def _lines(rep: dict) -> list[str]:
 @spec_options
 @guard
 def command(spec_ref, refine, json_out, overrides, preset_dirs) -> None:
-    """Check SPEC's lumped elements against the continuum: the core's stiffness against the
-    exact Michell solution and each gap's squeeze-film resistance B against the open- and
-    sealed-ends closed forms, by finite elements (scikit-fem: pip install "pcprint[fe]").
+    """Check SPEC's lumped elements against the continuum by finite elements (scikit-fem:
+    pip install "pcprint[fe]"): the core's stiffness against the exact Michell solution and
+    as a 3D tube clamped to the caps; each gap's squeeze-film resistance B against the
+    open- and sealed-ends closed forms; each lamella's K_L (3D elasticity, clamped to the
+    caps, and simply supported) against the membrane form and the Morley bending term.
     Per layer: the lumped value, the continuum value and their ratio. The table goes to
     stderr; --json prints the numbers on stdout."""
     from pcprint.continuum import validate

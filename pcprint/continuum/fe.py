@@ -13,6 +13,10 @@ so a convergence table can be made (``bench/bench_continuum.py``).
   (quarter period in theta by symmetry, no flux through the sealed ends), P2 on a
   rectangle; returns B over model.md's open-ends B, to compare with the closed form
   :func:`pcprint.physics.elements.sealed_ends_factor`. The ties are not holes yet.
+* :func:`lamella_stiffness` - a thick wall (a lamella, or the core tube) by 3D linear
+  elasticity reduced exactly to the (r, z) section for the n = 2 mode, clamped to the
+  caps or simply supported; returns pressure per displacement, to compare with K_L / A
+  (Donnell's membrane form, the Morley term) or with the core's k_c.
 """
 
 from __future__ import annotations
@@ -38,7 +42,11 @@ def _skfem():
         raise MissingExtra(exc) from None
     import logging
 
+    import warnings
+
     logging.getLogger("skfem").setLevel(logging.ERROR)  # its info lines are not ours to print
+    # `field.value` reads the same on every scikit-fem version; newer ones call it redundant
+    warnings.filterwarnings("ignore", message="Writing 'u.value' is unnecessary", category=DeprecationWarning)
     return skfem
 
 
@@ -167,3 +175,83 @@ def squeeze_film_factor(radius_m: float, length_m: float, z0_m: float, z1_m: flo
     sealed = skfem.asm(proj, basis, q=basis.interpolate(q))
     open_ = wx * 0.5 * (0.5 * length_m) / (k * k + m * m)  # int cos^2 = wx/2, int_0^L sin^2 = L/2
     return sealed / open_, {"nx": nx, "nz": nz, "elements": int(mesh.t.shape[1]), "dofs": int(basis.N)}
+
+
+def lamella_stiffness(inner_m: float, outer_m: float, length_m: float, z0_m: float, z1_m: float,
+                      modulus_pa: float, poisson_ratio: float, ends: str = "clamped", refine: int = 1,
+                      measure: str = "mean"):
+    """Pressure per inward displacement (Pa/m) of a thick lamella under the mode, by FE.
+
+    Exact reduction of 3D linear elasticity to the (r, z) section for the n = 2 Fourier
+    mode: u_r = U cos 2theta, u_theta = V sin 2theta, u_z = W cos 2theta (P2 triangles, 3
+    components), wall inner < r < outer over the cavity z0..z1, loaded on its outer surface
+    by the mode's pressure sin(pi z / L) cos 2theta. ``ends``: ``clamped`` (joined to the
+    end caps, as printed: U = V = W = 0) or ``simply-supported`` (U = V = 0: the ends of
+    Donnell's sin(pi z/L) mode). The displacement is the mode's amplitude of U, averaged
+    through the wall (``measure="mean"``: the lumped model's mid-surface w; compares with
+    K_L / A) or on the loaded surface (``"outer"``: the core's u at r = b; compares with
+    k_c, which tends to the plane-strain Michell value for a long tube).
+    """
+    skfem = _skfem()
+
+    n_mode = 2.0
+    t = outer_m - inner_m
+    lz = z1_m - z0_m
+    nr = 2 * 2**refine
+    nz = int(min(max(4, math.ceil(nr * lz / t / 2)), 48 * 2**refine))
+    mesh = skfem.MeshTri.init_tensor(np.linspace(inner_m, outer_m, nr + 1), np.linspace(z0_m, z1_m, nz + 1))
+    e = skfem.ElementVector(skfem.ElementTriP2(), 3)
+    basis = skfem.Basis(mesh, e)
+    lam = modulus_pa * poisson_ratio / ((1 + poisson_ratio) * (1 - 2 * poisson_ratio))
+    mu = modulus_pa / (2 * (1 + poisson_ratio))
+    m = math.pi / length_m
+
+    def strains(u, r):
+        U, V, W = u.value
+        g = u.grad  # (3, 2, ...): d/dr, d/dz
+        err = g[0, 0]
+        ett = (U + n_mode * V) / r
+        ezz = g[2, 1]
+        grz = g[0, 1] + g[2, 0]
+        grt = -n_mode * U / r + g[1, 0] - V / r
+        gtz = g[1, 1] - n_mode * W / r
+        return err, ett, ezz, grz, grt, gtz
+
+    @skfem.BilinearForm
+    def a(u, v, w):
+        r = w.x[0]
+        su, sv = strains(u, r), strains(v, r)
+        tr_u, tr_v = su[0] + su[1] + su[2], sv[0] + sv[1] + sv[2]
+        normal = su[0] * sv[0] + su[1] * sv[1] + su[2] * sv[2]
+        shear = su[3] * sv[3] + su[4] * sv[4] + su[5] * sv[5]
+        return (lam * tr_u * tr_v + 2 * mu * normal + mu * shear) * r
+
+    K = skfem.asm(a, basis)
+    out = mesh.facets_satisfying(lambda x: x[0] > outer_m - 1e-9 * t, boundaries_only=True)
+    fb = skfem.FacetBasis(mesh, e, facets=out)
+
+    @skfem.LinearForm
+    def load(v, w):
+        return -np.sin(m * w.x[1]) * v.value[0] * w.x[0]  # inward pressure, p = 1
+
+    f = skfem.asm(load, fb)
+    ends_f = mesh.facets_satisfying(lambda x: (x[1] < z0_m + 1e-9 * lz) | (x[1] > z1_m - 1e-9 * lz), boundaries_only=True)
+    comps = ("u^1", "u^2", "u^3") if ends == "clamped" else ("u^1", "u^2")
+    dofs = basis.get_dofs(ends_f)
+    fixed = np.concatenate([dofs.nodal.get(c, np.array([], int)) for c in comps]
+                           + [dofs.facet.get(c, np.array([], int)) for c in comps])
+    u = skfem.solve(*skfem.condense(K, f, D=fixed))
+
+    @skfem.Functional
+    def proj(w):
+        return w["u"].value[0] * np.sin(m * w.x[1]) * w.x[0]
+
+    @skfem.Functional
+    def norm(w):
+        return np.sin(m * w.x[1]) ** 2 * w.x[0]
+
+    if measure == "outer":
+        amp = skfem.asm(proj, fb, u=fb.interpolate(u)) / skfem.asm(norm, fb)
+    else:
+        amp = skfem.asm(proj, basis, u=basis.interpolate(u)) / skfem.asm(norm, basis)
+    return -1.0 / amp, {"nr": nr, "nz": nz, "elements": int(mesh.t.shape[1]), "dofs": int(basis.N)}

@@ -1,10 +1,12 @@
 """``validate(design)``: every element the continuum check covers, lumped against FE.
 
 Covered: the core's plane-strain stiffness k_c against the exact Michell solution (the
-FE's own test: it must agree to mesh accuracy), and each gap's squeeze-film B against
-the open-ends (model.md) and sealed-ends closed forms. Not yet covered, and reported as
-such: the lamella stiffness K_L (thick-shell elasticity against Donnell's membrane form)
-and the ties as no-flow holes in the film."""
+FE's own test: it must agree to mesh accuracy) and the core as a 3D tube under the mode
+(clamped to the caps); each gap's squeeze-film B against the open-ends (model.md) and
+sealed-ends closed forms; each lamella's K_L/A (3D elasticity, n = 2 Fourier reduction,
+clamped to the caps as printed, and simply supported as Donnell's mode) against the
+membrane form and the Morley bending option. Not yet covered, and reported as such: the
+ties as no-flow holes in the film and as links between the walls."""
 
 from __future__ import annotations
 
@@ -14,10 +16,8 @@ from typing import Any
 from pcprint.design import Design
 
 NOT_CHECKED = (
-    "K_L: the lamella's linear elasticity against Donnell's membrane form (thick lamellae, "
-    "T/R ~ 0.1-0.3) is not computed yet",
     "B: the ties are not holes in the film yet (plain annulus)",
-    "core: the FE is plane strain; the lumped k_c adds the axial membrane term (reported apart)",
+    "K_L, core 3D: the ties do not join the lamellae in the FE (each wall alone)",
 )
 
 
@@ -37,7 +37,13 @@ def validate(design: Design, refine: int = 1) -> dict[str, Any]:
     k_fe, core_mesh = fe.core_stiffness(core["b_m"], core["a_m"], design.lamella.modulus_pa,
                                         design.lamella.poisson_ratio, refine)
     k_michell = core["k_c_plane_strain_pa_per_m"]
+    core_span = (0.0, L) if core["a_m"] > 0 else None
+    if core_span is not None:  # the n = 2 reduction needs r > 0: tubes only
+        k3d, _ = fe.lamella_stiffness(core["a_m"], core["b_m"], L, *core_span, design.lamella.modulus_pa,
+                                      design.lamella.poisson_ratio, "clamped", refine, measure="outer")
     out_core = {
+        "k_c_3d_fe_clamped_pa_per_m": k3d if core_span is not None else None,
+        "fe_3d_over_lumped": k3d / core["k_c_pa_per_m"] if core_span is not None else None,
         "k_c_michell_pa_per_m": k_michell,
         "k_c_fe_pa_per_m": k_fe,
         "fe_over_michell": k_fe / k_michell,
@@ -57,6 +63,15 @@ def validate(design: Design, refine: int = 1) -> dict[str, Any]:
         if r not in fe_cache:
             fe_cache[r] = fe.squeeze_film_factor(r, L, z0, z1, refine)
         f_fe, mesh = fe_cache[r]
+        layer = design.layers[la["layer"] - 1]
+        kl = {}
+        for ends in ("clamped", "simply-supported"):
+            kl[ends], kl_mesh = fe.lamella_stiffness(
+                layer.gap_outer_radius_mm * 1e-3, layer.wall_outer_radius_mm * 1e-3, L, z0, z1,
+                design.lamella.modulus_pa, design.lamella.poisson_ratio, ends, refine)
+        a_lam = la["A_m2"]
+        membrane = (la["K_L"] - la["K_bending"]) / a_lam
+        morley = la["K_bending"] / a_lam if la["K_bending"] else _morley(design, la, L)
         layers.append({
             "layer": la["layer"],
             "R_fluid_m": r,
@@ -68,8 +83,15 @@ def validate(design: Design, refine: int = 1) -> dict[str, Any]:
             "fe_over_open_ends": f_fe,
             "fe_over_sealed_ends": f_fe / sealed,
             "K_L_lumped": la["K_L"],
-            "K_L_fe": None,
+            "K_L_per_area_membrane_pa_per_m": membrane,
+            "K_L_per_area_membrane_morley_pa_per_m": membrane + morley,
+            "K_L_per_area_fe_clamped_pa_per_m": kl["clamped"],
+            "K_L_per_area_fe_simply_supported_pa_per_m": kl["simply-supported"],
+            "K_L_fe_clamped_over_lumped": kl["clamped"] * a_lam / la["K_L"],
+            "K_L_fe_simply_supported_over_membrane_morley": kl["simply-supported"] / (membrane + morley),
+            "T_over_R": la["T_m"] / la["R_m"],
             "mesh": mesh,
+            "mesh_K_L": kl_mesh,
         })
     return {
         "name": design.name,
@@ -80,3 +102,12 @@ def validate(design: Design, refine: int = 1) -> dict[str, Any]:
                                        "lamella_bending")},
         "not_checked": list(NOT_CHECKED),
     }
+
+
+def _morley(design: Design, la: dict, L: float) -> float:
+    """The Morley bending term per area, D (lambda^2 + 3)^2 / R^4 (model.md), for comparison."""
+    r, t = la["R_m"], la["T_m"]
+    nu = design.lamella.poisson_ratio
+    d = design.lamella.modulus_pa * t**3 / (12.0 * (1.0 - nu * nu))
+    lam = math.pi * r / L
+    return d * (lam * lam + 3.0) ** 2 / r**4
