@@ -92,3 +92,21 @@ def test_long_tube_fe_tends_to_michell():
     e = [fe.lamella_stiffness(a, b, L, 0.0, L, E, nu, "simply-supported", r, measure="outer")[0] / exact - 1
          for r in (0, 1)]
     assert abs(e[1]) < 1e-2 and abs(e[1]) < abs(e[0])
+
+
+def test_ties_as_holes_in_the_film():
+    """The whole period (periodic by hand, P1): without holes it is the closed form again;
+    the printed ties, as no-flow holes at their real positions, lower B by a few 0.1 %."""
+    import math
+
+    d = api.load("minimal")
+    la = d.layers[0]
+    r = la.lamella_mid_radius_mm * 1e-3
+    L, z0, z1 = d.length_mm * 1e-3, d.end_cap_mm * 1e-3, (d.length_mm - d.end_cap_mm) * 1e-3
+    plain, _ = fe.squeeze_film_factor_with_ties(r, L, z0, z1, [], 0.8e-3, refine=0)
+    assert plain == pytest.approx(sealed_ends_factor(r, L, z0, z1), rel=1e-3)
+    rep = validate(d, refine=1, ties=True)
+    h = rep["layers"][0]["B_fe_ties_over_plain"]
+    assert 0.98 < h < 1.0
+    ties = [(math.radians(t.angle_deg), t.z_mm * 1e-3) for t in d.tie_positions()]
+    assert len(ties) == d.ties.per_ring * d.ties.rings

@@ -27,6 +27,9 @@ def _lines(rep: dict) -> list[str]:
             f"{la['K_L_per_area_fe_clamped_pa_per_m']:>11.5g} {la['K_L_fe_clamped_over_lumped']:>9.3f} "
             f"{la['K_L_fe_simply_supported_over_membrane_morley']:>9.3f}"
         )
+    holes = [la["B_fe_ties_over_plain"] for la in rep["layers"]]
+    if any(h is not None for h in holes):
+        rows.append("B with the ties as holes / plain film: " + ", ".join("-" if h is None else f"{h:.4f}" for h in holes))
     rows += [f"not checked: {x}" for x in rep["not_checked"]]
     return rows
 
@@ -36,9 +39,11 @@ def _lines(rep: dict) -> list[str]:
 @click.option("--refine", type=click.IntRange(0, 4), default=1, show_default=True,
               help="Mesh refinement: each step halves the element size.")
 @click.option("--json", "json_out", is_flag=True, help="Print the comparison as JSON on stdout.")
+@click.option("--ties", "with_ties", is_flag=True,
+              help="Also solve each film with the ties as no-flow holes at their real positions (slower).")
 @spec_options
 @guard
-def command(spec_ref, refine, json_out, overrides, preset_dirs) -> None:
+def command(spec_ref, refine, json_out, with_ties, overrides, preset_dirs) -> None:
     """Check SPEC's lumped elements against the continuum by finite elements (scikit-fem:
     pip install "pcprint[fe]"): the core's stiffness against the exact Michell solution and
     as a 3D tube clamped to the caps; each gap's squeeze-film resistance B against the
@@ -49,7 +54,7 @@ def command(spec_ref, refine, json_out, overrides, preset_dirs) -> None:
     from pcprint.continuum import validate
     from pcprint.io.jsonio import dumps
 
-    rep = validate(load_design(spec_ref, overrides, preset_dirs), refine=refine)
+    rep = validate(load_design(spec_ref, overrides, preset_dirs), refine=refine, ties=with_ties)
     for line in _lines(rep):
         info(line)
     if json_out:

@@ -255,3 +255,88 @@ def lamella_stiffness(inner_m: float, outer_m: float, length_m: float, z0_m: flo
     else:
         amp = skfem.asm(proj, basis, u=basis.interpolate(u)) / skfem.asm(norm, basis)
     return -1.0 / amp, {"nr": nr, "nz": nz, "elements": int(mesh.t.shape[1]), "dofs": int(basis.N)}
+
+
+def squeeze_film_factor_with_ties(radius_m: float, length_m: float, z0_m: float, z1_m: float,
+                                  ties, tie_diameter_m: float, refine: int = 1):
+    """Sealed-ends B over open-ends B with the ties as no-flow holes, by P1 finite elements.
+
+    The whole unwrapped gap (x = R theta periodic over 2 pi R, z in z0..z1, sealed ends);
+    ``ties`` are (theta in rad from the load direction, z in m) of the tie axes; the
+    elements whose centroid falls inside a tie (a circle of the tie's diameter, the
+    footprint of a radial cylinder) are removed, so each tie is a hole with no flux
+    through its wall (a staircase of the circle, converging as the mesh is refined). The
+    wall velocity over the fluid is made mean-free (the uniform part would be a change of
+    the sealed cavity's volume, another mode), then projected as in
+    :func:`squeeze_film_factor`. Returns (factor, mesh info)."""
+    skfem = _skfem()
+    from skfem.helpers import dot, grad
+
+    wx = 2 * math.pi * radius_m
+    lz = z1_m - z0_m
+    h = min(tie_diameter_m / 4, lz / 16, wx / 64) / 2 ** max(refine, 0)
+    nx, nz = int(math.ceil(wx / h)), int(math.ceil(lz / h))
+    base = skfem.MeshTri.init_tensor(np.linspace(0, wx, nx + 1), np.linspace(z0_m, z1_m, nz + 1))
+    mid = base.p[:, base.t].mean(axis=1)  # element centroids
+    inside = np.zeros(mid.shape[1], bool)
+    for theta, z in ties:
+        xc = (theta % (2 * math.pi)) * radius_m
+        dx = np.abs(mid[0] - xc)
+        dx = np.minimum(dx, wx - dx)
+        inside |= dx * dx + (mid[1] - z) ** 2 < (0.5 * tie_diameter_m) ** 2
+    mesh = base.remove_elements(np.nonzero(inside)[0]) if inside.any() else base
+    basis = skfem.Basis(mesh, skfem.ElementTriP1())
+    k, m = 2.0 / radius_m, math.pi / length_m
+
+    @skfem.BilinearForm
+    def lap(u, v, w):
+        return dot(grad(u), grad(v))
+
+    @skfem.Functional
+    def area(w):
+        return 1.0 + 0.0 * w.x[0]
+
+    @skfem.Functional
+    def src_mean(w):
+        return np.cos(k * w.x[0]) * np.sin(m * w.x[1])
+
+    mean = skfem.asm(src_mean, basis) / skfem.asm(area, basis)
+
+    @skfem.LinearForm
+    def src(v, w):
+        return (np.cos(k * w.x[0]) * np.sin(m * w.x[1]) - mean) * v
+
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.linalg import spsolve
+
+    A = skfem.asm(lap, basis)
+    b = skfem.asm(src, basis)
+    # periodic in x: every node on x = 2 pi R is the node on x = 0 at the same z
+    pts = mesh.p
+    n = pts.shape[1]
+    target = np.arange(n)
+    right = np.nonzero(np.abs(pts[0] - wx) < 1e-9 * wx)[0]
+    left = np.nonzero(np.abs(pts[0]) < 1e-9 * wx)[0]
+    dz = lz / nz
+    by_z = {round((float(pts[1, i]) - z0_m) / dz): i for i in left}
+    for i in right:
+        # a hole on the seam can leave a node on one side only: it stays its own node
+        target[i] = by_z.get(round((float(pts[1, i]) - z0_m) / dz), i)
+    keep, inverse = np.unique(target, return_inverse=True)
+    P = csr_matrix((np.ones(n), (np.arange(n), inverse)), shape=(n, keep.size))
+    Ar = (P.T @ A @ P).tocsr()
+    br = P.T @ b
+    # pure Neumann: fix the constant at one node (the projection on the mode is blind to it)
+    free = np.arange(1, keep.size)
+    qr = np.zeros(keep.size)
+    qr[free] = spsolve(Ar[free][:, free].tocsc(), br[free])
+    q = P @ qr
+
+    @skfem.Functional
+    def proj(w):
+        return w["q"] * np.cos(k * w.x[0]) * np.sin(m * w.x[1])
+
+    sealed = skfem.asm(proj, basis, q=basis.interpolate(q))
+    open_ = (0.5 * wx) * (0.5 * length_m) / (k * k + m * m)
+    return sealed / open_, {"h_m": h, "elements": int(mesh.t.shape[1]), "holes_elements": int(inside.sum()),
+                            "dofs": int(basis.N)}

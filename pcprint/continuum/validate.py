@@ -16,13 +16,15 @@ from typing import Any
 from pcprint.design import Design
 
 NOT_CHECKED = (
-    "B: the ties are not holes in the film yet (plain annulus)",
     "K_L, core 3D: the ties do not join the lamellae in the FE (each wall alone)",
 )
 
 
-def validate(design: Design, refine: int = 1) -> dict[str, Any]:
-    """Lumped vs continuum values, per layer and for the core (SI), with their ratios."""
+def validate(design: Design, refine: int = 1, ties: bool = False) -> dict[str, Any]:
+    """Lumped vs continuum values, per layer and for the core (SI), with their ratios.
+
+    ``ties``: also solve each gap's film with the ties as no-flow holes at their real
+    positions (a fine P1 mesh: seconds per layer)."""
     from pcprint.continuum import fe
     from pcprint.physics.elements import network_elements, sealed_ends_factor
 
@@ -69,6 +71,16 @@ def validate(design: Design, refine: int = 1) -> dict[str, Any]:
             kl[ends], kl_mesh = fe.lamella_stiffness(
                 layer.gap_outer_radius_mm * 1e-3, layer.wall_outer_radius_mm * 1e-3, L, z0, z1,
                 design.lamella.modulus_pa, design.lamella.poisson_ratio, ends, refine)
+        holes = None
+        if ties and design.ties is not None:
+            alpha = math.radians(design.model.load_angle_deg)
+            zoff = 0.0 if opts["mechanical_length"] == "part" else design.end_cap_mm * 1e-3
+            pos = [(math.radians(t.angle_deg) - alpha, t.z_mm * 1e-3 - zoff)
+                   for t in design.tie_positions() if t.layer == la["layer"]]
+            plain, _ = fe.squeeze_film_factor_with_ties(r, L, z0, z1, [], design.ties.diameter_mm * 1e-3, refine - 1)
+            with_ties, _ = fe.squeeze_film_factor_with_ties(r, L, z0, z1, pos, design.ties.diameter_mm * 1e-3,
+                                                            refine - 1)
+            holes = with_ties / plain
         a_lam = la["A_m2"]
         membrane = (la["K_L"] - la["K_bending"]) / a_lam
         morley = la["K_bending"] / a_lam if la["K_bending"] else _morley(design, la, L)
@@ -82,6 +94,7 @@ def validate(design: Design, refine: int = 1) -> dict[str, Any]:
             "fe_over_lumped": f_fe * open_b / la["B"],
             "fe_over_open_ends": f_fe,
             "fe_over_sealed_ends": f_fe / sealed,
+            "B_fe_ties_over_plain": holes,
             "K_L_lumped": la["K_L"],
             "K_L_per_area_membrane_pa_per_m": membrane,
             "K_L_per_area_membrane_morley_pa_per_m": membrane + morley,
