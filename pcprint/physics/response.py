@@ -370,7 +370,8 @@ def _search_samples(roots: np.ndarray, peaks_hz: np.ndarray) -> np.ndarray:
     z = np.maximum(np.where(light, zeta, np.nan), 1e-12)
     win = fn[:, :, None] * np.exp(z[:, :, None] * _WINDOW[None, None, :])
     win = win.reshape(D, -1)
-    return np.concatenate([grid, ends, win, peaks_hz], axis=1)
+    out = np.sort(np.concatenate([grid, ends, win, peaks_hz], axis=1), axis=1)  # NaN (unused) last
+    return out[:, : max(int(np.isfinite(out).sum(axis=1).max(initial=0)), 1)]
 
 
 #: samples per decade of the -3 dB search, and its guards (no overflow up to 1e100 Hz)
