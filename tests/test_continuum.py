@@ -43,6 +43,12 @@ def test_validate_reports_every_layer_and_the_core():
         assert la["K_L_fe_simply_supported_over_membrane_morley"] > 1.0
     assert rep["core"]["fe_over_michell"] == pytest.approx(1.0, abs=1e-2)
     assert 1.0 < rep["core"]["fe_3d_over_lumped"] < 1.2
+    # the printed --set uses it: K_pc = k_c(3D FE) A_c
+    path, _, value = rep["core"]["set_fe_core"].partition("=")
+    assert path == "model.core.parallel_stiffness_n_per_m"
+    k_pc = rep["core"]["k_c_3d_fe_clamped_pa_per_m"] * 2 * 3.141592653589793 * 4e-3 * 20e-3
+    assert float(value) == pytest.approx(k_pc, rel=1e-5)
+    assert api.load("2layer", overrides=[rep["core"]["set_fe_core"]]).model.core.parallel_stiffness_n_per_m == float(value)
     assert any("ties" in x for x in rep["not_checked"])
 
 

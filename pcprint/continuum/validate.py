@@ -45,6 +45,9 @@ def validate(design: Design, refine: int = 1, ties: bool = False) -> dict[str, A
                                       design.lamella.poisson_ratio, "clamped", refine, measure="outer")
     out_core = {
         "k_c_3d_fe_clamped_pa_per_m": k3d if core_span is not None else None,
+        # the model option that uses it: K_pc = k_c A_c (B_sc follows from K_pc and M_c)
+        "set_fe_core": f"model.core.parallel_stiffness_n_per_m={k3d * core['A_c_m2']:.6g}"
+        if core_span is not None else None,
         "fe_3d_over_lumped": k3d / core["k_c_pa_per_m"] if core_span is not None else None,
         "k_c_michell_pa_per_m": k_michell,
         "k_c_fe_pa_per_m": k_fe,
