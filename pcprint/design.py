@@ -137,6 +137,7 @@ class ModelOptions:
     fluid_inertance: bool = False
     lamella_bending: bool = False
     mechanical_length: str = "part"  # "part" | "cavity_span"
+    squeeze_film: str = "open-ends"  # "open-ends" (model.md, p = 0 at z = 0, L) | "sealed-ends" (no flux at the caps)
     load_angle_deg: float = 0.0  # alpha, direction of the squeeze
     core: CoreModel = field(default_factory=CoreModel)
 
@@ -189,7 +190,8 @@ class Design:
 
     @property
     def has_bore(self) -> bool:
-        return self.bore_diameter_mm > 0.0
+        # the radius, not the diameter: half of the smallest subnormal diameter is 0
+        return self.bore_radius_mm > 0.0
 
     def location(self, path: str) -> tuple[int, int] | None:
         """(line, column) of a spec path in its file, 1-based, if known.

@@ -13,9 +13,12 @@ design in a batch may use its own options.
 
 Choices model.md leaves open, and where this module goes beyond it:
 
-* ``area: common`` uses one area for every element, the outer lamella's 2 pi R_N L
-  (any common choice gives the same T); the core's A_c becomes it too, and the
-  tie-derived K_M keeps its stiffness per area (K_M / A of its own layer).
+* ``area: common`` uses one area for every element, the outer lamella's 2 pi R_N L;
+  the core's A_c becomes it too, for its stiffness *and* its mass (M_c is scaled by
+  A_common / (2 pi b L), and B_sc follows from both), so the core's own resonance
+  sqrt(K_pc/M_c) does not move with the layer count; the tie-derived K_M keeps its
+  stiffness per area (K_M / A of its own layer). Every K, B and M is then proportional
+  to the one area, so any common choice gives the same T (a common factor cancels).
 * ``radius: gap_mid`` moves B, K_M and the fluid inertance M_f (the fluid elements) to
   the gap mid-radius; K_L and M stay on the lamella mid-surface.
 * ``formulas: paper`` changes only K_L (R for R^2) and B (H for H^3); the paper gives no
@@ -53,6 +56,7 @@ _RADIUS = ("lamella_mid", "gap_mid")
 _AREA = ("per_layer", "common")
 _MASS = ("series", "node", "none")
 _LENGTH = ("part", "cavity_span")
+_SQUEEZE = ("open-ends", "sealed-ends")
 
 
 # --------------------------------------------------------------------------------------
@@ -119,6 +123,52 @@ def tube_core_stiffness_pa_per_m(outer_radius_m, bore_radius_m, modulus_pa, pois
     g = np.asarray(modulus_pa) / (2.0 * (1.0 + np.asarray(poisson_ratio)))
     u_hat = tube_stiffness_factor(np.asarray(bore_radius_m) / b, poisson_ratio)
     return 2.0 * g / (b * u_hat)
+
+
+def sealed_ends_factor(radius_m, length_m, z0_m, z1_m, n_quad: int = 48) -> np.ndarray:
+    """B with the cavity's ends sealed over model.md's open-ends B, per gap (broadcasts).
+
+    The gap's Reynolds equation, unwrapped (x = R theta) with a uniform film H, under the
+    wall velocity of the mode ``w' cos 2theta sin(pi z / L)``::
+
+        (H^3 / 12 mu) (p_xx + p_zz) = w' cos 2theta sin(pi z / L)
+
+    is separable: ``p = -(12 mu w' / H^3) cos 2theta q(z)`` with ``q'' - k^2 q = -sin(m z)``
+    (k = 2/R, m = pi/L). model.md's B takes q = sin(m z)/(k^2 + m^2), which vanishes at
+    z = 0 and L (fluid free to leave: *open ends*). The printed cavity spans z0..z1 and
+    is sealed there: q'(z0) = q'(z1) = 0. Exactly::
+
+        q = sin(m z)/(k^2 + m^2) + P e^{-k (z - z0)} + Q e^{-k (z1 - z)}
+
+    (decaying exponentials, no overflow for any k (z1 - z0)), with P and Q from the two
+    no-flux conditions. The lumped B is the Galerkin projection of the pressure on the
+    mode (the power it dissipates), so the factor is
+    ``int_{z0}^{z1} q sin(m z) dz / int_0^L sin^2(m z)/(k^2 + m^2) dz``, evaluated by
+    Gauss-Legendre quadrature (``n_quad`` points: smooth integrands, exact to ~1e-12
+    for the printed and biological sizes)."""
+    R, L, z0, z1 = np.broadcast_arrays(*(np.asarray(x, float) for x in (radius_m, length_m, z0_m, z1_m)))
+    k = 2.0 / R
+    m = math.pi / L
+    s2 = k * k + m * m
+    lc = z1 - z0
+    e = np.exp(-k * lc)
+    # q'(z) = m cos(m z)/s2 - k P e^{-k(z-z0)} + k Q e^{-k(z1-z)} = 0 at z0 and z1
+    g0 = m * np.cos(m * z0) / s2
+    g1 = m * np.cos(m * z1) / s2
+    # -k P + k Q e = -g0 ;  -k P e + k Q = -g1
+    kp = (g0 - e * g1) / (1.0 - e * e)
+    kq = (e * g0 - g1) / (1.0 - e * e)
+    P, Q = kp / k, kq / k
+    x, w = np.polynomial.legendre.leggauss(n_quad)
+    zq = z0[..., None] + (0.5 * (x + 1.0)) * lc[..., None]
+    wq = 0.5 * w * lc[..., None]
+    sq = np.sin(m[..., None] * zq)
+    q = sq / s2[..., None] + P[..., None] * np.exp(-k[..., None] * (zq - z0[..., None])) + Q[..., None] * np.exp(
+        -k[..., None] * (z1[..., None] - zq)
+    )
+    sealed = np.sum(wq * q * sq, axis=-1)
+    open_ = 0.5 * L / s2
+    return sealed / open_
 
 
 def _f_factor(length_m, radius_m):
@@ -241,6 +291,7 @@ def _check_options(d: Design) -> None:
         ("model.area", m.area, _AREA),
         ("model.lamella_mass", m.lamella_mass, _MASS),
         ("model.mechanical_length", m.mechanical_length, _LENGTH),
+        ("model.squeeze_film", m.squeeze_film, _SQUEEZE),
     ):
         if value not in allowed:
             raise d.spec_error(path, f"unknown value {value!r}", "one of " + ", ".join(allowed))
@@ -317,7 +368,10 @@ def _describe(d: Design, tube: bool, km_how: str, length_m: float) -> dict[str, 
         "K_pc": "override"
         if cm.parallel_stiffness_n_per_m is not None
         else f"derived: {shape} (exact plane-strain Michell solution, k_c = p/u_r) + axial membrane term, times A_c",
-        "M_c": "override" if cm.mass_kg is not None else f"derived: {shape}, rho pi (b^2 - a^2) L",
+        "M_c": "override"
+        if cm.mass_kg is not None
+        else f"derived: {shape}, rho pi (b^2 - a^2) L"
+        + (" times A_c / (2 pi b L) (area: common)" if d.model.area == "common" else ""),
         "B_sc": "override"
         if cm.damping_n_s_per_m is not None
         else f"derived: 2 zeta sqrt(K_pc M_c), zeta = {cm.damping_ratio:g}",
@@ -336,6 +390,7 @@ def _describe(d: Design, tube: bool, km_how: str, length_m: float) -> dict[str, 
             "lamella_bending": bool(m.lamella_bending),
             "mechanical_length": m.mechanical_length,
             "mechanical_length_m": length_m,
+            "squeeze_film": m.squeeze_film,
             "load_angle_deg": float(m.load_angle_deg),
             "core": {
                 "damping_ratio": cm.damping_ratio,
@@ -385,7 +440,7 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
             ) + tuple(
                 np.nan if x is None else float(x)
                 for x in (c.parallel_stiffness_n_per_m, c.mass_kg, c.damping_n_s_per_m, c.series_stiffness_n_per_m)
-            ) + (float(c.damping_ratio),)
+            ) + (float(c.damping_ratio), m.squeeze_film == "sealed-ends")
         return r
 
     opts = np.array([opt_row(d.model) for d in designs], float)
@@ -395,6 +450,7 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
     mass_series, mass_node = flags[:, 3, None], flags[:, 4, None]
     inertance, bending = flags[:, 5, None], flags[:, 6, None]
     use_span = flags[:, 7]
+    sealed = opts[:, 17] > 0.5
 
     L = np.where(use_span, v["span"], v["length"])  # (D,)
     Lc = L[:, None]
@@ -404,7 +460,7 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
     R_gmid = v["r_gap_inner"] + 0.5 * H
     R_fl = np.where(gap_radius, R_gmid, R_lam)  # radius for B, K_M (and M_f)
     # Area: per layer 2 pi R L; "common": one area for every element - the outer
-    # lamella's (any common choice gives the same T, model.md section 3).
+    # lamella's (the core's mass too, so any common choice gives the same T).
     A_common = 2.0 * math.pi * R_lam[:, -1] * L  # (D,)
     A_lam = np.where(common_area[:, None], A_common[:, None], 2.0 * math.pi * R_lam * Lc)
     A_fl_own = 2.0 * math.pi * R_fl * Lc
@@ -428,6 +484,11 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
         12.0 * mu * Lc**2 * A_fl / (math.pi**2 * H * F_fl),
         12.0 * mu * Lc**2 * A_fl / (math.pi**2 * H**3 * F_fl),
     )
+    # sealed ends: the Reynolds equation with no flux through the caps (a factor on B)
+    z0 = np.where(use_span, 0.0, v["end_cap"])
+    z1 = z0 + v["span"]
+    seal = np.where(sealed[:, None], sealed_ends_factor(R_fl, Lc, z0[:, None], z1[:, None]), 1.0)
+    B = B * seal
     M_lam = v["rho"][:, None] * T * A_lam
     M_f = np.where(inertance, 1.2 * v["rho_f"][:, None] * A_fl * Lc**2 / (math.pi**2 * H * F_fl), 0.0)
     Ms = np.where(mass_series, M_lam, 0.0) + M_f
@@ -478,8 +539,10 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
     R_m = 0.5 * (a + b)
     k_axial = Ec * (b - a) / (R_m**2 * _f_factor(L, R_m) ** 2)
     k_c = k_plane + k_axial
-    A_c = np.where(common_area, A_common, 2.0 * math.pi * b * L)
-    M_c_derived = v["rho"] * math.pi * (b**2 - a**2) * L
+    A_c_own = 2.0 * math.pi * b * L
+    A_c = np.where(common_area, A_common, A_c_own)
+    # the core's mass on the same area as its stiffness (per unit area: rho (b^2 - a^2) / (2 b))
+    M_c_derived = v["rho"] * math.pi * (b**2 - a**2) * L * (A_c / A_c_own)
     K_pc_derived = k_c * A_c
 
     has_kpc, has_mc, has_bsc, has_ksc = flags[:, 8], flags[:, 9], flags[:, 10], flags[:, 11]
@@ -510,6 +573,7 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
         "K_L": K_L,
         "K_bending": K_bend,
         "B": B,
+        "B_sealed_over_open": seal,
         "K_M": K_M,
         "M": M_lam,
         "M_f": M_f,
