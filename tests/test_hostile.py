@@ -156,3 +156,13 @@ def test_extreme_valid_values_leave_only_pcprint_lines_on_stderr(tmp_path):
                    "fluid.viscosity_pa_s=1e15", "--set", "fluid.density_kg_m3=1e5", "--json"], tmp_path)
     assert res.returncode == 0, res.stderr
     assert "Warning" not in res.stderr and "RuntimeWarning" not in res.stderr
+
+
+def test_a_bore_below_the_tessellation_is_refused(tmp_path):
+    # a 5.7e-269 mm bore closed up in the mesh and failed verification (exit 3) before
+    res = pcprint(["build", "minimal", "-o", "x.stl", "--set", "core.bore_diameter_mm=5.7e-269"], tmp_path)
+    assert res.returncode == 2
+    assert res.stderr == (
+        "Error: --set core.bore_diameter_mm=5.7e-269: core.bore_diameter_mm: a bore of 5.7e-269 mm is below the "
+        "tessellation (chord_tolerance_mm 0.02): it would close up in the mesh (0 for a solid core, or "
+        "bore_diameter_mm > 2 * mesh.chord_tolerance_mm = 0.04 mm, or a lower mesh.chord_tolerance_mm)\n")

@@ -58,6 +58,13 @@ def _shape_problems(design: Design, mesh: bool) -> Iterator[Problem]:
             f"the bore ({_g(bore)} mm) is not narrower than the core (diameter {_g(2.0 * r)} mm)",
             "bore_diameter_mm < 2 * core.radius_mm",
         )
+    elif mesh and 0.0 < bore <= min_t:
+        yield (
+            "core.bore_diameter_mm",
+            f"a bore of {_g(bore)} mm is below the tessellation (chord_tolerance_mm {_g(tol)}): it would "
+            "close up in the mesh",
+            f"0 for a solid core, or bore_diameter_mm {fix_tol}",
+        )
     elif mesh and bore > 0.0 and r - 0.5 * bore <= min_t:
         yield "core.bore_diameter_mm", thin("the core wall around the bore", r - 0.5 * bore), f"core.radius_mm - bore_diameter_mm/2 {fix_tol}"
     elif mesh and bore == 0.0 and r <= min_t:
