@@ -166,3 +166,17 @@ def test_a_bore_below_the_tessellation_is_refused(tmp_path):
         "Error: --set core.bore_diameter_mm=5.7e-269: core.bore_diameter_mm: a bore of 5.7e-269 mm is below the "
         "tessellation (chord_tolerance_mm 0.02): it would close up in the mesh (0 for a solid core, or "
         "bore_diameter_mm > 2 * mesh.chord_tolerance_mm = 0.04 mm, or a lower mesh.chord_tolerance_mm)\n")
+
+
+@pytest.mark.parametrize("args, cells", [
+    (["sweep", "3layer", "--vary", "layers.count=" + ",".join(str(i) for i in range(1, 21)),
+      "--vary", "fluid.viscosity_pa_s=" + ",".join(str(i) for i in range(1, 11)), "--points", "1000000"],
+     "200 design(s) x 1000000 points x 20 layers = 4,000,000,000"),
+    (["response", "3layer", "--set", "layers.count=1000", "--points", "1000000"],
+     "1 design(s) x 1000000 points x 1000 layers = 1,000,000,000"),
+])
+def test_designs_times_points_times_layers_is_bounded_before_allocating(tmp_path, args, cells):
+    res = run_capped(args, tmp_path, timeout=60)
+    assert res.returncode == 2
+    assert res.stderr == (f"Error: --points: {cells} network cells (at most 20,000,000: fewer --points, "
+                          "fewer --vary values, or fewer layers)\n")

@@ -15,12 +15,32 @@ DEFAULT_POINTS = 421  # 60 per decade over 7 decades
 # far beyond it the network's terms overflow (w^2 above ~1e154 rad/s) and |T| is not a number.
 GRID_FMIN_LIMIT_HZ = 1.0e-6
 GRID_FMAX_LIMIT_HZ = 1.0e9
+# designs x grid points x layers in one evaluation: measured, 1e7 cells (bench_response's
+# 10,000 designs x 200 points x 5 layers) peak at 0.38 GB, so 2e7 stays under a gigabyte.
+# A larger batch is refused before anything is allocated.
+MAX_BATCH_CELLS = 20_000_000
+
+
+def check_batch(designs, freq_hz) -> None:
+    """Refuse (SpecError, exit 2) a batch of designs x points x layers too large to hold."""
+    n_points = DEFAULT_POINTS if freq_hz is None else len(freq_hz)
+    n_layers = max((len(d.layers) for d in designs), default=0)
+    cells = len(designs) * n_points * max(n_layers, 1)
+    if cells > MAX_BATCH_CELLS:
+        from pcprint.errors import SpecError
+
+        raise SpecError(
+            f"{len(designs)} design(s) x {n_points} points x {n_layers} layers = {cells:,} network cells",
+            file="--points",
+            expected=f"at most {MAX_BATCH_CELLS:,}: fewer --points, fewer --vary values, or fewer layers",
+        )
 
 
 def respond(design, freq_hz=None):
     """Frequency response of one design: see :func:`pcprint.physics.response.respond`."""
     from pcprint.physics.response import respond as _respond
 
+    check_batch([design], freq_hz)
     return _respond(design, freq_hz=freq_hz)
 
 
@@ -28,6 +48,7 @@ def respond_many(designs, freq_hz=None):
     """Responses of many designs, vectorised: see :func:`pcprint.physics.sweep.respond_many`."""
     from pcprint.physics.sweep import respond_many as _respond_many
 
+    check_batch(designs, freq_hz)
     return _respond_many(designs, freq_hz=freq_hz)
 
 

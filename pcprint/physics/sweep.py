@@ -32,6 +32,9 @@ METRICS = ("corner_hz", "upper_corner_hz", "static_db", "peak_db", "peak_hz")
 
 def respond_many(designs: Sequence[Design], freq_hz=None) -> list[Response]:
     """Responses of many designs on one grid, vectorised over designs."""
+    from pcprint.physics import check_batch
+
+    check_batch(designs, freq_hz)
     return respond_batch(designs, freq_hz)
 
 
