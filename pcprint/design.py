@@ -190,8 +190,7 @@ class Design:
 
     @property
     def has_bore(self) -> bool:
-        # the radius, not the diameter: half of the smallest subnormal diameter is 0
-        return self.bore_radius_mm > 0.0
+        return self.bore_diameter_mm > 0.0
 
     def location(self, path: str) -> tuple[int, int] | None:
         """(line, column) of a spec path in its file, 1-based, if known.

@@ -149,6 +149,7 @@ def test_valid_graded_shorthand_specs_load_with_exact_radii(n, g0, g1, w0, w1, b
             assert lay.gap_inner_radius_mm == r
             r = (r + lay.gap_mm) + lay.wall_mm  # as design.make_layers stacks them (surface by surface)
         assert len(res.layers) == n
-    else:  # refused only for a real reason: something too thin for the tolerance, or a bore too wide
+    else:  # refused only for a real reason: something too thin for the tolerance, a bore too
+        # wide, or a bore too narrow to tessellate
         thinnest = min(min(g0, g1, w0, w1), core - bore / 2 if bore else core)
-        assert thinnest <= 2 * tol * 1.0000001 or bore >= 2 * core, res
+        assert thinnest <= 2 * tol * 1.0000001 or bore >= 2 * core or 0 < bore <= 2 * tol, res
