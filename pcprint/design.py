@@ -138,6 +138,7 @@ class ModelOptions:
     lamella_bending: bool = False
     mechanical_length: str = "part"  # "part" | "cavity_span"
     squeeze_film: str = "open-ends"  # "open-ends" (model.md, p = 0 at z = 0, L) | "sealed-ends" (no flux at the caps)
+    elasticity: str = "lumped"  # "lumped" (model.md's closed forms) | "fe" (the continuum check's FE values)
     load_angle_deg: float = 0.0  # alpha, direction of the squeeze
     core: CoreModel = field(default_factory=CoreModel)
 

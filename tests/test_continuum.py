@@ -116,3 +116,25 @@ def test_ties_as_holes_in_the_film():
     assert 0.98 < h < 1.0
     ties = [(math.radians(t.angle_deg), t.z_mm * 1e-3) for t in d.tie_positions()]
     assert len(ties) == d.ties.per_ring * d.ties.rings
+
+
+def test_elasticity_fe_is_the_validated_values_in_the_model():
+    """`model.elasticity: fe` puts exactly the continuum check's K_L and core values into the
+    network: the corners of docs/model-notes.md's "FE both" column, and the elements equal
+    `pcprint validate`'s clamped K_L and 3D core."""
+    from pcprint.physics import network_elements
+
+    for preset, squeeze, corner in (("2layer", "open-ends", 1262.9), ("3layer", "open-ends", 1379.7),
+                                    ("3layer", "sealed-ends", 1189.4)):
+        d = api.load(preset, [f"model.squeeze_film={squeeze}", "model.elasticity=fe"], mesh=False)
+        r = api.respond(d)
+        assert r.corner_hz == pytest.approx(corner, abs=0.06)
+        assert r.report_sections()["model"]["elasticity"] == "fe"
+    d = api.load("3layer", ["model.elasticity=fe"], mesh=False)
+    check = validate(api.load("3layer"), refine=1)
+    net = network_elements(d)
+    for la, v in zip(net.layers(), check["layers"]):
+        assert la["K_L"] == pytest.approx(v["K_L_per_area_fe_clamped_pa_per_m"] * la["A_m2"], rel=1e-9)
+    assert net.core()["K_pc"] == pytest.approx(float(check["core"]["set_fe_core"].split("=")[1]), rel=1e-5)
+    # the lumped default is untouched
+    assert api.respond(api.load("3layer")).corner_hz == pytest.approx(1270.2, abs=0.06)

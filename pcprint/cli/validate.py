@@ -16,7 +16,8 @@ def _lines(rep: dict) -> list[str]:
     ]
     if c["k_c_3d_fe_clamped_pa_per_m"] is not None:
         rows.append(f"core k_c 3D FE, clamped to the caps {c['k_c_3d_fe_clamped_pa_per_m']:.6g}  "
-                    f"FE/lumped {c['fe_3d_over_lumped']:.4f}  (to use it: --set {c['set_fe_core']})")
+                    f"FE/lumped {c['fe_3d_over_lumped']:.4f}  (to use it: --set {c['set_fe_core']}, or --set "
+                    "model.elasticity=fe for the FE core and lamellae)")
     rows.append(f"{'layer':>5} {'B lumped':>11} {'B open':>11} {'B sealed':>11} {'B FE':>11} {'FE/lumped':>9} "
                 f"{'FE/sealed':>9} {'T/R':>6} {'K_L/A memb.':>11} {'FE clamped':>11} {'FE/lumped':>9} {'FE ss/m+M':>9}")
     for la in rep["layers"]:

@@ -57,6 +57,7 @@ _AREA = ("per_layer", "common")
 _MASS = ("series", "node", "none")
 _LENGTH = ("part", "cavity_span")
 _SQUEEZE = ("open-ends", "sealed-ends")
+_ELASTICITY = ("lumped", "fe")
 
 
 # --------------------------------------------------------------------------------------
@@ -292,6 +293,7 @@ def _check_options(d: Design) -> None:
         ("model.lamella_mass", m.lamella_mass, _MASS),
         ("model.mechanical_length", m.mechanical_length, _LENGTH),
         ("model.squeeze_film", m.squeeze_film, _SQUEEZE),
+        ("model.elasticity", m.elasticity, _ELASTICITY),
     ):
         if value not in allowed:
             raise d.spec_error(path, f"unknown value {value!r}", "one of " + ", ".join(allowed))
@@ -367,7 +369,10 @@ def _describe(d: Design, tube: bool, km_how: str, length_m: float) -> dict[str, 
     how = {
         "K_pc": "override"
         if cm.parallel_stiffness_n_per_m is not None
+        else "derived: finite elements, 3D tube clamped to the end caps (model.elasticity: fe), times A_c"
+        if d.model.elasticity == "fe" and tube
         else f"derived: {shape} (exact plane-strain Michell solution, k_c = p/u_r) + axial membrane term, times A_c",
+
         "M_c": "override"
         if cm.mass_kg is not None
         else f"derived: {shape}, rho pi (b^2 - a^2) L"
@@ -391,6 +396,7 @@ def _describe(d: Design, tube: bool, km_how: str, length_m: float) -> dict[str, 
             "mechanical_length": m.mechanical_length,
             "mechanical_length_m": length_m,
             "squeeze_film": m.squeeze_film,
+            "elasticity": m.elasticity,
             "load_angle_deg": float(m.load_angle_deg),
             "core": {
                 "damping_ratio": cm.damping_ratio,
@@ -547,6 +553,8 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
 
     has_kpc, has_mc, has_bsc, has_ksc = flags[:, 8], flags[:, 9], flags[:, 10], flags[:, 11]
     kpc_o, mc_o, bsc_o, ksc_o, zeta_c = opts[:, 12], opts[:, 13], opts[:, 14], opts[:, 15], opts[:, 16]
+    if any(d.model.elasticity == "fe" for d in designs):
+        K_L, K_pc_derived = _fe_elasticity(designs, K_L, K_pc_derived, A_lam, A_c, L)
     K_pc = np.where(has_kpc, kpc_o, K_pc_derived)
     M_c = np.where(has_mc, mc_o, M_c_derived)
     B_sc = np.where(has_bsc, bsc_o, 2.0 * zeta_c * np.sqrt(K_pc * M_c))
@@ -595,6 +603,35 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
         Ms=Ms, B=B, K_M=K_M, K_L=K_L, Mn=Mn, K_pc=K_pc, B_sc=B_sc, M_c=M_c, K_sc=K_sc,
         layer_arrays=layer_arrays, core_arrays=core_arrays, info=info,
     )
+
+
+def _fe_elasticity(designs, K_L, K_pc, A_lam, A_c, L):
+    """``model.elasticity: fe``: K_L and K_pc from the finite-element solutions of the
+    continuum check (:mod:`pcprint.continuum.fe`, the optional extra): each thick lamella
+    under the mode's pressure with its ends clamped to the caps, and the core as a 3D tube
+    clamped to the caps (a solid core keeps its Michell value: the 3D reduction needs a
+    bore). Per area, times each element's own area. Imported only when chosen."""
+    from pcprint.continuum import fe
+
+    K_L, K_pc = K_L.copy(), K_pc.copy()
+    for i, d in enumerate(designs):
+        if d.model.elasticity != "fe":
+            continue
+        E, nu = d.lamella.modulus_pa, d.lamella.poisson_ratio
+        length = float(L[i])
+        if d.model.mechanical_length == "cavity_span":
+            z0, z1 = 0.0, length
+        else:
+            z0, z1 = d.end_cap_mm * 1e-3, (d.length_mm - d.end_cap_mm) * 1e-3
+        for j, layer in enumerate(d.layers):
+            k, _ = fe.lamella_stiffness(layer.gap_outer_radius_mm * 1e-3, layer.wall_outer_radius_mm * 1e-3,
+                                        length, z0, z1, E, nu, "clamped")
+            K_L[i, j] = k * A_lam[i, j]
+        if d.has_bore:
+            k, _ = fe.lamella_stiffness(d.bore_radius_mm * 1e-3, d.core_radius_mm * 1e-3, length, 0.0, length,
+                                        E, nu, "clamped", measure="outer")
+            K_pc[i] = k * A_c[i]
+    return K_L, K_pc
 
 
 def network_elements(design: Design) -> Network:

@@ -630,6 +630,7 @@ _MODEL = Block(
         Field("lamella_bending", Boolean(), "Add the Morley bending term to K_L.", None, _default(ModelOptions, "lamella_bending")),
         Field("mechanical_length", Enum(("part", "cavity_span")), "Mechanical length L: the part length, or the cavity span (length minus both end caps).", None, _default(ModelOptions, "mechanical_length")),
         Field("squeeze_film", Enum(("open-ends", "sealed-ends")), "Squeeze-film resistance B: model.md's closed form, whose pressure sin(pi z/L) vanishes at the ends (fluid free to leave), or the Reynolds equation solved with no flow through the end caps that seal every printed cavity.", None, _default(ModelOptions, "squeeze_film")),
+        Field("elasticity", Enum(("lumped", "fe")), "Core and lamella stiffness: model.md's closed forms (the core a plane-strain Michell tube plus an axial membrane term, each lamella Donnell's membrane, plus Morley bending with lamella_bending), or the finite-element values of pcprint validate (the core a 3D tube and each thick lamella clamped to the end caps, as printed; needs pip install \".[fe]\"; seconds per design).", None, _default(ModelOptions, "elasticity")),
         Field("load_angle_deg", FINITE, "Direction alpha of the squeeze, for the tie stiffness sum.", "deg", _default(ModelOptions, "load_angle_deg")),
         Field("core", _CORE_MODEL, "How the core's lumped terms are obtained; any explicit value overrides the derived one.", None, FILL),
     )
