@@ -56,6 +56,17 @@ def timed(cmd: list[str], cwd: str) -> float:
     return dt
 
 
+def alternating(first: list[str], second: list[str], cwd: str, repeat: int) -> tuple[float, float]:
+    """Median whole-process seconds of two commands run in turn (after one warm-up each),
+    so that load on the machine hits both alike."""
+    timed(first, cwd), timed(second, cwd)
+    t1, t2 = [], []
+    for _ in range(repeat):
+        t1.append(timed(first, cwd))
+        t2.append(timed(second, cwd))
+    return statistics.median(t1), statistics.median(t2)
+
+
 def stages(spec: str) -> str:
     """In-process time of each stage of one build (after imports), to see where it goes."""
     from pcprint import api
@@ -98,22 +109,11 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         bare = [sys.executable, str(HERE / "bare_build.py"), "bare.stl"]
         ours = build_args(a.spec) + ["-o", "pcprint.stl"]
-        timed(bare, tmp), timed(ours, tmp)  # warm the file cache
-        tb, tp = [], []
-        for _ in range(a.repeat):
-            tb.append(timed(bare, tmp))
-            tp.append(timed(ours, tmp))
-        mb, mp = statistics.median(tb), statistics.median(tp)
+        mb, mp = alternating(bare, ours, tmp, a.repeat)
         print(f"bare manifold3d script (5-layer, one segment count): median {mb:.3f} s over {a.repeat}")
         print(f"pcprint build {Path(a.spec).name} (verified, per-radius segments): median {mp:.3f} s over {a.repeat}")
         print(f"ratio pcprint / bare: {mp / mb:.2f}  (target <= 1.5)")
-        ours_3mf = build_args(a.spec) + ["-o", "pcprint.3mf"]
-        timed(ours_3mf, tmp)
-        t_stl, t_3mf = [], []
-        for _ in range(a.repeat):
-            t_stl.append(timed(ours, tmp))
-            t_3mf.append(timed(ours_3mf, tmp))
-        ms, m3 = statistics.median(t_stl), statistics.median(t_3mf)
+        ms, m3 = alternating(ours, build_args(a.spec) + ["-o", "pcprint.3mf"], tmp, a.repeat)
         print(f"pcprint build {Path(a.spec).name} -o pc.stl: median {ms:.3f} s; -o pc.3mf: median {m3:.3f} s")
         print(f"ratio 3MF / STL build: {m3 / ms:.2f}  (target <= 1.3)")
         print(f"  in-process stages of {Path(a.spec).name}: {stages(a.spec)}")

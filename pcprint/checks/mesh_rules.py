@@ -392,18 +392,7 @@ def cavities(ctx: Context) -> Iterator[Finding]:
     source="foundation issue verification (exact fluid volumes); model.md section 5 (tie volume)",
 )
 def cavity_volume(ctx: Context) -> Iterator[Finding]:
-    a = _analysis(ctx)
-    if not a.status_ok:
-        return
-    d = ctx.design
-    expected = analytic_cavity_mm3(d)
-    for i, layer in enumerate(d.layers):
-        vi = a.matched.get(layer.number)
-        if vi is None:
-            continue  # mesh.cavities reports it
-        got = -a.voids[vi][0]
-        exp = expected[i]
-        tol = cavity_volume_tolerance_mm3(d, layer, _ties(ctx))
+    for i, layer, got, exp, tol in _cavity_volumes(ctx):
         if abs(got - exp) > tol:
             yield Finding(
                 message=f"cavity {layer.number} holds {_fmt(got)} mm3, the spec gives {_fmt(exp)} mm3 "
@@ -414,6 +403,25 @@ def cavity_volume(ctx: Context) -> Iterator[Finding]:
                 unit="mm3",
                 data={"relative_difference": (got - exp) / exp if exp else None, "tolerance_mm3": tol},
             )
+
+
+def _cavity_volumes(ctx: Context) -> list[tuple[int, object, float, float, float]]:
+    """(index, layer, printed mm3, exact mm3, tessellation bound mm3) for every layer whose
+    cavity was found (mesh.cavities reports the others); computed once per check."""
+
+    def compute():
+        a = _analysis(ctx)
+        if not a.status_ok:
+            return []
+        d = ctx.design
+        out = []
+        for i, (layer, exact) in enumerate(zip(d.layers, analytic_cavity_mm3(d))):
+            vi = a.matched.get(layer.number)
+            if vi is not None:
+                out.append((i, layer, -a.voids[vi][0], exact, cavity_volume_tolerance_mm3(d, layer, _ties(ctx))))
+        return out
+
+    return ctx.cached("cavity_volumes", compute)
 
 
 #: A printed cavity may hold this much more or less fluid than the exact value the report
@@ -431,16 +439,8 @@ FLUID_DRIFT_PCT = 1.0
     source="issue 13 section 5; exact volumes as in mesh.cavity_volume",
 )
 def fluid_volume_drift(ctx: Context) -> Iterator[Finding]:
-    a = _analysis(ctx)
-    if not a.status_ok:
-        return
-    d = ctx.design
-    for i, (layer, exact) in enumerate(zip(d.layers, analytic_cavity_mm3(d))):
-        vi = a.matched.get(layer.number)
-        if vi is None or not exact > 0:
-            continue
-        printed = -a.voids[vi][0]
-        if abs(printed - exact) > cavity_volume_tolerance_mm3(d, layer, _ties(ctx)):
+    for _, layer, printed, exact, tol in _cavity_volumes(ctx):
+        if not exact > 0 or abs(printed - exact) > tol:
             continue  # beyond what tessellation explains: mesh.cavity_volume's error
         pct = 100.0 * (printed - exact) / exact
         if abs(pct) > FLUID_DRIFT_PCT:
