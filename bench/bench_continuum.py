@@ -10,7 +10,7 @@ printed inner (R = 6.5 mm) and fifth (R = 18.5 mm) gaps against its closed form.
     python bench/bench_continuum.py --refine 0 1
     python bench/bench_continuum.py --effect     # also: what the FE values do to the corners
 
-``--effect`` prints the -3 dB point of the printed presets with model.md's elements and
+``--effect`` prints the -3 dB point of the printed presets with docs/model.md's elements and
 with the FE's (K_L of each thick lamella and the core as a 3D tube, both clamped to the
 caps), under open and sealed ends: the table in docs/model-notes.md.
 """
@@ -42,7 +42,7 @@ def effect(presets=("1layer", "2layer", "3layer", "4layer", "5layer", "graded", 
     from pcprint.physics.elements import network_elements_batch
     from pcprint.physics.response import _evaluate, frequency_grid
 
-    print(f"\n{'preset':<8} {'squeeze film':<12} {'model.md':>9} {'FE K_L':>9} {'FE core':>9} {'FE both':>9}  [Hz]")
+    print(f"\n{'preset':<8} {'squeeze film':<12} {'docs/model.md':>9} {'FE K_L':>9} {'FE core':>9} {'FE both':>9}  [Hz]")
     for name in presets:
         rep = validate(api.load(name), refine=refine)
         kl = [la["K_L_fe_clamped_over_lumped"] for la in rep["layers"]]

@@ -51,7 +51,7 @@ def check(design: Design, part=None):
 
 
 def respond(design: Design, freq_hz=None):
-    """Frequency response of the design's lumped network (model.md)."""
+    """Frequency response of the design's lumped network (docs/model.md)."""
     from pcprint import physics
 
     return physics.respond(design, freq_hz=freq_hz)

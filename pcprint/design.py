@@ -9,7 +9,7 @@ physics that is predicted use the same numbers.
 Conventions
 -----------
 * Layer numbers are 1-based, innermost first (layer 1 surrounds the core), as in
-  the model (``model.md``). Spec paths are 0-based list indices
+  the model (``docs/model.md``). Spec paths are 0-based list indices
   (``layers.0.wall_mm`` is layer 1).
 * Each layer is a fluid gap followed by the lamella (wall) around it.
 * Z runs along the axis from 0 (bottom end cap) to ``length_mm``.
@@ -114,7 +114,7 @@ class MeshSettings:
 
 @dataclass(frozen=True)
 class CoreModel:
-    """How the core's lumped terms are obtained (model.md section 4).
+    """How the core's lumped terms are obtained (docs/model.md section 4).
 
     Any explicit value overrides the derived one. ``series_stiffness_n_per_m`` of
     None means K_sc is infinite (no series core spring)."""
@@ -128,7 +128,7 @@ class CoreModel:
 
 @dataclass(frozen=True)
 class ModelOptions:
-    """The conventions of model.md section 3; defaults are model.md's defaults."""
+    """The conventions of docs/model.md section 3; defaults are docs/model.md's defaults."""
 
     formulas: str = "corrected"  # "corrected" | "paper" (comparison only)
     radius: str = "lamella_mid"  # "lamella_mid" | "gap_mid" (gap mid-radius for B and K_M)
@@ -137,7 +137,7 @@ class ModelOptions:
     fluid_inertance: bool = False
     lamella_bending: bool = False
     mechanical_length: str = "part"  # "part" | "cavity_span"
-    squeeze_film: str = "open-ends"  # "open-ends" (model.md, p = 0 at z = 0, L) | "sealed-ends" (no flux at the caps)
+    squeeze_film: str = "open-ends"  # "open-ends" (docs/model.md, p = 0 at z = 0, L) | "sealed-ends" (no flux at the caps)
     load_angle_deg: float = 0.0  # alpha, direction of the squeeze
     core: CoreModel = field(default_factory=CoreModel)
 

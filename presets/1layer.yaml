@@ -20,7 +20,7 @@ layers: {count: 1, gap_mm: 2, wall_mm: 1}
 
 # Spacer ties (library choice; the paper does not describe its spacers):
 # - 8 per ring, not 1, 2 or 4: with 1, 2 or 4 ties per ring K_M depends on the load
-#   direction (model.md section 5); 8 evenly spaced ties give K_M = n/2 * 4 k_tie for any
+#   direction (docs/model.md section 5); 8 evenly spaced ties give K_M = n/2 * 4 k_tie for any
 #   load angle.
 # - 3 rings at the quarter points of the cavity span (z = 5.5, 10, 14.5 mm: on the 0.05 mm
 #   layer grid), so the ties sample the sin^2(pi z / L) mode shape evenly.
@@ -38,10 +38,10 @@ fluid:
   density_kg_m3: 1100    # assumed (no Formlabs liquid density found)
 
 print:
-  orientation: axis-vertical   # cavities stand vertical: no unsupported ceilings (form2_rules.md section 5)
+  orientation: axis-vertical   # cavities stand vertical: no unsupported ceilings (docs/design-rules.md section 5)
   layer_height_mm: 0.05        # allowed for FLFL8001 on the Form 2 (0.05 or 0.1 mm); every axial size is on its grid
   resin: FLFL8001              # inference, not in the paper: E = 5.5 MPa fits only the Flexible family
-                               # (Flexible 80A secant modulus ~6 MPa; form2_rules.md section 3)
+                               # (Flexible 80A secant modulus ~6 MPa; docs/design-rules.md section 3)
 mesh:
   chord_tolerance_mm: 0.005    # the printer cannot see 5 um facets (laser spot 140 um)
 
@@ -57,5 +57,5 @@ expect:
   cavities: 1                       # one sealed cavity per layer
   fluid_ml: [1.096, 1.118]          # computed 1.107 mL (analytic, ties subtracted), +-1%:
                                     # exact geometry, so a missing tie (+2%) shows
-  corner_hz: [850.8, 1040]          # computed 945.3 Hz (model.md defaults), +-10%
+  corner_hz: [850.8, 1040]          # computed 945.3 Hz (docs/model.md defaults), +-10%
   rules: pass                       # clean Form 2 design-rule check

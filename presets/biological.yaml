@@ -1,4 +1,4 @@
-# biological - a typical biological Pacinian corpuscle (model.md section 7; paper Table 1,
+# biological - a typical biological Pacinian corpuscle (docs/model.md section 7; paper Table 1,
 # "Pacinian Corpuscle" column). PHYSICS ONLY: it browses, predicts and plots, but it is
 # not printable - its 0.1-0.4 um lamellae are ~1000x below the Form 2's 0.4 mm wall floor,
 # so `pcprint build biological` stops with design-rule errors (exit 1).
@@ -27,14 +27,14 @@ layers:
   wall_mm: {from: 0.0001, step: 0.00001}
 
 ties: none                   # no printed spacers: a continuous interlamellar matrix instead
-matrix: {modulus_pa: 1.0}    # model.md section 7: E_M ~ 1 Pa
+matrix: {modulus_pa: 1.0}    # docs/model.md section 7: E_M ~ 1 Pa
 
 lamella_material:
   modulus_pa: 1000           # Table 1: 1 kPa
   density_kg_m3: 1150        # assumed (as the printed presets; the model needs a lamella mass)
   poisson_ratio: 0.45        # assumed
 fluid:
-  viscosity_pa_s: 0.003      # Table 1: 3 mPa s (model.md section 7 gives a 1.4-7 mPa s range)
+  viscosity_pa_s: 0.003      # Table 1: 3 mPa s (docs/model.md section 7 gives a 1.4-7 mPa s range)
   density_kg_m3: 1100        # assumed
 
 print:                       # kept at the printed presets' values so the rule check reports

@@ -1,6 +1,6 @@
 # graded - a printable corpuscle whose fluid gaps widen outward, as in a biological
 # corpuscle (whose interlamellar spacing grows from ~1 um near the core to ~8 um outside;
-# paper Table 1, model.md section 7), scaled to what the Form 2 can print.
+# paper Table 1, docs/model.md section 7), scaled to what the Form 2 can print.
 pcprint: 1
 name: graded
 description: "Four layers, gaps widening outward 1.5 -> 3 mm"
@@ -13,7 +13,7 @@ core:
   bore_diameter_mm: 3  # Section 3: cable bore
 
 # Linear profile, innermost first: gaps 1.5, 2.0, 2.5, 3.0 mm. The innermost gap stays
-# 1.5 mm so it clears the 1 mm sealed-gap floor (form2_rules.md section 5) with margin;
+# 1.5 mm so it clears the 1 mm sealed-gap floor (docs/design-rules.md section 5) with margin;
 # walls stay at the paper's 1 mm.
 layers:
   count: 4
@@ -51,5 +51,5 @@ expect:
   cavities: 4                       # one sealed cavity per layer
   fluid_ml: [10.25, 10.46]          # computed 10.35 mL (analytic, ties subtracted), +-1%:
                                     # exact geometry, so a missing tie (+2%) shows
-  corner_hz: [1218, 1489]           # computed 1354 Hz (model.md defaults), +-10%
+  corner_hz: [1218, 1489]           # computed 1354 Hz (docs/model.md defaults), +-10%
   rules: pass                       # clean Form 2 design-rule check

@@ -18,7 +18,7 @@ layers:
   - {gap_mm: 2, wall_mm: 1}   # Table 1: spacing 2 mm, lamella 1 mm
 
 # One ring of 8 ties at mid-span (z = 5 mm, on the layer grid). 8, not 1, 2 or 4, so the
-# response does not depend on the load direction (model.md section 5).
+# response does not depend on the load direction (docs/model.md section 5).
 ties: {per_ring: 8, rings: 1, diameter_mm: 0.8, stagger_deg: 0}
 
 lamella_material:
@@ -48,5 +48,5 @@ expect:
   cavities: 1                       # one sealed cavity per layer
   fluid_ml: [0.4897, 0.4996]        # computed 0.4946 mL (analytic, ties subtracted), +-1%:
                                     # exact geometry, so a missing tie (+2%) shows
-  corner_hz: [1175, 1436]           # computed 1306 Hz (model.md defaults), +-10%
+  corner_hz: [1175, 1436]           # computed 1306 Hz (docs/model.md defaults), +-10%
   rules: pass                       # clean Form 2 design-rule check

@@ -1,6 +1,6 @@
-"""The paper's statements (model.md section 7) as tests - checks, not tuning targets.
+"""The paper's statements (docs/model.md section 7) as tests - checks, not tuning targets.
 
-Every design here uses the documented defaults (model.md, tests/conftest.py). Each
+Every design here uses the documented defaults (docs/model.md, tests/conftest.py). Each
 claim runs on designs built in Python (``make_design``) and on the presets ``2layer``,
 ``3layer`` and ``biological`` (a preset that does not load fails the test).
 
@@ -28,7 +28,7 @@ from pcprint.physics.sweep import respond_many
 
 
 def biological_design(n=30):
-    """model.md section 7 / paper Table 1: 30 layers, E 1 kPa, mu 3 mPa s, walls
+    """docs/model.md section 7 / paper Table 1: 30 layers, E 1 kPa, mu 3 mPa s, walls
     0.1 um + 0.01 um a layer and gaps 1 um + 0.24 um a layer, growing linearly outward
     (30 layers: 0.1 -> 0.39 um and 1 -> 7.96 um), core radius 15 um (solid, assumed:
     lamella material), length 1 mm, E_M = 1 Pa, no ties. ``n`` adds layers outward."""

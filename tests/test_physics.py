@@ -151,7 +151,7 @@ def test_common_factor_on_all_impedances_leaves_transmittance_unchanged(d, c):
 
 
 def test_common_area_option_gives_same_transmittance_when_radii_do_not_vary():
-    """Area only matters through how it varies with radius (model.md section 3): with
+    """Area only matters through how it varies with radius (docs/model.md section 3): with
     per-layer areas the response differs from the common-area one."""
     d = make_design(3)
     a = respond(d)
@@ -276,7 +276,7 @@ def test_thin_tube_tends_to_ring_bending_stiffness(nu):
 
 def test_bore_makes_paper_core_about_2_4_times_softer():
     core = network_elements(make_design(3)).core()
-    assert core["solid_over_tube"] == pytest.approx(2.40, abs=0.01)  # model.md: "about 2.4x"
+    assert core["solid_over_tube"] == pytest.approx(2.40, abs=0.01)  # docs/model.md: "about 2.4x"
     solid = network_elements(make_design(3, bore_diameter_mm=0.0)).core()
     assert solid["k_c_plane_strain_pa_per_m"] == pytest.approx(core["k_c_solid_pa_per_m"], rel=1e-12)
     assert "tube" in core["derivation"]["K_pc"] and "solid" in solid["derivation"]["K_pc"]

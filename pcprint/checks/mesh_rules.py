@@ -320,7 +320,7 @@ def _measure(intervals, lo: float, hi: float) -> float:
     "2-manifold: every edge in exactly two facets of opposite orientation, no zero-area facets, "
     "no coincident vertices",
     kind="mesh",
-    source="form2_rules.md section 4 mesh validity (NETFABB; FL-LOCALAPI import repair)",
+    source="docs/design-rules.md section 4 mesh validity (NETFABB; FL-LOCALAPI import repair)",
 )
 def manifold_valid(ctx: Context) -> Iterator[Finding]:
     a = _analysis(ctx)
@@ -335,7 +335,7 @@ def manifold_valid(ctx: Context) -> Iterator[Finding]:
     severity="error",
     description="the solid is exactly one body",
     kind="mesh",
-    source="foundation issue verification; form2_rules.md section 4",
+    source="foundation issue verification; docs/design-rules.md section 4",
 )
 def one_body(ctx: Context) -> Iterator[Finding]:
     a = _analysis(ctx)
@@ -353,7 +353,7 @@ def one_body(ctx: Context) -> Iterator[Finding]:
     severity="error",
     description="exactly one sealed cavity per layer, at the layer's radii, and nothing else enclosed",
     kind="mesh",
-    source="form2_rules R13 hollow_cavity_drainage (DIGEST-B, HUBS-SLA); form2_rules.md section 5 item 5",
+    source="docs/design-rules.md R13 hollow_cavity_drainage (DIGEST-B, HUBS-SLA); docs/design-rules.md section 5 item 5",
 )
 def cavities(ctx: Context) -> Iterator[Finding]:
     a = _analysis(ctx)
@@ -389,7 +389,7 @@ def cavities(ctx: Context) -> Iterator[Finding]:
     description="each cavity's volume matches the spec's exact value (annulus x span minus ties) within "
     "the tessellation bound",
     kind="mesh",
-    source="foundation issue verification (exact fluid volumes); model.md section 5 (tie volume)",
+    source="foundation issue verification (exact fluid volumes); docs/model.md section 5 (tie volume)",
 )
 def cavity_volume(ctx: Context) -> Iterator[Finding]:
     a = _analysis(ctx)
@@ -515,7 +515,7 @@ def _expected_walls(d):
     "least the minimum supported wall (less one chord tolerance of tessellation)",
     limit="wall_supported_min",
     kind="mesh",
-    source="form2_rules R1 wall_supported_min (mesh: ray-cast thickness as BLENDER-3DP)",
+    source="docs/design-rules.md R1 wall_supported_min (mesh: ray-cast thickness as BLENDER-3DP)",
 )
 def wall_thickness(ctx: Context) -> Iterator[Finding]:
     a = _analysis(ctx)
@@ -573,7 +573,7 @@ def wall_thickness(ctx: Context) -> Iterator[Finding]:
     "minimum clearance (less one chord tolerance)",
     limit="sealed_gap_min",
     kind="mesh",
-    source="pcprint sealed_gap_min (I) and form2_rules R11 clearance_min, measured by ray casts",
+    source="pcprint sealed_gap_min (I) and docs/design-rules.md R11 clearance_min, measured by ray casts",
 )
 def gap_thickness(ctx: Context) -> Iterator[Finding]:
     a = _analysis(ctx)
@@ -609,7 +609,7 @@ def gap_thickness(ctx: Context) -> Iterator[Finding]:
     description="the bore is open end to end (axial rays pass through) and at least the minimum hole diameter",
     limit="hole_min_diameter",
     kind="mesh",
-    source="pcprint sealed_cavity_rules.bore_open_both_ends (I); form2_rules R10 hole_min_diameter",
+    source="pcprint: bore open at both ends (I; docs/design-rules.md section 5 item 5); docs/design-rules.md R10 hole_min_diameter",
 )
 def bore_open(ctx: Context) -> Iterator[Finding]:
     a = _analysis(ctx)

@@ -2,8 +2,8 @@
 
 The numbers come from the printer profile (``pcprint/printers/<name>.yaml``);
 the rule ids, what they measure and the decisions taken where the reference
-leaves room are documented on each rule. Rule sources name the keys of
-``form2_rules.yaml`` (``R1`` ... ``R21`` are the rows of form2_rules.md section 2).
+leaves room are documented on each rule. Rule sources name the rows ``R1`` ... ``R21``
+of docs/design-rules.md section 2 and the source codes of its section 1.
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ def _layers_below(ctx: Context, field: str, lim: float, what: str, below_what: s
     severity="error",
     description="every lamella wall is at least the printer's minimum supported wall",
     limit="wall_supported_min",
-    source="form2_rules R1 wall_supported_min (GIST-2017, ADDEMA, HUBS-SLA)",
+    source="docs/design-rules.md R1 wall_supported_min (GIST-2017, ADDEMA, HUBS-SLA)",
 )
 def lamella_wall(ctx: Context) -> Iterator[Finding]:
     yield from _layers_below(ctx, "wall_mm", ctx.lim("wall_supported_min"), "lamella",
@@ -59,7 +59,7 @@ def lamella_wall(ctx: Context) -> Iterator[Finding]:
     severity="error",
     description="the end caps that seal every cavity are at least the minimum supported wall thick",
     limit="wall_supported_min",
-    source="form2_rules R1 wall_supported_min (GIST-2017, ADDEMA, HUBS-SLA)",
+    source="docs/design-rules.md R1 wall_supported_min (GIST-2017, ADDEMA, HUBS-SLA)",
 )
 def end_cap_wall(ctx: Context) -> Iterator[Finding]:
     lim = ctx.lim("wall_supported_min")
@@ -78,7 +78,7 @@ def end_cap_wall(ctx: Context) -> Iterator[Finding]:
     severity="error",
     description="the core's wall around the bore (core radius minus bore radius) is at least the minimum supported wall",
     limit="wall_supported_min",
-    source="form2_rules R1 wall_supported_min (GIST-2017, ADDEMA, HUBS-SLA)",
+    source="docs/design-rules.md R1 wall_supported_min (GIST-2017, ADDEMA, HUBS-SLA)",
 )
 def core_wall(ctx: Context) -> Iterator[Finding]:
     d = ctx.design
@@ -104,7 +104,7 @@ def core_wall(ctx: Context) -> Iterator[Finding]:
     severity="error",
     description="every fluid gap is at least the minimum sealed gap (narrower sealed voids cure shut)",
     limit="sealed_gap_min",
-    source="pcprint sealed_cavity_rules.sealed_gap_min (I; GONG2015, LPCL2024; form2_rules.md section 5)",
+    source="pcprint sealed_gap_min (I; GONG2015, LPCL2024; docs/design-rules.md section 5 item 1)",
 )
 def sealed_gap(ctx: Context) -> Iterator[Finding]:
     yield from _layers_below(ctx, "gap_mm", ctx.lim("sealed_gap_min"), "fluid gap",
@@ -116,7 +116,7 @@ def sealed_gap(ctx: Context) -> Iterator[Finding]:
     severity="warning",
     description="fluid gaps in the warning band just above the minimum sealed gap (trapped resin can cure shut)",
     limit="sealed_gap_warn_below",
-    source="pcprint sealed_cavity_rules.sealed_gap_min warning band (I; LPCL2024)",
+    source="pcprint sealed_gap_min warning band (I; LPCL2024; docs/design-rules.md section 5 item 1)",
 )
 def sealed_gap_band(ctx: Context) -> Iterator[Finding]:
     lo, hi = ctx.lim("sealed_gap_min"), ctx.lim("sealed_gap_warn_below")
@@ -137,7 +137,7 @@ def sealed_gap_band(ctx: Context) -> Iterator[Finding]:
     severity="error",
     description="every fluid gap is at least the printer's minimum clearance between surfaces",
     limit="clearance_min",
-    source="form2_rules R11 clearance_min (GIST-2017, ADDEMA, HUBS-SLA)",
+    source="docs/design-rules.md R11 clearance_min (GIST-2017, ADDEMA, HUBS-SLA)",
 )
 def gap_clearance(ctx: Context) -> Iterator[Finding]:
     yield from _layers_below(ctx, "gap_mm", ctx.lim("clearance_min"), "fluid gap",
@@ -153,7 +153,7 @@ def gap_clearance(ctx: Context) -> Iterator[Finding]:
     description="the axial bore is at least the minimum hole diameter (smaller holes close off); "
     "the generator always makes it a through hole, the mesh rule mesh.bore_open checks that",
     limit="hole_min_diameter",
-    source="form2_rules R10 hole_min_diameter, conservative 0.8 mm default (GIST-2017, ADDEMA; conflict DIGEST-A)",
+    source="docs/design-rules.md R10 hole_min_diameter, conservative 0.8 mm default (GIST-2017, ADDEMA; conflict DIGEST-A)",
 )
 def bore_min(ctx: Context) -> Iterator[Finding]:
     d = ctx.design
@@ -180,7 +180,7 @@ def bore_min(ctx: Context) -> Iterator[Finding]:
     "interpolated linearly between the published points and clamped outside them (a heuristic: "
     "the published rule is for vertical wires, ties are horizontal bridges)",
     limit="wire_vertical_min_diameter",
-    source="form2_rules R6 wire_vertical_min_diameter (GIST-2017)",
+    source="docs/design-rules.md R6 wire_vertical_min_diameter (GIST-2017)",
 )
 def tie_wire(ctx: Context) -> Iterator[Finding]:
     d = ctx.design
@@ -205,7 +205,7 @@ def tie_wire(ctx: Context) -> Iterator[Finding]:
     severity="warning",
     description="1, 2 or 4 ties per ring make the tie stiffness K_M depend on the load direction "
     "(sum of cos^2(2(theta - alpha)) is n/2 for any alpha only for other counts)",
-    source="model.md section 5",
+    source="docs/model.md section 5",
 )
 def tie_load_direction(ctx: Context) -> Iterator[Finding]:
     t = ctx.design.ties
@@ -225,7 +225,7 @@ def tie_load_direction(ctx: Context) -> Iterator[Finding]:
     severity="warning",
     description="a printed design without ties: the lamellae are held only by the end caps and the "
     "printed part has K_M = 0 (a matrix modulus is physics only: the printer cannot make it)",
-    source="model.md section 5; form2_rules.md section 5 item 3",
+    source="docs/model.md section 5; docs/design-rules.md section 5 item 3",
 )
 def ties_missing(ctx: Context) -> Iterator[Finding]:
     # Decision: this is a warning, not an error. A tie-less part prints (the caps hold the
@@ -260,7 +260,7 @@ def _oriented_size(design) -> tuple[float, float, float]:
     severity="error",
     description="the oriented part plus the raft/support margin fits the build volume",
     limit="build_volume",
-    source="form2_rules R16 build_volume (FL-MATJSON); margin: pcprint choice",
+    source="docs/design-rules.md R16 build_volume (FL-MATJSON); margin: pcprint choice",
 )
 def build_volume(ctx: Context) -> Iterator[Finding]:
     d = ctx.design
@@ -291,7 +291,7 @@ def build_volume(ctx: Context) -> Iterator[Finding]:
     severity="error",
     description="the resin named in print.resin is in the printer's resin table",
     limit="resins",
-    source="form2_rules R20 layer_thickness_mm_form2 (FL-MATJSON)",
+    source="docs/design-rules.md R20 layer_thickness_mm_form2 (FL-MATJSON)",
 )
 def resin_known(ctx: Context) -> Iterator[Finding]:
     resin = ctx.design.print.resin
@@ -312,7 +312,7 @@ def resin_known(ctx: Context) -> Iterator[Finding]:
     description="the layer height is one the resin allows on this printer; with no resin given, any "
     "height some resin allows (a design should name its resin to be checked exactly)",
     limit="resins",
-    source="form2_rules R20 layer_thickness_mm_form2 (FL-MATJSON)",
+    source="docs/design-rules.md R20 layer_thickness_mm_form2 (FL-MATJSON)",
 )
 def layer_height(ctx: Context) -> Iterator[Finding]:
     d, prof = ctx.design, ctx.profile
@@ -341,7 +341,7 @@ def layer_height(ctx: Context) -> Iterator[Finding]:
     description="axial sizes (length, end caps) are whole multiples of the layer height; "
     "otherwise the slicer rounds them (the finding names the nearest legal value)",
     limit="layer_grid_tolerance",
-    source="form2_rules R20 (all Z dimensions multiples of the layer height)",
+    source="docs/design-rules.md R20 (all Z dimensions multiples of the layer height)",
 )
 def layer_grid(ctx: Context) -> Iterator[Finding]:
     d = ctx.design
@@ -386,7 +386,7 @@ def _inplane_features(design):
     severity="error",
     description="no in-plane feature (wall, gap, tie, bore, core wall) is narrower than one laser spot",
     limit="laser_spot",
-    source="form2_rules R17 laser spot 140 um (NOZZLEHUB)",
+    source="docs/design-rules.md R17 laser spot 140 um (NOZZLEHUB)",
 )
 def spot_min(ctx: Context) -> Iterator[Finding]:
     spot = ctx.lim("laser_spot")
@@ -400,7 +400,7 @@ def spot_min(ctx: Context) -> Iterator[Finding]:
     severity="warning",
     description="in-plane features between one and two laser spots wide form poorly",
     limit="laser_spot",
-    source="form2_rules R17 laser spot 140 um (NOZZLEHUB)",
+    source="docs/design-rules.md R17 laser spot 140 um (NOZZLEHUB)",
 )
 def spot_warn(ctx: Context) -> Iterator[Finding]:
     spot = ctx.lim("laser_spot")
@@ -420,7 +420,7 @@ def spot_warn(ctx: Context) -> Iterator[Finding]:
     description="the axis must be vertical: laid horizontal, every cavity ceiling is an arch falling "
     "to 0 deg at its crown and every lamella's lowest line is a local minimum inside a sealed space, "
     "where no support can reach",
-    source="pcprint sealed_cavity_rules.orientation_axis_vertical (I; form2_rules.md section 5 item 2, R3, R4)",
+    source="pcprint: axis vertical (I; docs/design-rules.md section 5 item 2, R3, R4)",
 )
 def orientation(ctx: Context) -> Iterator[Finding]:
     d = ctx.design
@@ -441,7 +441,7 @@ def orientation(ctx: Context) -> Iterator[Finding]:
     description="each cavity's annular ceiling (and each tie) bridges the gap: the gap is at most the "
     "bridge span limit",
     limit="bridge_span_max",
-    source="form2_rules R5 bridge_span_max (ADDEMA, HUBS-SLA); no_internal_supports (I)",
+    source="docs/design-rules.md R5 bridge_span_max (ADDEMA, HUBS-SLA); no supports inside a sealed cavity (I; docs/design-rules.md section 5 item 3)",
 )
 def ceiling_bridge(ctx: Context) -> Iterator[Finding]:
     lim = ctx.lim("bridge_span_max")
@@ -463,7 +463,7 @@ def ceiling_bridge(ctx: Context) -> Iterator[Finding]:
     "unsupported-overhang length it relies on bridging over liquid, which is not characterised "
     "(a warning: the bridge rule itself allows it)",
     limit="overhang_unsupported_max",
-    source="form2_rules R3 overhang_unsupported_max_length (GIST-2017, ADDEMA, HUBS-SLA); no_internal_supports (I)",
+    source="docs/design-rules.md R3 overhang_unsupported_max_length (GIST-2017, ADDEMA, HUBS-SLA); no supports inside a sealed cavity (I; docs/design-rules.md section 5 item 3)",
 )
 def ceiling_overhang(ctx: Context) -> Iterator[Finding]:
     # Deviation/decision: an axis-vertical ceiling is supported on both edges, so it is a
@@ -492,7 +492,7 @@ def ceiling_overhang(ctx: Context) -> Iterator[Finding]:
     severity="info",
     description="predicts the cups PreForm will report: one per sealed gap, with the annulus area "
     "each peel pulls on (no area limit is published)",
-    source="form2_rules R14 cup_suction (FL-CUP, FL-LOCALAPI cups count; form2_rules.md section 5 item 4)",
+    source="docs/design-rules.md R14 cup_suction (FL-CUP, FL-LOCALAPI cups count; docs/design-rules.md section 5 item 4)",
 )
 def cups(ctx: Context) -> Iterator[Finding]:
     d = ctx.design

@@ -92,7 +92,7 @@ def summary_lines(reports: list[dict]) -> list[str]:
 @guard
 def command(spec_refs, csv_path, plot_path, phase, json_out, fmin_hz, fmax_hz, points, overrides, preset_dirs) -> None:
     """Predict how SPEC filters vibration: the transmittance X0/XN of the lumped network of
-    model.md, its -3 dB point (|T| rising through 1/sqrt(2) of the locked-fluid limit),
+    docs/model.md, its -3 dB point (|T| rising through 1/sqrt(2) of the locked-fluid limit),
     static level, peak, roll-off and lightly damped resonances.
 
     Several SPECs are overlaid in one plot and one CSV (like the paper's Fig. 4). The

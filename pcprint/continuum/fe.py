@@ -4,14 +4,14 @@ Each function returns a dimensionless or per-area quantity directly comparable t
 lumped closed form, and takes ``refine`` (0, 1, 2, ...: the mesh is halved each step)
 so a convergence table can be made (``bench/bench_continuum.py``).
 
-* :func:`core_stiffness` - the core (model.md section 4): a plane-strain annulus (or
+* :func:`core_stiffness` - the core (docs/model.md section 4): a plane-strain annulus (or
   disk) loaded by ``sigma_rr = -p cos 2theta`` on r = b, bore traction-free, quadratic
   (P2) triangles on a polar mesh; returns k_c = p / u (the inward amplitude of u_r at
   r = b). Its exact answer is the Michell solution
   (:func:`pcprint.physics.elements.tube_core_stiffness_pa_per_m`).
 * :func:`squeeze_film_factor` - the gap's Reynolds equation on the unwrapped gap
   (quarter period in theta by symmetry, no flux through the sealed ends), P2 on a
-  rectangle; returns B over model.md's open-ends B, to compare with the closed form
+  rectangle; returns B over docs/model.md's open-ends B, to compare with the closed form
   :func:`pcprint.physics.elements.sealed_ends_factor`. The ties are not holes yet.
 * :func:`lamella_stiffness` - a thick wall (a lamella, or the core tube) by 3D linear
   elasticity reduced exactly to the (r, z) section for the n = 2 mode, clamped to the

@@ -2,7 +2,7 @@
 
 Covered: the core's plane-strain stiffness k_c against the exact Michell solution (the
 FE's own test: it must agree to mesh accuracy) and the core as a 3D tube under the mode
-(clamped to the caps); each gap's squeeze-film B against the open-ends (model.md) and
+(clamped to the caps); each gap's squeeze-film B against the open-ends (docs/model.md) and
 sealed-ends closed forms; each lamella's K_L/A (3D elasticity, n = 2 Fourier reduction,
 clamped to the caps as printed, and simply supported as Donnell's mode) against the
 membrane form and the Morley bending option. Not yet covered, and reported as such: the
@@ -60,7 +60,7 @@ def validate(design: Design, refine: int = 1, ties: bool = False) -> dict[str, A
     fe_cache: dict[float, tuple[float, dict]] = {}
     for la in net.layers():
         r = la["R_fluid_m"]
-        # model.md's (corrected) open-ends B at the element's R, A, F - also under
+        # docs/model.md's (corrected) open-ends B at the element's R, A, F - also under
         # `formulas: paper`, whose B (H for H^3) is then only the lumped column
         f_r = 1.0 + 4.0 * L * L / (math.pi**2 * r * r)
         open_b = 12.0 * design.fluid.viscosity_pa_s * L * L * la["A_fluid_m2"] / (math.pi**2 * la["H_m"] ** 3 * f_r)
@@ -121,7 +121,7 @@ def validate(design: Design, refine: int = 1, ties: bool = False) -> dict[str, A
 
 
 def _morley(design: Design, la: dict, L: float) -> float:
-    """The Morley bending term per area, D (lambda^2 + 3)^2 / R^4 (model.md), for comparison."""
+    """The Morley bending term per area, D (lambda^2 + 3)^2 / R^4 (docs/model.md), for comparison."""
     r, t = la["R_m"], la["T_m"]
     nu = design.lamella.poisson_ratio
     d = design.lamella.modulus_pa * t**3 / (12.0 * (1.0 - nu * nu))

@@ -3,7 +3,7 @@
 Physics imports this module too, so it must never import manifold3d or trimesh.
 
 * :func:`tie_volume_mm3` - the exact volume of a radial cylinder (a spacer tie) between
-  two coaxial cylinders, by Gauss-Legendre quadrature (model.md section 5: "tie volume is
+  two coaxial cylinders, by Gauss-Legendre quadrature (docs/model.md section 5: "tie volume is
   subtracted from the fluid volume").
 * :func:`cavity_analytic` - per layer: annulus x cavity span minus every tie in that gap.
 * :func:`segments_for_radius`, :func:`polygon_factor`, :func:`sagitta_mm` - how a circle

@@ -48,7 +48,7 @@ def gallery_markdown(rows: Sequence[dict[str, Any]], image_dir: str) -> str:
         "",
         "Every built-in preset: a section through the axis of the built mesh (cured resin blue, "
         "trapped fluid amber; the cut runs through a tie) and its predicted compression "
-        "transmittance (model.md; -3 dB point relative to the locked-fluid level 1). "
+        "transmittance (docs/model.md; -3 dB point relative to the locked-fluid level 1). "
         "Fluid volumes are analytic (ties subtracted); rules are the Form 2 design-rule check "
         "on the spec.",
         "",

@@ -1,4 +1,4 @@
-"""The frequency model (model.md): lumped elements, the ladder network, the response.
+"""The frequency model (docs/model.md): lumped elements, the ladder network, the response.
 
 Kept light: the submodules (numpy only, never scipy, geometry meshes or matplotlib)
 are imported when first used.

@@ -1,4 +1,4 @@
-"""Lumped elements of the corpuscle network (model.md sections 3-5), in SI.
+"""Lumped elements of the corpuscle network (docs/model.md sections 3-5), in SI.
 
 Everything here is computed for a *batch* of designs at once (numpy arrays of shape
 ``(designs, layers)``); a single design is a batch of one, so the vectorised sweep
@@ -8,10 +8,10 @@ Geometry arrives in mm (the :class:`pcprint.design.Design` contract) and is conv
 to metres in exactly one place, :func:`_si_rows` (``MM_TO_M``). Materials are SI
 already.
 
-Conventions (model.md section 3) come from :class:`pcprint.design.ModelOptions`; each
+Conventions (docs/model.md section 3) come from :class:`pcprint.design.ModelOptions`; each
 design in a batch may use its own options.
 
-Choices model.md leaves open, and where this module goes beyond it:
+Choices docs/model.md leaves open, and where this module goes beyond it:
 
 * ``area: common`` uses one area for every element, the outer lamella's 2 pi R_N L;
   the core's A_c becomes it too, for its stiffness *and* its mass (M_c is scaled by
@@ -28,7 +28,7 @@ Choices model.md leaves open, and where this module goes beyond it:
 * ``lamella_mass: node`` on the outer lamella has no effect: its displacement is the
   input X_N.
 * the axial membrane term of the core uses the same F factor with R_m = (a + b) / 2
-  and the core's wall b - a as its thickness (model.md section 4).
+  and the core's wall b - a as its thickness (docs/model.md section 4).
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ MM_TO_M = 1e-3  # the one unit conversion of the physics
 
 ASSUMPTIONS = (
     "resin Poisson ratio, cured resin density and liquid resin density are the spec's "
-    "values (model.md: 0.45, 1150 kg/m3, 1100 kg/m3 are assumed, not sourced)",
+    "values (docs/model.md: 0.45, 1150 kg/m3, 1100 kg/m3 are assumed, not sourced)",
     "core damping ratio is model.core.damping_ratio (0.05 by default, assumed)",
     "the core is an elastic tube of lamella material (plane-strain Michell solution); "
     "its own ends are not modelled",
@@ -112,7 +112,7 @@ def tube_stiffness_factor(bore_ratio, poisson_ratio) -> np.ndarray:
 
 
 def solid_core_stiffness_pa_per_m(radius_m, modulus_pa, poisson_ratio):
-    """Closed form for the solid cylinder (model.md section 4): k_c = 2G / (b (1 - 2 nu/3))."""
+    """Closed form for the solid cylinder (docs/model.md section 4): k_c = 2G / (b (1 - 2 nu/3))."""
     g = np.asarray(modulus_pa) / (2.0 * (1.0 + np.asarray(poisson_ratio)))
     return 2.0 * g / (np.asarray(radius_m) * (1.0 - 2.0 * np.asarray(poisson_ratio) / 3.0))
 
@@ -126,7 +126,7 @@ def tube_core_stiffness_pa_per_m(outer_radius_m, bore_radius_m, modulus_pa, pois
 
 
 def sealed_ends_factor(radius_m, length_m, z0_m, z1_m, n_quad: int = 48) -> np.ndarray:
-    """B with the cavity's ends sealed over model.md's open-ends B, per gap (broadcasts).
+    """B with the cavity's ends sealed over docs/model.md's open-ends B, per gap (broadcasts).
 
     The gap's Reynolds equation, unwrapped (x = R theta) with a uniform film H, under the
     wall velocity of the mode ``w' cos 2theta sin(pi z / L)``::
@@ -134,7 +134,7 @@ def sealed_ends_factor(radius_m, length_m, z0_m, z1_m, n_quad: int = 48) -> np.n
         (H^3 / 12 mu) (p_xx + p_zz) = w' cos 2theta sin(pi z / L)
 
     is separable: ``p = -(12 mu w' / H^3) cos 2theta q(z)`` with ``q'' - k^2 q = -sin(m z)``
-    (k = 2/R, m = pi/L). model.md's B takes q = sin(m z)/(k^2 + m^2), which vanishes at
+    (k = 2/R, m = pi/L). docs/model.md's B takes q = sin(m z)/(k^2 + m^2), which vanishes at
     z = 0 and L (fluid free to leave: *open ends*). The printed cavity spans z0..z1 and
     is sealed there: q'(z0) = q'(z1) = 0. Exactly::
 
@@ -226,7 +226,7 @@ class NetworkBatch:
         )
 
     def scaled(self, factor: float) -> "NetworkBatch":
-        """Every K, B and M times ``factor`` (T must not change: model.md section 3)."""
+        """Every K, B and M times ``factor`` (T must not change: docs/model.md section 3)."""
         f = float(factor)
         return NetworkBatch(
             Ms=self.Ms * f, B=self.B * f, K_M=self.K_M * f, K_L=self.K_L * f, Mn=self.Mn * f,
@@ -400,7 +400,7 @@ def _describe(d: Design, tube: bool, km_how: str, length_m: float) -> dict[str, 
                 "series_stiffness_n_per_m": cm.series_stiffness_n_per_m,
             },
             "assumptions": list(ASSUMPTIONS),
-            "label": "corrected (model.md)"
+            "label": "corrected (docs/model.md)"
             if m.formulas == "corrected"
             else "PAPER'S PRINTED FORMULAS (R, H instead of R^2, H^3): dimensionally inconsistent, comparison only",
         },
@@ -598,5 +598,5 @@ def network_elements_batch(designs: Sequence[Design]) -> NetworkBatch:
 
 
 def network_elements(design: Design) -> Network:
-    """Per-layer elements and core terms of one design (model.md sections 3-5), SI."""
+    """Per-layer elements and core terms of one design (docs/model.md sections 3-5), SI."""
     return Network(network_elements_batch([design]))

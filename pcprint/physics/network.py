@@ -1,4 +1,4 @@
-"""The ladder network of model.md section 2, vectorised over designs and frequency.
+"""The ladder network of docs/model.md section 2, vectorised over designs and frequency.
 
 Per layer i (1 = innermost)::
 

@@ -1,4 +1,4 @@
-"""Frequency response of a design and its summary (model.md section 6).
+"""Frequency response of a design and its summary (docs/model.md section 6).
 
 Compute only (no plotting, no files): :func:`respond` returns a :class:`Response`
 holding the frequency grid (Hz), the complex transmittance and its derived views, and
@@ -15,7 +15,7 @@ damped one (:func:`_search_samples`); the caller's grid is sampled too. The refi
 is plain numpy on purpose: ``import scipy.optimize`` would add 0.3 s to every
 ``pcprint build``.
 
-Definitions (where model.md leaves room):
+Definitions (where docs/model.md leaves room):
 
 * ``corner_hz``: the lowest frequency where |T| reaches 1/sqrt(2), when it starts below
   it (static level < 1/sqrt(2)), wherever that is - below or above the grid. None when
@@ -542,7 +542,7 @@ def _grid(freq_hz) -> np.ndarray:
 
 
 def respond(design: Design, freq_hz=None) -> Response:
-    """Frequency response of one design (model.md sections 2-6)."""
+    """Frequency response of one design (docs/model.md sections 2-6)."""
     return respond_batch([design], freq_hz)[0]
 
 

@@ -1,7 +1,7 @@
 # Formlabs Form 2 printer profile for pcprint's design-rule check.
 #
 # Data, not code: every limit has a value, a unit, its sources (keys of `sources`
-# below, the same keys as ../shared/reference/form2_rules.yaml), a confidence tag
+# below, the same codes as docs/design-rules.md section 1), a confidence tag
 # and a note. Confidence: P primary (Formlabs-owned), S secondary (third party
 # restating Formlabs), I inference / project choice made by pcprint, U unknown.
 # Values are the minimum at which a feature forms in Formlabs' test prints with
@@ -26,7 +26,7 @@ sources:
   GONG2015: {kind: literature, title: "Gong et al., RSC Adv. 2015, 5, 106621 (min void height vs penetration depth)", where: "https://pubs.rsc.org/en/content/articlehtml/2015/ra/c5ra23855b"}
   LPCL2024: {kind: literature, title: "Embedded-channel printability study, Tec de Monterrey 2024 (abstract)", where: "https://research.tec.mx/vivo-tec/display/AcademicArticleSCO_105001075544"}
   NIST-WC: {kind: literature, title: "Working-curve interlaboratory study (24 labs)", where: "https://pmc.ncbi.nlm.nih.gov/articles/PMC10986335"}
-  PCPRINT: {kind: I, title: "pcprint project choice (form2_rules.md section 5)", where: "../shared/reference/form2_rules.md"}
+  PCPRINT: {kind: I, title: "pcprint project choice (docs/design-rules.md section 5)", where: "docs/design-rules.md"}
 
 limits:
   wall_supported_min:

@@ -1,5 +1,5 @@
 # Formlabs Form 3 printer profile. It exists to show that a second printer is pure
-# data: no code knows its name. Values from form2_rules.yaml's `form3` columns
+# data: no code knows its name. Values from the Form 3 column of docs/design-rules.md section 2
 # (Formlabs Form 3 design specifications, Clear Resin at 100 um, read only through
 # secondary digests). Not a target of pcprint: the Form 2 is.
 profile: 1
@@ -16,7 +16,7 @@ sources:
   GONG2015: {kind: literature, title: "Gong et al., RSC Adv. 2015, 5, 106621", where: "https://pubs.rsc.org/en/content/articlehtml/2015/ra/c5ra23855b"}
   LPCL2024: {kind: literature, title: "Embedded-channel printability study, Tec de Monterrey 2024 (abstract)", where: "https://research.tec.mx/vivo-tec/display/AcademicArticleSCO_105001075544"}
   NIST-WC: {kind: literature, title: "Working-curve interlaboratory study (24 labs)", where: "https://pmc.ncbi.nlm.nih.gov/articles/PMC10986335"}
-  PCPRINT: {kind: I, title: "pcprint project choice (form2_rules.md section 5)", where: "../shared/reference/form2_rules.md"}
+  PCPRINT: {kind: I, title: "pcprint project choice (docs/design-rules.md section 5)", where: "docs/design-rules.md"}
 
 limits:
   wall_supported_min: {value: 0.2, unit: mm, source: [DIGEST-A, DIGEST-B], confidence: S, note: "wall joined on at least two sides"}

@@ -8,7 +8,7 @@ spec and the JSON Schema (:mod:`pcprint.spec.schema`) are all generated from
 Required vs defaulted: geometry (``length_mm``, ``end_cap_mm``, ``core``, ``layers``,
 ``ties``) and the materials (``lamella_material``, ``fluid``) are required. The
 materials are required on purpose: no resin data sheet gives the paper's E = 5.5 MPa or
-mu = 4.5 Pa s, and the densities and Poisson ratio are assumptions (model.md section 7),
+mu = 4.5 Pa s, and the densities and Poisson ratio are assumptions (docs/model.md section 7),
 so a spec must state them rather than inherit invisible numbers. ``ties`` is required so
 that a design without ties says ``ties: none`` explicitly. Print, mesh and model
 settings default to the values in :mod:`pcprint.design` (taken from its dataclasses, so
@@ -612,8 +612,8 @@ _TIES = Block(
 
 _CORE_MODEL = Block(
     (
-        Field("damping_ratio", NONNEG, "Core damping ratio zeta; B_sc = 2*zeta*sqrt(K_pc*M_c) (an assumed value, model.md section 4).", None, _default(CoreModel, "damping_ratio")),
-        Field("parallel_stiffness_n_per_m", STIFFNESS_N_PER_M, "K_pc override; null = derived from the elastic tube (model.md section 4).", "N/m", _default(CoreModel, "parallel_stiffness_n_per_m")),
+        Field("damping_ratio", NONNEG, "Core damping ratio zeta; B_sc = 2*zeta*sqrt(K_pc*M_c) (an assumed value, docs/model.md section 4).", None, _default(CoreModel, "damping_ratio")),
+        Field("parallel_stiffness_n_per_m", STIFFNESS_N_PER_M, "K_pc override; null = derived from the elastic tube (docs/model.md section 4).", "N/m", _default(CoreModel, "parallel_stiffness_n_per_m")),
         Field("damping_n_s_per_m", DAMPING_N_S_PER_M, "B_sc override; null = from damping_ratio.", "N*s/m", _default(CoreModel, "damping_n_s_per_m")),
         Field("mass_kg", MASS_KG, "M_c override; null = core density * volume.", "kg", _default(CoreModel, "mass_kg")),
         Field("series_stiffness_n_per_m", STIFFNESS_N_PER_M, "K_sc, a series core spring; null = infinite (no series spring).", "N/m", _default(CoreModel, "series_stiffness_n_per_m")),
@@ -622,14 +622,14 @@ _CORE_MODEL = Block(
 
 _MODEL = Block(
     (
-        Field("formulas", Enum(("corrected", "paper")), "Element formulas: the corrected, dimensionally consistent forms of model.md, or the paper's printed forms (comparison only).", None, _default(ModelOptions, "formulas")),
+        Field("formulas", Enum(("corrected", "paper")), "Element formulas: the corrected, dimensionally consistent forms of docs/model.md, or the paper's printed forms (comparison only).", None, _default(ModelOptions, "formulas")),
         Field("radius", Enum(("lamella_mid", "gap_mid")), "Radius R used for every element of a layer: the lamella mid-surface, or the gap mid-radius for B and K_M.", None, _default(ModelOptions, "radius")),
         Field("area", Enum(("per_layer", "common")), "Area A: per layer (2*pi*R_i*L) or one common area for all elements.", None, _default(ModelOptions, "area")),
         Field("lamella_mass", Enum(("series", "node", "none")), "Where the lamella mass sits: in the series branch (paper), on the lamella node to ground, or nowhere.", None, _default(ModelOptions, "lamella_mass")),
         Field("fluid_inertance", Boolean(), "Add the fluid inertance M_f to the series branch.", None, _default(ModelOptions, "fluid_inertance")),
         Field("lamella_bending", Boolean(), "Add the Morley bending term to K_L.", None, _default(ModelOptions, "lamella_bending")),
         Field("mechanical_length", Enum(("part", "cavity_span")), "Mechanical length L: the part length, or the cavity span (length minus both end caps).", None, _default(ModelOptions, "mechanical_length")),
-        Field("squeeze_film", Enum(("open-ends", "sealed-ends")), "Squeeze-film resistance B: model.md's closed form, whose pressure sin(pi z/L) vanishes at the ends (fluid free to leave), or the Reynolds equation solved with no flow through the end caps that seal every printed cavity.", None, _default(ModelOptions, "squeeze_film")),
+        Field("squeeze_film", Enum(("open-ends", "sealed-ends")), "Squeeze-film resistance B: docs/model.md's closed form, whose pressure sin(pi z/L) vanishes at the ends (fluid free to leave), or the Reynolds equation solved with no flow through the end caps that seal every printed cavity.", None, _default(ModelOptions, "squeeze_film")),
         Field("load_angle_deg", FINITE, "Direction alpha of the squeeze, for the tie stiffness sum.", "deg", _default(ModelOptions, "load_angle_deg")),
         Field("core", _CORE_MODEL, "How the core's lumped terms are obtained; any explicit value overrides the derived one.", None, FILL),
     )
@@ -702,7 +702,7 @@ SPEC = Block(
             None,
             FILL,
         ),
-        Field("model", _MODEL, "Conventions of the frequency model (model.md section 3); defaults are model.md's.", None, FILL),
+        Field("model", _MODEL, "Conventions of the frequency model (docs/model.md section 3); defaults are docs/model.md's.", None, FILL),
         Field(
             "meta",
             Block(
