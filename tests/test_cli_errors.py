@@ -35,3 +35,15 @@ def test_help_and_version_still_exit_0():
     assert CliRunner().invoke(main, ["build", "--help"]).exit_code == 0
     res = CliRunner().invoke(main, ["--version"], prog_name="pcprint")
     assert res.exit_code == 0 and res.stdout.startswith("pcprint 0.1.0\n")
+
+
+@pytest.mark.parametrize("args, usage", [
+    ([], "Usage: pcprint [OPTIONS] COMMAND [ARGS]..."),
+    (["presets"], "Usage: pcprint presets [OPTIONS] COMMAND [ARGS]..."),
+])
+def test_bare_group_prints_help_exit_0(args, usage):
+    res = CliRunner().invoke(main, args, prog_name="pcprint")
+    assert res.exit_code == 0
+    assert res.stderr == ""
+    assert res.stdout.startswith(usage + "\n")
+    assert res.stdout == CliRunner().invoke(main, args + ["--help"], prog_name="pcprint").stdout

@@ -44,6 +44,10 @@ class _OneLineErrors(click.Group):
         warnings.filterwarnings("ignore", category=RuntimeWarning)
         try:
             rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.exceptions.NoArgsIsHelpError as exc:
+            # bare `pcprint` or `pcprint presets`: the normal help on stdout, exit 0
+            click.echo(exc.ctx.get_help())
+            sys.exit(0)
         except click.UsageError as exc:
             where = exc.ctx.command_path if exc.ctx is not None else (prog_name or "pcprint")
             msg = " ".join(exc.format_message().split())
