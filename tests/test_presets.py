@@ -179,6 +179,20 @@ def test_presets_copy_into_folder(tmp_path):
     assert "name: 2layer" in (tmp_path / "2layer.yaml").read_text()
 
 
+@pytest.mark.parametrize("sub", ["newdir/", "a/b/"])
+def test_presets_copy_into_new_folder_with_trailing_slash(tmp_path, sub):
+    dest = str(tmp_path / sub.rstrip("/")) + "/"
+    res = _run("presets", "copy", "3layer", dest)
+    assert res.exit_code == 0, res.output
+    target = tmp_path / sub / "3layer.yaml"
+    assert target.is_file()
+    assert "name: 3layer" in target.read_text()
+    assert res.stderr.endswith(f" to {target}\n")
+    res = _run("presets", "copy", "3layer", dest)
+    assert res.exit_code == 2
+    assert res.stderr == f"Error: {target}: file exists (pass --force to overwrite it)\n"
+
+
 def test_presets_copy_unknown_name(tmp_path):
     res = _run("presets", "copy", "5layers", str(tmp_path / "x.yaml"))
     assert res.exit_code == 2

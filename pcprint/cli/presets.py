@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 import sys
 from pathlib import Path
@@ -192,7 +193,9 @@ def copy_cmd(name: str, dest: str, preset_dirs: tuple[str, ...], force: bool) ->
 
     src = preset_path(name, preset_dirs_from(preset_dirs))
     target = Path(dest)
-    if target.is_dir():
+    # a folder: an existing one, or a DEST ending in a separator (made by the write below,
+    # which creates a target's missing folders)
+    if target.is_dir() or dest.endswith(("/", os.sep)):
         target = target / f"{name}.yaml"
     if target.exists() and not force:
         raise SpecError("file exists", file=str(target), expected="pass --force to overwrite it")
