@@ -137,8 +137,18 @@ def spec_options(fn: Callable) -> Callable:
 
 
 def preset_dirs_from(cli_dirs: tuple[str, ...]) -> tuple[str, ...]:
+    """The ``--preset-dir`` folders then ``$PCPRINT_PRESET_PATH``'s; a folder that does not
+    exist (a typo would otherwise be silently ignored) is bad input, exit 2."""
     env = os.environ.get(PRESET_PATH_ENV, "")
-    return tuple(cli_dirs) + tuple(p for p in env.split(os.pathsep) if p)
+    env_dirs = tuple(p for p in env.split(os.pathsep) if p)
+    for where, dirs in (("--preset-dir", cli_dirs), (f"${PRESET_PATH_ENV}", env_dirs)):
+        for d in dirs:
+            if not os.path.isdir(d):
+                from pcprint.errors import SpecError
+
+                what = "not a folder" if os.path.exists(d) else "no such folder"
+                raise SpecError(f"{what}: {d}", file=where, expected="an existing folder of preset .yaml files")
+    return tuple(cli_dirs) + env_dirs
 
 
 def load_design(spec_ref: str, overrides: tuple[str, ...] = (), preset_dirs: tuple[str, ...] = (), *,
