@@ -198,6 +198,45 @@ def test_rules_command_lists_every_rule():
     assert invoke("rules", "--printer", "nope").exit_code == 2
 
 
+def test_rules_unknown_printer_names_the_option():
+    r = invoke("rules", "--printer", "form4")
+    assert r.exit_code == 2
+    assert r.stderr == "Error: --printer: unknown printer 'form4' (one of: form2, form3)\n"
+    assert r.stdout == ""
+
+
+@pytest.mark.parametrize("printer", ["form2", "form3"])
+def test_rules_text_has_a_legend_and_the_selected_printers_sources(printer):
+    from pcprint.printers import load_profile
+
+    profile = load_profile(printer)
+    r = invoke("rules", "--printer", printer)
+    assert r.exit_code == 0
+    text = r.stdout
+    body, legend = text.split("\nLegend:\n")
+    for tag in ("[P]", "[S]", "[I]", "[U]", "[-]"):
+        assert tag in legend.splitlines()[0]
+    assert "S secondary: a third party restating Formlabs" in legend
+    # every source code the listing shows is explained, from the selected profile
+    cited = {c for row in json.loads(invoke("rules", "--printer", printer, "--json").stdout)["rules"]
+             for c in row["limit_source"] or []}
+    assert cited
+    for code in cited:
+        src = profile.sources[code]
+        assert f"    {code:<12} [{src['kind']}] {src['title']} ({src['where']})" in legend.splitlines()
+    # a rule with a profile limit shows that profile's limit and its sources, not another printer's
+    lines = body.splitlines()
+    i = next(n for n, line in enumerate(lines) if line.startswith("wall.lamella_min "))
+    lim = profile.value("wall_supported_min")
+    assert lines[i].split("limit ")[1] == f"{lim:g} mm [S]"
+    assert lines[i + 2] == (f"    source: {', '.join(profile.limit('wall_supported_min').source)} "
+                            f"({printer} profile, wall_supported_min)")
+    j = next(n for n, line in enumerate(lines) if line.startswith("inplane.spot_min "))
+    assert lines[j + 2] == (f"    source: {', '.join(profile.limit('laser_spot').source)} ({printer} profile, laser_spot)")
+    if printer == "form3":
+        assert "140 um" not in text and "R1 wall_supported_min" not in text
+
+
 def test_could_not_finish_is_exit_3_and_others_still_checked(files, monkeypatch):
     from pcprint import api
     from pcprint.errors import GeometryError
