@@ -168,3 +168,41 @@ def test_unknown_printer_from_an_override_names_the_override(cmd, tmp_path):
     res = CliRunner().invoke(main, args[:2] + args[4:])
     assert res.exit_code == 2
     assert res.stderr.splitlines()[0] == f"Error: {spec}:3:10: printer: unknown printer 'form9' (one of: form2, form3)"
+
+
+def test_layers_count_on_an_explicit_list_of_identical_layers():
+    # MINI lists two identical layers explicitly (as the minimal preset lists its one)
+    d = d_with("layers.count=4")
+    assert [(l.gap_mm, l.wall_mm) for l in d.layers] == [(2.0, 1.0)] * 4
+    d = d_with("layers.count=3", "layers.1.wall_mm=0.8")
+    assert [l.wall_mm for l in d.layers] == [1.0, 0.8, 1.0]
+    one = load_design("minimal", ["layers.count=3"], mesh=False)
+    assert len(one.layers) == 3 and len(load_design("minimal", mesh=False).layers) == 1
+
+
+@pytest.mark.parametrize("value, msg", [
+    ("0", "--set layers.count=0: layers.count: 0 is not >= 1 (an integer >= 1 and <= 1000)"),
+    ("two", "--set layers.count=two: layers.count: "),
+])
+def test_layers_count_on_an_explicit_list_is_validated_as_the_shorthand_count(value, msg):
+    assert spec_error(MINI, "t.yaml", [f"layers.count={value}"]).startswith(msg)
+
+
+def test_layers_count_on_layers_that_differ_says_what_to_set():
+    text = replace(MINI, "- {gap_mm: 2, wall_mm: 1}\n", "- {gap_mm: 3, wall_mm: 1}\n")
+    assert spec_error(text, "t.yaml", ["layers.count=3"]) == (
+        "--set layers.count=3: layers.count: layers is an explicit list of 2 layers that differ; it has no count "
+        "to change (give the whole list, e.g. layers=[{gap_mm: 2, wall_mm: 1}, ...], or set one layer, e.g. layers.0.gap_mm)"
+    )
+
+
+def test_sweep_minimal_varies_layers_count():
+    from click.testing import CliRunner
+
+    from pcprint.cli import main
+
+    res = CliRunner().invoke(main, ["sweep", "minimal", "--vary", "layers.count=1,2,3", "--json"],
+                             env={"PCPRINT_PRESET_PATH": ""})
+    assert res.exit_code == 0, res.stderr
+    assert "Error" not in res.stderr
+    assert [line.split()[0] for line in res.stderr.splitlines()[1:4]] == ["1", "2", "3"]

@@ -40,6 +40,9 @@ def apply_override(tree: Tree, text: str) -> None:
     for i, part in enumerate(parts):
         last = i == len(parts) - 1
         if isinstance(node, list):
+            if here == "layers" and part == "count" and last:
+                _set_layer_count(tree, node, value, origin, text)
+                return
             if not _is_index(part):
                 raise error(origin, join(here, part), f"{here} is a list; {part!r} is not an index", f"a number from 0 to {len(node) - 1}")
             idx = int(part)
@@ -90,6 +93,36 @@ def apply_override(tree: Tree, text: str) -> None:
                 tree.keys[sub] = origin
             node = node[key]
         here = sub
+
+
+def _set_layer_count(tree: Tree, layers: list, value: Any, origin: Where, text: str) -> None:
+    """``layers.count=N`` on an explicit list of identical layers (a preset may spell one
+    layer as a one-item list): the list becomes the shorthand ``{count: N, gap_mm, wall_mm}``
+    it stands for, so N is validated as the shorthand's count is. Layers that differ have
+    no single count to change: say what to set instead."""
+    first = layers[0] if layers else None
+    same = (
+        isinstance(first, dict)
+        and set(first) == {"gap_mm", "wall_mm"}
+        and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in first.values())
+        and all(layer == first for layer in layers)
+    )
+    if not same:
+        raise error(
+            origin, "layers.count",
+            f"layers is an explicit list of {len(layers)} layers that differ; it has no count to change",
+            "give the whole list, e.g. layers=[{gap_mm: 2, wall_mm: 1}, ...], or set one layer, e.g. layers.0.gap_mm",
+        )
+    # the gap and wall keep their place in the file (an error in them points there)
+    kept = {k: (tree.values.get(f"layers.0.{k}"), tree.keys.get(f"layers.0.{k}")) for k in first}
+    shorthand = {"count": value, **first}
+    _retarget(tree, "layers", shorthand, origin)
+    for k, (v_where, k_where) in kept.items():
+        if v_where is not None:
+            tree.values[f"layers.{k}"] = v_where
+        if k_where is not None:
+            tree.keys[f"layers.{k}"] = k_where
+    tree.data["layers"] = shorthand
 
 
 def _expand_shorthand(node: dict) -> list | None:
