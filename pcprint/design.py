@@ -167,6 +167,8 @@ class Design:
     locations: Mapping[str, tuple[int, int]] = field(default_factory=dict, compare=False, repr=False)
     # spec path -> the ``--set path=value`` it came from (for paths set on the command line)
     overridden: Mapping[str, str] = field(default_factory=dict, compare=False, repr=False)
+    # the ``path=value`` overrides the design was loaded with, in the order given
+    overrides: tuple[str, ...] = field(default=(), compare=False, repr=False)
     meta: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
     expect: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
 

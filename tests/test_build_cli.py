@@ -225,3 +225,20 @@ def test_an_unwritable_target_is_one_line_exit_3(tmp_path):
     res = run("minimal", "-o", "/proc/pcprint-test.stl", cwd=tmp_path)
     assert res.exit_code == 3, res.output
     assert res.stderr.splitlines()[-1] == "Error: cannot write /proc/pcprint-test.stl: No such file or directory"
+
+
+def test_overrides_are_named_in_the_summary_and_recorded_in_the_report(tmp_path):
+    res = run("minimal", "--set", "layers.count=2", "--set", "ties={per_ring: 8, rings: 1, diameter_mm: 0.8}",
+              cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    assert res.stderr.splitlines()[-1] == (
+        "wrote out/minimal.stl, out/minimal.json "
+        "(with --set layers.count=2 --set 'ties={per_ring: 8, rings: 1, diameter_mm: 0.8}')"
+    )
+    rep = json.loads((tmp_path / "out/minimal.json").read_text())
+    assert rep["overrides"] == ["layers.count=2", "ties={per_ring: 8, rings: 1, diameter_mm: 0.8}"]
+    assert len(rep["cavities"]) == 2
+    # without overrides the key is there and empty (a key is never missing)
+    res = run("minimal", cwd=tmp_path)
+    assert res.stderr.splitlines()[-1] == "wrote out/minimal.stl, out/minimal.json"
+    assert json.loads((tmp_path / "out/minimal.json").read_text())["overrides"] == []

@@ -153,6 +153,11 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
     r = report["response"]
     corner = f"{r['corner_hz']:.4g} Hz" if r["corner_hz"] is not None else "none"
     info(f"-3 dB point {corner} ({r['reference']}); design rules: {_drc_summary(check_result)}")
-    info("wrote " + ", ".join("stdout" if path == "-" else path for path, _ in files))
+    carries = ""
+    if design.overrides:  # say so: out/<name>.stl is then not the spec file's design
+        import shlex
+
+        carries = " (with " + " ".join(f"--set {shlex.quote(o)}" for o in design.overrides) + ")"
+    info("wrote " + ", ".join("stdout" if path == "-" else path for path, _ in files) + carries)
     if json_out:
         click.echo(text, nl=False)

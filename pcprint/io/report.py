@@ -2,7 +2,8 @@
 
 Keys (public contract; extend, never rename):
 
-* ``name``, ``description``, ``source``, ``printer``, ``spec`` (the normalised spec)
+* ``name``, ``description``, ``source``, ``printer``, ``spec`` (the normalised spec),
+  ``overrides`` (the ``--set path=value`` texts the spec was loaded with, in order; [] if none)
 * ``geometry.{volume_mm3, resin_ml, bounding_box_mm, triangles, genus, ...}`` and
   ``cavities[].{layer, volume_mm3, analytic_mm3, ...}`` - from the built part
 * ``fluid.{total_mm3, total_ml, mass_g, ...}`` - trapped resin
@@ -30,6 +31,7 @@ def build_report(design: Design, *, part=None, response=None, check_result=None)
         "source": design.source,
         "printer": design.printer,
         "spec": dict(design.spec),
+        "overrides": list(design.overrides),
     }
     if part is not None:
         out.update(part.report_sections())

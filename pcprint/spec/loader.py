@@ -117,7 +117,7 @@ def design_from_tree(tree: Tree, overrides: Sequence[str] = (), *, source: str |
             "remove matrix (the ties set K_M) or set ties: none",
             key=True,
         )
-    design = _build(spec, ctx, source)
+    design = _build(spec, ctx, source, tuple(overrides))
     for path, message, expected in feasibility.problems(design, mesh=mesh):
         raise ctx.fail(path, message, expected)
     return design
@@ -155,7 +155,7 @@ def _origins(spec: dict, ctx: Ctx) -> tuple[dict[str, tuple[int, int]], dict[str
     return out, overridden
 
 
-def _build(spec: dict, ctx: Ctx, source: str | None) -> Design:
+def _build(spec: dict, ctx: Ctx, source: str | None, overrides: tuple[str, ...] = ()) -> Design:
     core = spec["core"]
     layers = make_layers(core["radius_mm"], [(lay["gap_mm"], lay["wall_mm"]) for lay in spec["layers"]])
     ties = None if spec["ties"] == "none" else TieLayout(**spec["ties"])
@@ -183,6 +183,7 @@ def _build(spec: dict, ctx: Ctx, source: str | None) -> Design:
         spec=copy.deepcopy(spec),
         locations=locations,
         overridden=overridden,
+        overrides=overrides,
         meta=copy.deepcopy(spec.get("meta", {})),
         expect=copy.deepcopy(spec.get("expect", {})),
     )
