@@ -130,8 +130,54 @@ def test_render_refuses_non_png(tmp_path):
     out = tmp_path / "x.jpg"
     res = CliRunner().invoke(main, ["render", "minimal", "-o", str(out)])
     assert res.exit_code == 2
-    assert res.stderr == f"Error: {out}: unsupported image type '.jpg' (a .png file name)\n"
+    assert res.stderr == f"Error: {out}: unsupported image type '.jpg' (a file name ending in .png, .svg or .pdf)\n"
     assert not out.exists()
+
+
+@pytest.mark.parametrize("ext, magic", [(".svg", b"<?xml"), (".pdf", b"%PDF-"), (".PNG", b"\x89PNG")])
+def test_render_writes_svg_and_pdf_as_the_plots_do(tmp_path, ext, magic):
+    outs = [tmp_path / f"a{ext}", tmp_path / f"b{ext}"]
+    for out in outs:
+        res = CliRunner().invoke(main, ["render", "minimal", "-o", str(out)])
+        assert res.exit_code == 0, res.output
+        assert res.stderr.startswith(f"wrote {out}: section at 0 deg")
+    assert outs[0].read_bytes().startswith(magic)
+    assert outs[0].read_bytes() == outs[1].read_bytes()  # no dates or versions in the file
+
+
+def _inside(polys, point) -> bool:
+    """Non-zero rule over contours (outer counter-clockwise, holes clockwise)."""
+    from matplotlib.path import Path as MPath
+
+    winding = 0
+    for p in polys:
+        if MPath(p).contains_point(point):
+            x, y = p[:, 0], p[:, 1]
+            winding += 1 if np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)) > 0 else -1
+    return winding != 0
+
+
+@pytest.mark.parametrize("per_ring, angle, side", [
+    (8, 0.0, -1), (8, 45.0, -1), (8, 22.5, 0),  # 8 ties: both sides cut, or none at 22.5 deg
+    (1, 0.0, +1), (1, 180.0, -1), (1, 90.0, 0),  # one tie at 0 deg: only on the side it is
+])
+def test_tie_label_points_at_a_tie_the_plane_cuts(per_ring, angle, side):
+    d = make_design(2, ties=TieLayout(per_ring=per_ring, rings=2, diameter_mm=0.8), chord_tolerance_mm=0.02)
+    target = S.tie_label_target(d, angle)
+    if side == 0:
+        assert target is None  # the plane misses every tie: the label points at nothing
+        return
+    r, z = target
+    assert r == side * d.layers[0].gap_mid_radius_mm and z == d.tie_rings_z_mm()[-1]
+    sec = S.section_of_part(d, _build(d), angle)
+    assert _inside(sec.resin, (r, z)) and not _inside(sec.fluid, (r, z))  # really a tie in this cut
+
+
+def test_render_at_an_angle_that_misses_the_ties(tmp_path):
+    out = tmp_path / "miss.png"
+    res = CliRunner().invoke(main, ["render", "minimal", "--angle-deg", "22.5", "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    assert out.read_bytes().startswith(b"\x89PNG")
 
 
 def test_render_bad_spec_writes_nothing(tmp_path):

@@ -1,4 +1,4 @@
-"""``pcprint render SPEC -o out/x.png``: a section view of the built part."""
+"""``pcprint render SPEC -o out/x.png``: a section view of the built part (.png, .svg, .pdf)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,8 @@ from pathlib import Path
 import click
 
 from pcprint.cli.common import FiniteFloat, guard, info, load_design, spec_options
+
+IMAGE_TYPES = (".png", ".svg", ".pdf")  # as the plots (pcprint.io.plots.figure_bytes)
 
 
 @click.command("render")
@@ -17,7 +19,7 @@ from pcprint.cli.common import FiniteFloat, guard, info, load_design, spec_optio
     "--output",
     type=click.Path(dir_okay=False, path_type=str),
     default=None,
-    help="PNG to write (default: out/<name>.png).",
+    help="Image to write; .png, .svg or .pdf picks the format (default: out/<name>.png).",
 )
 @click.option(
     "--angle-deg",
@@ -29,7 +31,7 @@ from pcprint.cli.common import FiniteFloat, guard, info, load_design, spec_optio
 @click.option("--dpi", type=click.IntRange(50, 600), default=150, show_default=True, help="Resolution.")
 @guard
 def command(spec_ref: str, overrides, preset_dirs, output: str | None, angle_deg: float | None, dpi: int) -> None:
-    """Draw the section through the axis of SPEC's built geometry as a PNG.
+    """Draw the section through the axis of SPEC's built geometry (PNG, SVG or PDF).
 
     The picture is a slice of the mesh (resin and trapped fluid in two colours, the ties
     and the bore visible), with the core radius, bore, innermost gap and wall, outer
@@ -41,9 +43,10 @@ def command(spec_ref: str, overrides, preset_dirs, output: str | None, angle_deg
 
     design = load_design(spec_ref, overrides, preset_dirs)
     out = Path(output) if output else Path("out") / f"{design.name}.png"
-    if out.suffix.lower() != ".png":
+    if out.suffix.lower() not in IMAGE_TYPES:  # refused before the build, not after it
         raise SpecError(
-            f"unsupported image type '{out.suffix or '(none)'}'", file=str(out), expected="a .png file name"
+            f"unsupported image type '{out.suffix or '(none)'}'", file=str(out),
+            expected="a file name ending in " + ", ".join(IMAGE_TYPES[:-1]) + " or " + IMAGE_TYPES[-1],
         )
     part = api.build(design)
     section = section_of_part(design, part, angle_deg)

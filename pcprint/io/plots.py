@@ -143,9 +143,10 @@ def sweep_plot(sweep, *, axes=None, band_hz: tuple[float, float] | None = PC_BAN
             "corner_lines": lines}
 
 
-def figure_bytes(fig, path: str) -> bytes:
-    """A figure rendered in the format of ``path``'s extension (.png, .svg, .pdf).
-    Metadata that would change between runs (software version, dates) is left out."""
+def figure_bytes(fig, path: str, *, dpi: int = 150, **savefig) -> bytes:
+    """A figure rendered in the format of ``path``'s extension (.png, .svg, .pdf), at
+    ``dpi`` (and any further ``savefig`` keywords, e.g. ``facecolor``). Metadata that would
+    change between runs (software version, dates) is left out."""
     import io
     from pathlib import Path
 
@@ -160,7 +161,11 @@ def figure_bytes(fig, path: str) -> bytes:
         )
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format=ext[1:], dpi=150, metadata=_SAVE_META[ext])
+    import matplotlib
+
+    # a fixed salt: the SVG's clip-path and glyph ids are then the same in every run
+    with matplotlib.rc_context({"svg.hashsalt": "pcprint"}):
+        fig.savefig(buf, format=ext[1:], dpi=dpi, metadata=_SAVE_META[ext], **savefig)
     return buf.getvalue()
 
 

@@ -19,8 +19,6 @@ module costs nothing.
 
 from __future__ import annotations
 
-import io
-
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -125,6 +123,28 @@ def tie_layers_in_plane(design: Design, angle_deg: float) -> list[int]:
     return sorted(out)
 
 
+def _same_angle(a: float, b: float, period: float) -> bool:
+    off = math.fmod(a - b, period)
+    return min(abs(off), period - abs(off)) < 1e-9
+
+
+def tie_label_target(design: Design, angle_deg: float) -> tuple[float, float] | None:
+    """Where the tie label points, in (signed radius, z) mm of the section: the middle of
+    a tie the plane really cuts (the innermost layer that has one in the plane, the top
+    ring, the -r side when a tie lies there), or None when the plane misses every tie.
+
+    The +r side of the cut is the direction ``angle_deg``, the -r side ``angle_deg + 180``."""
+    in_plane = tie_layers_in_plane(design, angle_deg)
+    if not in_plane:
+        return None
+    layer = in_plane[0]
+    ties = [t for t in design.tie_positions() if t.layer == layer and _same_angle(t.angle_deg, angle_deg, 180.0)]
+    z = max(t.z_mm for t in ties)
+    mid = 0.5 * (ties[0].inner_radius_mm + ties[0].outer_radius_mm)
+    minus_side = any(not _same_angle(t.angle_deg, angle_deg, 360.0) for t in ties)
+    return (-mid if minus_side else mid, z)
+
+
 # ---- drawing -------------------------------------------------------------------------
 
 
@@ -184,7 +204,8 @@ def render_section(
     dpi: int = 150,
     thumbnail: bool = False,
 ) -> Path:
-    """Draw ``section`` (a cut of ``design``'s built part) to a PNG at ``path`` (atomic).
+    """Draw ``section`` (a cut of ``design``'s built part) to ``path`` (atomic): PNG, SVG or
+    PDF by its extension (:func:`pcprint.io.plots.figure_bytes`).
 
     The drawing has one scale in both directions (inches per mm), chosen so the part
     fills a fixed box; labels live in margins sized in inches, so they never crowd the
@@ -292,12 +313,20 @@ def render_section(
         ax.plot([R, xl + 0.05 / s], [L, L], color=_DIM, lw=0.4, ls=":")
         # Point at one tie (top ring, layer 1, on the -r side), or say there are none.
         xlab = -R - left / s + 0.1 / s
-        if ties is not None and first is not None:
-            zt = design.tie_rings_z_mm()[-1] * k
+        target = tie_label_target(design, section.angle_deg) if ties is not None and first is not None else None
+        if target is not None:
             ax.annotate(
                 f"tie ⌀{_fmt(ties.diameter_mm * k)} {u}\n{ties.per_ring}/ring × {ties.rings} rings",
-                xy=(-first.gap_mid_radius_mm * k, zt), xytext=(xlab, L - 0.1 / s), fontsize=8, color=_INK,
+                xy=(target[0] * k, target[1] * k), xytext=(xlab, L - 0.1 / s), fontsize=8, color=_INK,
                 va="top", arrowprops=dict(arrowstyle="->", color=_INK, lw=0.7),
+            )
+        elif ties is not None and first is not None:
+            # the plane misses every tie: say so, and point at nothing (the fluid is not a tie)
+            ax.text(
+                xlab, L - 0.1 / s,
+                f"ties ⌀{_fmt(ties.diameter_mm * k)} {u}\n{ties.per_ring}/ring × {ties.rings} rings\n"
+                f"none in this plane\n(--angle-deg {_fmt(default_angle_deg(design))} cuts them)",
+                fontsize=8, color=_INK, va="top",
             )
         else:
             what = f"\nmatrix E {_fmt(design.matrix_modulus_pa)} Pa" if design.matrix_modulus_pa is not None else ""
@@ -310,6 +339,7 @@ def render_section(
             loc="lower left", fontsize=8, frameon=False, bbox_to_anchor=(0.0, 0.0),
         )
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, facecolor="white", metadata={"Software": None})
-    return atomic_write(path, buf.getvalue())
+    from pcprint.io.plots import figure_bytes
+
+    # the format from the extension (.png, .svg, .pdf), as the plots
+    return atomic_write(path, figure_bytes(fig, str(path), dpi=dpi, facecolor="white"))
