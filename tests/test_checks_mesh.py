@@ -12,12 +12,11 @@ outer lamella thins that wall without changing any cavity volume).
 
 from __future__ import annotations
 
-import math
 
 import pytest
 
 manifold3d = pytest.importorskip("manifold3d")
-from manifold3d import CrossSection, Manifold, Mesh, OpType  # noqa: E402
+from manifold3d import CrossSection, Manifold, OpType  # noqa: E402
 
 from conftest import make_design  # noqa: E402
 from pcprint.checks import RULES, run_checks  # noqa: E402

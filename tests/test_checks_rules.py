@@ -16,7 +16,7 @@ import pytest
 
 from conftest import make_design
 from pcprint.checks import RULES, REL_TOL, above, below, run_checks
-from pcprint.design import PrintSettings, TieLayout
+from pcprint.design import TieLayout
 from pcprint.errors import SpecError
 from pcprint.printers import load_profile
 

@@ -5,7 +5,6 @@ fail (the mutation is named in the test's docstring)."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import re
 from pathlib import Path

@@ -18,7 +18,6 @@ from pcprint.design import CoreModel, Fluid, Material, ModelOptions, TieLayout
 from pcprint.physics import network as net_mod
 from pcprint.physics.elements import (
     network_elements,
-    network_elements_batch,
     solid_core_stiffness_pa_per_m,
     tube_core_stiffness_pa_per_m,
     tube_stiffness_factor,

@@ -13,7 +13,7 @@ from pcprint.design import CoreModel, MeshSettings, ModelOptions, PrintSettings
 from pcprint.spec import load_design, parse_design
 from pcprint.spec.fields import SPEC, Block
 from pcprint.spec.presets import builtin_preset_dir, find_preset, list_preset_paths
-from spec_helpers import DATA, EXAMPLE, MINI, replace
+from spec_helpers import DATA, MINI, replace
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -7,7 +7,6 @@ import json
 import platform
 from importlib import metadata
 
-import pytest
 from click.testing import CliRunner
 
 from pcprint import __version__, api

@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Iterator
 
-from pcprint.checks.findings import Finding, above, below
+from pcprint.checks.findings import Finding, below
 from pcprint.checks.registry import Context, rule
 
 N_ANGLES = 12  # radial rays per height (12 x 12 rays: the ray casts are most of the check's cost)

@@ -93,7 +93,6 @@ def core_stiffness(outer_m: float, bore_m: float, modulus_pa: float, poisson_rat
     Rigid-body modes are removed with constraints the exact (symmetric) solution already
     satisfies: u_y = 0 at (b, 0) and (-b, 0), u_x = 0 at (0, b)."""
     skfem = _skfem()
-    from skfem.helpers import dot
     from skfem.models.elasticity import lame_parameters, linear_elasticity
 
     n_theta = 32 * 2**refine

@@ -57,8 +57,6 @@ from pcprint.physics import (  # noqa: E402  (re-exported)
     DEFAULT_FMAX_HZ,
     DEFAULT_FMIN_HZ,
     DEFAULT_POINTS,
-    GRID_FMAX_LIMIT_HZ,
-    GRID_FMIN_LIMIT_HZ,
 )
 LEVEL = 1.0 / math.sqrt(2.0)
 DBDROP = 20.0 * math.log10(LEVEL)  # -3.0103 dB
