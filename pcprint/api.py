@@ -10,6 +10,7 @@ pays only for what it runs (``import trimesh`` alone costs more than a build).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 from pcprint.design import Design
@@ -43,11 +44,12 @@ def build(design: Design, *, verify: bool = True):
     return part
 
 
-def check(design: Design, part=None):
-    """Design-rule check on the spec and, when ``part`` is given, on its mesh."""
+def check(design: Design, part=None, *, printer: str | None = None):
+    """Design-rule check on the spec and, when ``part`` is given, on its mesh (against the
+    design's printer, or ``printer``)."""
     from pcprint import checks
 
-    return checks.run_checks(design, part=part)
+    return checks.run_checks(design, part=part, printer=printer)
 
 
 def respond(design: Design, freq_hz=None):
@@ -97,3 +99,74 @@ def report(design: Design, *, part=None, response=None, check_result=None) -> di
     from pcprint.io.report import build_report
 
     return build_report(design, part=part, response=response, check_result=check_result)
+
+
+# ---- the one pipeline ------------------------------------------------------------------------
+#: what an output holds: the printable part, its trapped fluid as solids, or the JSON report
+OUTPUT_KINDS = ("part", "fluid", "report")
+
+
+@dataclass
+class MakeResult:
+    """Everything :func:`make` ran, stage by stage (a stage not reached is None).
+
+    ``stopped_at`` names the design-rule stage whose errors stopped the chain ("spec" or
+    "mesh"; never with ``force``); then nothing was rendered. ``files`` holds the bytes of
+    every requested output, each mesh verified as read back from its own bytes."""
+
+    design: Design
+    spec_check: Any
+    part: Any = None
+    check: Any = None
+    response: Any = None
+    report: dict[str, Any] | None = None
+    files: list[tuple[str, bytes]] = field(default_factory=list)
+    stopped_at: str | None = None
+
+    @property
+    def findings_check(self):
+        """The most complete design-rule result: spec and mesh rules when the part was built."""
+        return self.check if self.check is not None else self.spec_check
+
+
+def make(design: Design, *, outputs: Sequence[tuple[str, str]] = (), force: bool = False, mesh: bool = True,
+         verify: bool = True, response: bool = True, printer: str | None = None) -> MakeResult:
+    """The whole chain for one design: spec rules -> build -> mesh rules -> response ->
+    report -> the bytes of each output. Every command that needs more than one stage
+    (build, check, the gallery, the preset library) calls this and only formats or writes.
+
+    ``outputs``: ``(path, kind)`` pairs, ``kind`` one of :data:`OUTPUT_KINDS`; a mesh's
+    format comes from the path's extension (``.stl``, ``.3mf``; ``-`` is an STL). Design-rule
+    errors stop the chain after the stage that found them unless ``force``. ``mesh=False``
+    builds nothing (spec rules and the response only); ``verify=False`` keeps an unverified
+    part, so the mesh rules report each defect as a finding (``pcprint check``);
+    ``response=False`` stops after the rules (no report); ``printer`` checks against another
+    printer's profile than the design's."""
+    from pathlib import Path
+
+    from pcprint.io.jsonio import dumps
+
+    result = MakeResult(design=design, spec_check=check(design, printer=printer))
+    if not force and not result.spec_check.passed:
+        result.stopped_at = "spec"
+        return result
+    if mesh:
+        result.part = build(design, verify=verify)
+        result.check = check(design, part=result.part, printer=printer)
+        if not force and not result.check.passed:
+            result.stopped_at = "mesh"
+            return result
+    if not response:
+        return result
+    result.response = respond(design)
+    result.report = report(design, part=result.part if mesh and verify else None, response=result.response,
+                           check_result=result.findings_check)
+    for path, kind in outputs:
+        if kind == "report":
+            result.files.append((path, dumps(result.report).encode("utf-8")))
+        elif kind in ("part", "fluid"):
+            ext = ".stl" if path == "-" else Path(path).suffix.lower()
+            result.files.append((path, mesh_file(result.part, ext, fluid=kind == "fluid")))
+        else:
+            raise ValueError(f"unknown output kind {kind!r} (one of {', '.join(OUTPUT_KINDS)})")
+    return result

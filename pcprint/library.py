@@ -61,8 +61,8 @@ def design_summary(
 
     meta = dict(design.meta or {})
     fluid = fluid_summary(design, None)  # analytic: no mesh
-    response = api.respond(design)
-    checked = api.check(design)  # spec rules only: no part given
+    made = api.make(design, mesh=False, force=True)  # spec rules and the response: no mesh
+    response, checked = made.response, made.spec_check
     tags = meta.get("tags") or []
     return {
         "name": design.name if name is None else name,

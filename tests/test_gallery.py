@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pcprint.io.gallery import REGENERATE, gallery_markdown, image_names, write_gallery
+from pcprint.gallery import REGENERATE, gallery_markdown, image_names, write_gallery
 from pcprint.library import list_presets, preset_summary
 
 REPO = Path(__file__).resolve().parent.parent

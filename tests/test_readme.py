@@ -74,3 +74,13 @@ def test_every_readme_command_runs(tmp_path):
 def test_files_the_readme_links_exist(path):
     assert path in README or path == ".pre-commit-hooks.yaml"
     assert (ROOT / path).is_file()
+
+
+def test_the_python_api_example_runs(tmp_path, monkeypatch, capsys):
+    block = re.search(r"## Python API\n.*?```python\n(.*?)\n```", README, re.S).group(1)
+    monkeypatch.chdir(tmp_path)
+    exec(compile(block, "README.md", "exec"), {})
+    stopped, corner, fluid = capsys.readouterr().out.split()
+    assert stopped == "None" and int(corner) == 1336 and float(fluid) == pytest.approx(8.5, abs=0.01)
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["pc4.json", "pc4.stl"]
+    assert (tmp_path / "out" / "pc4.stl").read_bytes().startswith(b"pcprint binary STL")

@@ -59,7 +59,7 @@ def _refuse_on_rule_errors(result, force: bool, already_shown=None) -> None:
 
     from pcprint.io.drc_formats import finding_lines
 
-    if result.passed:
+    if result is None or result.passed:
         return
     if already_shown is not None and not already_shown.passed:
         shown = {(f.rule_id, f.path, f.message) for f in already_shown.findings}
@@ -116,33 +116,27 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
         if sys.stdout.isatty():
             raise SpecError("a binary STL is not for a terminal", file="-o -",
                             expected="stdout redirected to a file or a pipe")
-        ext = ".stl"
     else:
-        ext = _kind(out, "-o")
-    fluid_ext = _kind(fluid_out, "--fluid-out") if fluid_out is not None else None
+        _kind(out, "-o")
+    if fluid_out is not None:
+        _kind(fluid_out, "--fluid-out")
     if default and report_path is None:
         report_path = str(Path("out") / f"{design.name}.json")
     _refuse_same_targets({"-o": out, "--fluid-out": fluid_out, "--report": report_path})
 
     # Spec rules first: an unprintable design (e.g. the biological preset) is explained
-    # before any geometry is attempted; then the mesh rules on the built part.
-    spec_result = api.check(design)
-    _refuse_on_rule_errors(spec_result, force)
-    part = api.build(design)
-    check_result = api.check(design, part=part)
-    _refuse_on_rule_errors(check_result, force, already_shown=spec_result)
-    report = api.report(design, part=part, response=api.respond(design), check_result=check_result)
-
-    # Everything is rendered to bytes first, then written (each write atomic), so a failure
-    # anywhere before this point leaves no file behind.
-    # Each mesh file is verified as read back from its own bytes (api.mesh_file).
-    files = [(out, api.mesh_file(part, ext))]
-    if fluid_out is not None:
-        files.append((fluid_out, api.mesh_file(part, fluid_ext, fluid=True)))
+    # before any geometry is attempted; then the mesh rules on the built part. Everything
+    # is rendered to bytes (each mesh verified as read back from its own bytes) before
+    # anything is written, all or nothing.
+    targets = [(out, "part")] + ([(fluid_out, "fluid")] if fluid_out is not None else [])
+    targets += [(report_path, "report")] if report_path is not None else []
+    result = api.make(design, outputs=targets, force=force)
+    _refuse_on_rule_errors(result.spec_check, force)
+    _refuse_on_rule_errors(result.check, force, already_shown=result.spec_check)
+    files = result.files
+    write_all(files)
+    report, check_result = result.report, result.check
     text = dumps(report)
-    if report_path is not None:
-        files.append((report_path, text))
-    write_all(files)  # all or nothing: a failure leaves every target as it was
 
     g, fl = report["geometry"], report["fluid"]
     info(

@@ -27,7 +27,7 @@ def command(spec_refs, json_out, fmt, junit_path, printer, no_mesh, warnings_as_
     are still checked; the exit code is the worst over all of them."""
     import sys
 
-    from pcprint.checks.batch import check_many, error_fields, worst_exit_code
+    from pcprint.batch import check_many, error_fields, worst_exit_code
     from pcprint.io import drc_formats
     from pcprint.io.atomic import atomic_write
     from pcprint.io.jsonio import dumps

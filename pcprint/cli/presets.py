@@ -110,7 +110,7 @@ def list_cmd(preset_dirs: tuple[str, ...], as_json: bool, gallery: str | None) -
         # the gallery prunes images of presets it does not list: never write it partial
         info(f"{gallery} not written: {len(broken)} preset(s) do not load")
     elif gallery:
-        from pcprint.io.gallery import write_gallery
+        from pcprint.gallery import write_gallery
 
         written = write_gallery(gallery, dirs, rows=rows)
         info(f"wrote {gallery} and {len(written)} images in {Path(gallery).with_suffix('')}")

@@ -1,6 +1,6 @@
 """Design-rule check output formats: text, GitHub annotations, JSON, JUnit XML.
 
-Pure functions from :class:`pcprint.checks.batch.SpecCheck` records to text; the
+Pure functions from :class:`pcprint.checks.records.SpecCheck` records to text; the
 CLI prints or writes (atomically) what they return. Every format lists files in
 the order given and findings in rule-registration order, so output is
 deterministic.
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any, Sequence
 
-from pcprint.checks.batch import SpecCheck, error_fields
+from pcprint.checks.records import SpecCheck, error_fields
 
 _GH_LEVEL = {"error": "error", "warning": "warning", "info": "notice"}
 
@@ -79,7 +79,7 @@ def text_lines(checks: Sequence[SpecCheck], per_rule: int | None = TEXT_PER_RULE
 
 def finding_lines(result, file: str | None = None, per_rule: int | None = TEXT_PER_RULE) -> list[str]:
     """:func:`text_lines` for one CheckResult (e.g. ``pcprint build`` explaining a refusal)."""
-    from pcprint.checks.batch import display_path
+    from pcprint.checks.records import display_path
 
     shown = display_path(file or result.source) or result.design_name
     return text_lines([SpecCheck(shown, shown, result.design_name, result, None, result.exit_code)], per_rule)

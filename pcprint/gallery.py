@@ -129,11 +129,12 @@ def write_gallery(
     for r in rows:
         design = spec.load_design(r["path"], preset_dirs=tuple(preset_dirs))
         sec_name, bode_name = image_names(r["name"])
-        part = api.build(design)
-        section = section_of_part(design, part)
+        # the whole chain, rules reported rather than stopping it (the gallery shows the
+        # physics-only biological design too)
+        made = api.make(design, force=True)
+        section = section_of_part(design, made.part)
         written.append(render_section(design, section, img_dir / sec_name, dpi=90))
-        response = api.respond(design)
-        written.append(bode_thumbnail(response, img_dir / bode_name, title=r["name"]))
+        written.append(bode_thumbnail(made.response, img_dir / bode_name, title=r["name"]))
     keep = {p.name for p in written}
     for old in img_dir.glob("*.png"):
         if old.name not in keep:

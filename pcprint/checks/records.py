@@ -1,0 +1,61 @@
+"""The record of checking one spec (:class:`SpecCheck`) and what reports need of it.
+
+Data only: :mod:`pcprint.batch` checks the specs (through the API), the output formats
+(:mod:`pcprint.io.drc_formats`) read these records. The overall exit code is the worst
+one: 0 clean < 1 rule errors < 2 bad input < 3 could not finish < 4 internal error.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Sequence
+
+from pcprint.errors import PcprintError, SpecError
+
+
+@dataclass(frozen=True)
+class SpecCheck:
+    """The outcome for one SPEC argument: a CheckResult, or the error that stopped it."""
+
+    spec: str  # the argument as given (file path or preset name)
+    file: str | None  # the file shown in messages (relative to the working folder if inside it)
+    name: str | None
+    result: object | None  # CheckResult
+    error: PcprintError | None
+    exit_code: int
+
+
+def display_path(path: str | None) -> str | None:
+    """``path`` relative to the working folder when it lies inside it (as CI annotations
+    want), else unchanged."""
+    if not path:
+        return path
+    try:
+        rel = os.path.relpath(path)
+    except ValueError:  # another drive (Windows)
+        return path
+    return path if rel.startswith("..") else rel
+
+
+def worst_exit_code(checks: Sequence[SpecCheck]) -> int:
+    return max((c.exit_code for c in checks), default=0)
+
+
+def error_fields(err: PcprintError) -> dict:
+    """The parts of an error a report needs (file/line/col/path when it is a SpecError)."""
+    out = {
+        "message": err.one_line(),
+        "detail": err.one_line(),  # the message without its FILE:LINE:COL prefix
+        "exit_code": err.exit_code,
+        "file": None,
+        "line": None,
+        "col": None,
+        "path": None,
+    }
+    if isinstance(err, SpecError):
+        detail = (f"{err.path}: " if err.path else "") + err.message + (f" ({err.expected})" if err.expected else "")
+        out.update(
+            file=display_path(err.file), line=err.line, col=err.col, path=err.path, detail=" ".join(detail.split())
+        )
+    return out
