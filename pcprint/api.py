@@ -11,7 +11,7 @@ pays only for what it runs (``import trimesh`` alone costs more than a build).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 from pcprint.design import Design
 
@@ -104,6 +104,8 @@ def report(design: Design, *, part=None, response=None, check_result=None) -> di
 # ---- the one pipeline ------------------------------------------------------------------------
 #: what an output holds: the printable part, its trapped fluid as solids, or the JSON report
 OUTPUT_KINDS = ("part", "fluid", "report")
+#: the stages of :func:`make`, in order ("outputs": rendering and verifying the files' bytes)
+STAGES = ("spec rules", "build", "mesh rules", "response", "report", "outputs")
 
 
 @dataclass
@@ -130,7 +132,8 @@ class MakeResult:
 
 
 def make(design: Design, *, outputs: Sequence[tuple[str, str]] = (), force: bool = False, mesh: bool = True,
-         verify: bool = True, response: bool = True, printer: str | None = None) -> MakeResult:
+         verify: bool = True, response: bool = True, printer: str | None = None,
+         on_stage: Callable[[str], None] | None = None) -> MakeResult:
     """The whole chain for one design: spec rules -> build -> mesh rules -> response ->
     report -> the bytes of each output. Every command that needs more than one stage
     (build, check, the gallery, the preset library) calls this and only formats or writes.
@@ -141,26 +144,35 @@ def make(design: Design, *, outputs: Sequence[tuple[str, str]] = (), force: bool
     builds nothing (spec rules and the response only); ``verify=False`` keeps an unverified
     part, so the mesh rules report each defect as a finding (``pcprint check``);
     ``response=False`` stops after the rules (no report); ``printer`` checks against another
-    printer's profile than the design's."""
+    printer's profile than the design's. ``on_stage(name)`` is called as each stage starts
+    (the CLI shows progress and timings with it; :data:`STAGES` names them)."""
     from pathlib import Path
 
     from pcprint.io.jsonio import dumps
 
+    stage = on_stage or (lambda _name: None)
+    stage("spec rules")
     result = MakeResult(design=design, spec_check=check(design, printer=printer))
     if not force and not result.spec_check.passed:
         result.stopped_at = "spec"
         return result
     if mesh:
+        stage("build")
         result.part = build(design, verify=verify)
+        stage("mesh rules")
         result.check = check(design, part=result.part, printer=printer)
         if not force and not result.check.passed:
             result.stopped_at = "mesh"
             return result
     if not response:
         return result
+    stage("response")
     result.response = respond(design)
+    stage("report")
     result.report = report(design, part=result.part if mesh and verify else None, response=result.response,
                            check_result=result.findings_check)
+    if outputs:
+        stage("outputs")
     for path, kind in outputs:
         if kind == "report":
             result.files.append((path, dumps(result.report).encode("utf-8")))

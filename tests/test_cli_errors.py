@@ -11,7 +11,7 @@ from pcprint.cli import main
 @pytest.mark.parametrize("args, line", [
     (["build"], "Error: pcprint build: Missing argument 'SPEC'. (see 'pcprint build --help')"),
     (["bild", "3layer"], "Error: pcprint: No such command 'bild'. Did you mean 'build'? (see 'pcprint --help')"),
-    (["build", "minimal", "--bogus"], "Error: pcprint build: No such option '--bogus'. (see 'pcprint build --help')"),
+    (["build", "minimal", "--xyzzy"], "Error: pcprint build: No such option '--xyzzy'. (see 'pcprint build --help')"),
     (["check", "minimal", "--format", "xml"],
      "Error: pcprint check: Invalid value for '--format': 'xml' is not one of 'text', 'github', 'json'. "
      "(see 'pcprint check --help')"),

@@ -7,8 +7,12 @@ from pathlib import Path
 
 import click
 
-from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, spec_options
+from pcprint.cli.common import EXIT_CODES_HELP, Stages, guard, info, load_design, quiet_verbose_options, spec_options
 
+
+
+#: a build estimated above this many triangles is announced before it starts
+LARGE_MESH_TRIANGLES = 1_000_000
 
 
 def _kind(path: str, option: str) -> str:
@@ -89,9 +93,10 @@ def _refuse_on_rule_errors(result, force: bool, already_shown=None) -> None:
               help="Write the trapped fluid (the sealed cavities) as solids, .stl or .3mf; never mixed into the printable file.")
 @click.option("--force", is_flag=True,
               help="Write the geometry even with design-rule errors (the findings are still reported; exit 0).")
+@quiet_verbose_options
 @spec_options
 @guard
-def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides, preset_dirs) -> None:
+def command(spec_ref, output, json_out, report_path, fluid_out, force, quiet, verbose, overrides, preset_dirs) -> None:
     """Build SPEC (a spec file or a preset name) into a sealed-cavity solid, verify it from
     the mesh (one body, one sealed cavity per layer, cavity volumes against the exact
     values, genus from bore and ties, bore open end to end) and write it.
@@ -130,28 +135,41 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, overrides
     # anything is written, all or nothing.
     targets = [(out, "part")] + ([(fluid_out, "fluid")] if fluid_out is not None else [])
     targets += [(report_path, "report")] if report_path is not None else []
-    result = api.make(design, outputs=targets, force=force)
+    from pcprint.geometry.build import estimate_triangles
+
+    estimate = estimate_triangles(design)
+    if estimate > LARGE_MESH_TRIANGLES and not quiet:
+        info(f"warning: about {estimate:,} triangles: this build takes a while "
+             "(a coarser mesh.chord_tolerance_mm builds faster)")
+    stages = Stages(quiet=quiet, verbose=verbose)
+    try:
+        result = api.make(design, outputs=targets, force=force, on_stage=stages.start)
+        stages.start("write")
+        if result.stopped_at is None:
+            write_all(result.files)
+    finally:
+        stages.done()
     _refuse_on_rule_errors(result.spec_check, force)
     _refuse_on_rule_errors(result.check, force, already_shown=result.spec_check)
     files = result.files
-    write_all(files)
     report, check_result = result.report, result.check
     text = dumps(report)
 
-    g, fl = report["geometry"], report["fluid"]
-    info(
-        f"{design.name}: {g['bodies']} body, {g['cavities']} sealed {'cavity' if g['cavities'] == 1 else 'cavities'}, "
-        f"fluid {fl['total_ml']:.4g} mL, "
-        f"resin {g['resin_ml']:.4g} mL, {g['triangles']:,} triangles"
-    )
-    r = report["response"]
-    corner = f"{r['corner_hz']:.4g} Hz" if r["corner_hz"] is not None else "none"
-    info(f"-3 dB point {corner} ({r['reference']}); design rules: {_drc_summary(check_result)}")
-    carries = ""
-    if design.overrides:  # say so: out/<name>.stl is then not the spec file's design
-        import shlex
+    if not quiet:
+        g, fl = report["geometry"], report["fluid"]
+        info(
+            f"{design.name}: {g['bodies']} body, {g['cavities']} sealed {'cavity' if g['cavities'] == 1 else 'cavities'}, "
+            f"fluid {fl['total_ml']:.4g} mL, "
+            f"resin {g['resin_ml']:.4g} mL, {g['triangles']:,} triangles"
+        )
+        r = report["response"]
+        corner = f"{r['corner_hz']:.4g} Hz" if r["corner_hz"] is not None else "none"
+        info(f"-3 dB point {corner} ({r['reference']}); design rules: {_drc_summary(check_result)}")
+        carries = ""
+        if design.overrides:  # say so: out/<name>.stl is then not the spec file's design
+            import shlex
 
-        carries = " (with " + " ".join(f"--set {shlex.quote(o)}" for o in design.overrides) + ")"
-    info("wrote " + ", ".join("stdout" if path == "-" else path for path, _ in files) + carries)
+            carries = " (with " + " ".join(f"--set {shlex.quote(o)}" for o in design.overrides) + ")"
+        info("wrote " + ", ".join("stdout" if path == "-" else path for path, _ in files) + carries)
     if json_out:
         click.echo(text, nl=False)

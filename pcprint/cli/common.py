@@ -161,3 +161,51 @@ def load_design(spec_ref: str, overrides: tuple[str, ...] = (), preset_dirs: tup
 def info(msg: str) -> None:
     """Human summary: stderr (data goes to stdout)."""
     click.echo(msg, err=True)
+
+
+class Stages:
+    """Progress and timings of a long command, on stderr.
+
+    Shows the stage now running on one self-rewriting line only when stderr is a terminal
+    (CI logs stay clean); ``verbose`` adds a line of stage timings at the end; ``quiet``
+    shows neither. Pass :meth:`start` as ``api.make(on_stage=...)``."""
+
+    def __init__(self, *, quiet: bool = False, verbose: bool = False, stream=None):
+        import time
+
+        self.stream = stream if stream is not None else sys.stderr
+        self.live = not quiet and bool(getattr(self.stream, "isatty", lambda: False)())
+        self.verbose = verbose and not quiet
+        self._clock = time.perf_counter
+        self._t0 = self._clock()
+        self._name: str | None = None
+        self.seconds: dict[str, float] = {}
+
+    def start(self, name: str) -> None:
+        self._close()
+        self._name, self._t0 = name, self._clock()
+        if self.live:
+            self.stream.write(f"\r\033[K{name} ...")
+            self.stream.flush()
+
+    def _close(self) -> None:
+        if self._name is not None:
+            self.seconds[self._name] = self.seconds.get(self._name, 0.0) + self._clock() - self._t0
+            self._name = None
+
+    def done(self) -> None:
+        """End the last stage: clear the progress line, print the timings if verbose."""
+        self._close()
+        if self.live:
+            self.stream.write("\r\033[K")
+            self.stream.flush()
+        if self.verbose:
+            self.stream.write("stages: " + ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in self.seconds.items()) + "\n")
+            self.stream.flush()
+
+
+def quiet_verbose_options(fn: Callable) -> Callable:
+    """``-q/--quiet`` (no human summary, no progress) and ``-v/--verbose`` (stage timings)."""
+    fn = click.option("-v", "--verbose", is_flag=True, help="Also print how long each stage took (stderr).")(fn)
+    return click.option("-q", "--quiet", is_flag=True,
+                        help="No human summary and no progress on stderr (errors and findings still show).")(fn)

@@ -1,0 +1,71 @@
+"""Long work shows progress on stderr when it is a terminal and never when it is not;
+--quiet drops the human summary, -v adds stage timings, and a build estimated above a
+million triangles says so before it starts."""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+
+from click.testing import CliRunner
+
+from pcprint import api
+from pcprint.cli import main
+from pcprint.cli.common import Stages
+
+
+def run(*args, cwd):
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        return CliRunner().invoke(main, list(args), prog_name="pcprint")
+    finally:
+        os.chdir(old)
+
+
+class Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_quiet_build_prints_nothing_and_still_writes(tmp_path):
+    res = run("build", "minimal", "-o", "m.stl", "-q", cwd=tmp_path)
+    assert res.exit_code == 0 and res.stderr == "" and res.stdout == ""
+    assert (tmp_path / "m.stl").is_file()
+
+
+def test_verbose_build_times_every_stage_and_a_log_gets_no_progress_line(tmp_path):
+    res = run("build", "minimal", "-o", "m.stl", "-v", cwd=tmp_path)
+    assert res.exit_code == 0
+    timing = [ln for ln in res.stderr.splitlines() if ln.startswith("stages: ")]
+    names = re.findall(r"([a-z ]+) \d+ ms", timing[0][len("stages: "):])
+    assert [n.strip() for n in names] == [*api.STAGES, "write"]
+    assert "\r" not in res.stderr and "\033" not in res.stderr  # stderr is not a terminal here
+
+
+def test_progress_on_a_terminal_names_each_stage_then_clears_the_line():
+    tty = Terminal()
+    stages = Stages(stream=tty)
+    api.make(api.load("minimal"), on_stage=stages.start)
+    stages.done()
+    shown = re.findall(r"\r\033\[K([a-z ]+) \.\.\.", tty.getvalue())
+    assert shown == [s for s in api.STAGES if s != "outputs"]  # no outputs were asked for
+    assert tty.getvalue().endswith("\r\033[K")
+    quiet = Terminal()
+    s = Stages(stream=quiet, quiet=True, verbose=True)
+    s.start("build")
+    s.done()
+    assert quiet.getvalue() == ""
+
+
+def test_a_huge_build_is_announced_before_it_starts(tmp_path):
+    res = run("build", "3layer", "-o", "x.stl", "--set", "layers.count=20", "--set", "mesh.chord_tolerance_mm=0.000001",
+              "--set", "mesh.max_triangles=100", cwd=tmp_path)
+    lines = res.stderr.splitlines()
+    assert re.fullmatch(r"warning: about [\d,]+ triangles: this build takes a while \(a coarser "
+                        r"mesh\.chord_tolerance_mm builds faster\)", lines[0])
+    assert res.exit_code == 2 and lines[1].startswith("Error: --set")
+    assert run("build", "3layer", "-o", "x.stl", "-q", "--set", "layers.count=20", "--set",
+               "mesh.chord_tolerance_mm=0.000001", "--set", "mesh.max_triangles=100",
+               cwd=tmp_path).stderr.startswith("Error: ")
