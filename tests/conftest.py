@@ -45,3 +45,19 @@ def make_design(
 @pytest.fixture
 def design_factory():
     return make_design
+
+
+def cli_in(cwd, *args):
+    """Run ``pcprint ARGS...`` in-process (click's CliRunner) with ``cwd`` as the working folder."""
+    import os
+
+    from click.testing import CliRunner
+
+    from pcprint.cli import main
+
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        return CliRunner().invoke(main, list(args), prog_name="pcprint")
+    finally:
+        os.chdir(old)

@@ -18,19 +18,13 @@ import time
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
+from conftest import cli_in
 
-from pcprint.cli import main
 from pcprint.io.atomic import write_all
 
 
-def run(*args, cwd: Path):
-    old = os.getcwd()
-    os.chdir(cwd)
-    try:
-        return CliRunner().invoke(main, list(args), prog_name="pcprint")
-    finally:
-        os.chdir(old)
+def run(*args, cwd):
+    return cli_in(cwd, *args)
 
 
 def listing(folder: Path) -> list[str]:

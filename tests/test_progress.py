@@ -5,23 +5,16 @@ million triangles says so before it starts."""
 from __future__ import annotations
 
 import io
-import os
 import re
 
-from click.testing import CliRunner
+from conftest import cli_in
 
 from pcprint import api
-from pcprint.cli import main
 from pcprint.cli.common import Stages
 
 
 def run(*args, cwd):
-    old = os.getcwd()
-    os.chdir(cwd)
-    try:
-        return CliRunner().invoke(main, list(args), prog_name="pcprint")
-    finally:
-        os.chdir(old)
+    return cli_in(cwd, *args)
 
 
 class Terminal(io.StringIO):
