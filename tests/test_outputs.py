@@ -205,3 +205,13 @@ def test_dash_writes_the_stl_to_stdout_when_it_is_not_a_terminal(tmp_path):
     both = run("build", "minimal", "-o", "-", "--json", cwd=tmp_path)
     assert both.exit_code == 2
     assert both.stderr == "Error: -o -: writes the STL to stdout, and so would --json its report (one of them)\n"
+
+
+def test_the_sigterm_handler_is_put_back_when_the_command_ends(tmp_path):
+    # a SIGTERM during the interpreter's shutdown must meet the default handler, not one
+    # that raises KeyboardInterrupt into threading._shutdown (a traceback on stderr)
+    import signal
+
+    before = signal.getsignal(signal.SIGTERM)
+    assert run("build", "minimal", "-o", "m.stl", "-q", cwd=tmp_path).exit_code == 0
+    assert signal.getsignal(signal.SIGTERM) is before

@@ -12,20 +12,23 @@ import sys
 import click
 
 from pcprint.cli.common import EXIT_CODES_HELP
-from pcprint.errors import EXIT_INPUT
+from pcprint.errors import EXIT_FAILED, EXIT_INPUT
 
 
-def _sigterm_as_interrupt() -> None:
-    """SIGTERM is handled like SIGINT (KeyboardInterrupt): outputs in progress are removed
-    and the command says "interrupted" (exit 3)."""
+def _sigterm_as_interrupt():
+    """SIGTERM is handled like SIGINT (KeyboardInterrupt) while a command runs: outputs in
+    progress are removed and the command says "interrupted" (exit 3). Returns the previous
+    handler, which the caller puts back when the command ends (a SIGTERM during the
+    interpreter's own shutdown must not print a traceback)."""
     import signal
     import threading
 
     def interrupt(_signum, _frame):
         raise KeyboardInterrupt
 
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, interrupt)
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, interrupt)
 
 
 class _OneLineErrors(click.Group):
@@ -35,7 +38,19 @@ class _OneLineErrors(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
-        _sigterm_as_interrupt()
+        previous = _sigterm_as_interrupt()
+        try:
+            return self._main(args, prog_name, complete_var, **extra)
+        except KeyboardInterrupt:  # outside a command body (which says so itself)
+            click.echo("Error: interrupted", err=True)
+            sys.exit(EXIT_FAILED)
+        finally:
+            if previous is not None:
+                import signal
+
+                signal.signal(signal.SIGTERM, previous)
+
+    def _main(self, args, prog_name, complete_var, **extra):
         # numpy's floating-point RuntimeWarnings (overflow in an intermediate at extreme
         # valid values) are not for users: results are checked for finiteness and a
         # non-finite quantity is reported as null. stderr carries only pcprint's lines.
