@@ -180,3 +180,19 @@ def test_designs_times_points_times_layers_is_bounded_before_allocating(tmp_path
     assert res.returncode == 2
     assert res.stderr == (f"Error: --points: {cells} network cells (at most 20,000,000: fewer --points, "
                           "fewer --vary values, or fewer layers)\n")
+
+
+def test_ties_that_leave_no_fluid_between_rings_are_refused(tmp_path):
+    # found by tests/test_fuzz_cli.py: ties 1e-9 mm narrower than the ring pitch left
+    # surfaces 1e-9 mm apart, whose vertices coincide in the written file (exit 3)
+    spec = ('{"pcprint": 1, "length_mm": 4.0, "end_cap_mm": 1.0, "core": {"radius_mm": 1.0, "bore_diameter_mm": 0.0}, '
+            '"layers": {"count": 1, "gap_mm": 1.0, "wall_mm": 1.0}, '
+            '"lamella_material": {"modulus_pa": 5.5e6, "density_kg_m3": 1150, "poisson_ratio": 0.45}, '
+            '"fluid": {"viscosity_pa_s": 4.5, "density_kg_m3": 1100}, '
+            '"ties": {"per_ring": 1, "rings": 2, "diameter_mm": 0.666666666}}')
+    (tmp_path / "f.yaml").write_text(spec)
+    res = pcprint(["build", "f.yaml", "--force", "-o", "x.stl"], tmp_path)
+    assert res.returncode == 2
+    assert ("ties.diameter_mm: the fluid between tie rings (and the caps), 0.666667 mm apart, is 6.66667e-10 mm "
+            "thick, too thin for chord_tolerance_mm 0.005") in res.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.yaml"]

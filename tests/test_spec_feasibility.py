@@ -75,8 +75,13 @@ def test_end_caps():
 
 def test_ties_must_fit_between_rings_and_caps():
     # span 18, 3 rings -> pitch 4.5 mm
-    ok = make_design(ties=TieLayout(per_ring=1, rings=3, diameter_mm=4.49))
+    ok = make_design(ties=TieLayout(per_ring=1, rings=3, diameter_mm=4.489))
     assert first(ok) is None
+    # 0.01 mm of fluid between rings = 2 chord tolerances: at the limit is refused (the
+    # surfaces could meet in the mesh, as a fuzzed 1e-9 mm did), and only with a mesh
+    tight = make_design(ties=TieLayout(per_ring=1, rings=3, diameter_mm=4.49))
+    assert first(tight)[0] == "ties.diameter_mm" and "the fluid between tie rings" in first(tight)[1]
+    assert next(iter(problems(tight, mesh=False)), None) is None
     path, msg, expected = first(make_design(ties=TieLayout(per_ring=1, rings=3, diameter_mm=4.5)))
     assert (path, expected) == ("ties.diameter_mm", "diameter_mm < 4.5 mm, or fewer rings")
     assert msg == "ties of 4.5 mm do not fit 3 rings in the 18 mm cavity span: rings sit 4.5 mm apart and from the caps"

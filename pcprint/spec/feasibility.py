@@ -98,6 +98,12 @@ def _shape_problems(design: Design, mesh: bool) -> Iterator[Problem]:
                 f"{_g(span)} mm cavity span: rings sit {_g(pitch)} mm apart and from the caps",
                 f"diameter_mm < {_g(pitch)} mm, or fewer rings",
             )
+        elif mesh and pitch - d <= min_t:  # the fluid between rings would close up in the mesh
+            yield (
+                "ties.diameter_mm",
+                thin(f"the fluid between tie rings (and the caps), {_g(pitch)} mm apart,", pitch - d),
+                f"diameter_mm < {_g(pitch - min_t)} mm, or fewer rings",
+            )
     r_in = min(layer.gap_inner_radius_mm for layer in design.layers)
     if d >= 2.0 * r_in:
         yield (
