@@ -41,6 +41,8 @@ def kernel_tolerance_mm(solid) -> float:
 
 #: float32 keeps 24 bits: a coordinate x moves by at most |x| * 2**-24 when it is written.
 FLOAT32_RELATIVE = 2.0**-24
+#: the relative precision manifold3d gives a solid built from its factories (float epsilon)
+KERNEL_RELATIVE_PRECISION = 2.0**-23
 
 
 def cavity_volume_bound(
@@ -278,7 +280,7 @@ def verify_written(design: Design, vertices: np.ndarray, faces: np.ndarray, *, f
     v, f = weld(vertices, faces)
     scale = float(np.abs(v).max()) if len(v) else 0.0
     # the kernel's rounding, plus float32 rounding (one ulp per coordinate, 3 coordinates)
-    tol = max(1.2e-7 * scale, CROSS_SECTION_GRID_MM) + math.sqrt(3.0) * FLOAT32_RELATIVE * scale
+    tol = max(KERNEL_RELATIVE_PRECISION * scale, CROSS_SECTION_GRID_MM) + math.sqrt(3.0) * FLOAT32_RELATIVE * scale
     _verify_shells(design, analyse(v, f), segs, tol, fluid=fluid, where=f"{what}: ")
 
 
