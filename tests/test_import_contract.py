@@ -27,7 +27,7 @@ import networkx as nx
 import pytest
 
 PKG = Path(__file__).resolve().parent.parent / "pcprint"
-KERNEL = ("pcprint.design", "pcprint.datacache", "pcprint.errors", "pcprint.tessellation", "pcprint.versions",
+KERNEL = ("pcprint.design", "pcprint.datacache", "pcprint.errors", "pcprint.lazy", "pcprint.tessellation", "pcprint.versions",
           "pcprint.spec", "pcprint.printers", "pcprint.resins", "pcprint.geometry", "pcprint.checks", "pcprint.physics",
           "pcprint.continuum", "pcprint.io", "pcprint.calibrate", "pcprint.search", "pcprint.slicing")
 API = ("pcprint.api",)
@@ -55,10 +55,19 @@ def floor(name: str) -> str | None:
     return None
 
 
+def lazy_imports(tree: ast.AST) -> set[str]:
+    """The modules a source imports lazily: ``lazy_module("pcprint.x")`` (:mod:`pcprint.lazy`)."""
+    return {node.args[0].value for node in ast.walk(tree)
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "lazy_module"
+            and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)}
+
+
 def imports(path: Path) -> set[str]:
-    """Every module a file imports (``from pcprint import api`` counts as pcprint.api)."""
-    out: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    """Every module a file imports (``from pcprint import api`` counts as pcprint.api; a lazy
+    ``lazy_module("pcprint.api")`` counts as an import)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out: set[str] = lazy_imports(tree)
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             out.update(a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
@@ -86,12 +95,15 @@ def test_the_contract_would_catch_a_back_import(tmp_path):
     bad = tmp_path / "x.py"
     bad.write_text("def f():\n    from pcprint import api\n    import pcprint.cli\n")
     assert imports(bad) >= {"pcprint.api", "pcprint.cli"}
+    lazy = tmp_path / "y.py"
+    lazy.write_text('from pcprint.lazy import lazy_module\n\nbatch = lazy_module("pcprint.batch")\n')
+    assert "pcprint.batch" in imports(lazy)
 
 
 # The kernel's rooms, lowest first. A module may import its own room and the rooms of lower
 # tiers; rooms that share a tier (the three kinds of work on the model) import none of each other.
 ROOM_TIERS = (
-    ("pcprint", "pcprint.versions", "pcprint.errors", "pcprint.design", "pcprint.tessellation",
+    ("pcprint", "pcprint.versions", "pcprint.errors", "pcprint.lazy", "pcprint.design", "pcprint.tessellation",
      "pcprint.datacache"),          # the plain modules: one room
     ("pcprint.printers",),
     ("pcprint.resins",),
