@@ -1,57 +1,148 @@
 """Imports written at a module's top, executed when first used.
 
-Every module states all of its imports at its top, where a reader (and the import
-contract test, ``tests/test_import_contract.py``) sees them. An import whose module is
-costly to load and not needed on every path (scipy's optimisers, matplotlib, trimesh, the
-design search, the studio's server) is written as::
+Every module states all of its imports at its top, as ordinary import statements, where a
+reader, ``ruff``, ``pydeps`` and the import contract test (``tests/test_import_contract.py``)
+see them. The imports of a module that is costly to load and not needed on every path
+(scipy's optimisers, matplotlib, trimesh, the design search, the studio's server) are
+written in a block::
 
-    from pcprint.lazy import lazy_module
+    from pcprint.lazy import lazy_imports
 
-    optimize = lazy_module("scipy.optimize")
+    with lazy_imports():
+        import scipy.optimize
+        from pcprint.calibrate import fit
 
-and the module is loaded on the first attribute access (``optimize.brentq``), so that
-``pcprint check`` does not pay for what only ``pcprint design`` uses.
+and each module imported in the block is created at once but runs its body on the first
+access to one of its attributes (``fit.fit_spec``), so that ``pcprint check`` does not pay
+for what only ``pcprint design`` uses. A block imports modules, not names: ``from
+pcprint.calibrate.fit import fit_spec`` reads ``fit_spec`` at once and so loads the module
+(its parent packages, which are light, always load). Outside a block every import is an
+ordinary one.
 
-This is the recipe of the Python documentation (``importlib.util.LazyLoader``, "Implementing
-lazy imports"). scientific-python's ``lazy_loader.load`` is the same recipe; it warns on every
-dotted name (``scipy.optimize``) and would be a dependency for twenty lines.
+Why not ``importlib.util.LazyLoader`` as it is (or scientific-python's ``lazy_loader``, which
+is built on it): its module loads on *any* attribute access, including the import system's
+own look at ``__spec__``, so a second ``import scipy.optimize`` anywhere loads the module,
+and its load is not safe when two threads touch a module for the first time at once
+(Python 3.11). Here the import metadata (``__spec__``, ``__path__``, ...) never loads a module,
+and a load holds a lock, so another thread waits for the finished module.
 
-A module that is not installed raises :class:`ModuleNotFoundError` here, at the top of the
-importing module, as a plain import would; optional extras are imported with
-:func:`pcprint.errors.require` where they are needed, so that the message can say which
-``pip install "pcprint[...]"`` brings them.
-
-Python 3.11's ``LazyLoader`` is not safe when two threads touch the same module for the first
-time at once; a long-running, threaded command (the studio's server) calls :func:`load_now` on
-what it uses before it serves.
+Only modules loaded from source or bytecode files are made lazy; an extension module, a
+namespace package or a module from a zip loads at once. A module that is not installed
+raises :class:`ModuleNotFoundError` at the block, as a plain import would; optional extras are
+imported with :func:`pcprint.errors.require` where they are needed, so that the message can
+say which ``pip install "pcprint[...]"`` brings them.
 """
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
+import importlib.abc
+import importlib.machinery
 import sys
+import threading
+from contextlib import contextmanager
 from types import ModuleType
+
+#: attributes the import system reads without wanting the module's body
+_METADATA = frozenset({"__spec__", "__name__", "__path__", "__loader__", "__package__", "__file__", "__class__",
+                       "__cached__"})
+_LOCK = threading.RLock()
+_loading: set[int] = set()
+_state = threading.local()
+
+
+def _depth() -> int:
+    return getattr(_state, "depth", 0)
+
+
+class _LazyModule(ModuleType):
+    """A module whose body runs on the first access to an attribute that is not import metadata."""
+
+    def __getattribute__(self, attr):
+        if attr not in _METADATA:
+            _load(self)
+        return ModuleType.__getattribute__(self, attr)
+
+    def __delattr__(self, attr):
+        _load(self)
+        ModuleType.__delattr__(self, attr)
+
+
+def _load(module: ModuleType) -> None:
+    with _LOCK:
+        if type(module) is not _LazyModule or id(module) in _loading:  # loaded, or being loaded by this thread
+            return
+        _loading.add(id(module))
+        depth, _state.depth = _depth(), 0  # the body's own imports are as it writes them
+        try:
+            spec = ModuleType.__getattribute__(module, "__spec__")
+            spec.loader.exec_module(module)
+            module.__class__ = ModuleType
+        finally:
+            _state.depth = depth
+            _loading.discard(id(module))
+
+
+class _Loader(importlib.abc.Loader):
+    def __init__(self, loader):
+        self.loader = loader
+
+    def create_module(self, spec):
+        return None  # the default module object
+
+    def exec_module(self, module):
+        module.__spec__.loader = self.loader  # the real loader runs the body later
+        module.__loader__ = self.loader
+        module.__class__ = _LazyModule
+
+
+class _Finder(importlib.abc.MetaPathFinder):
+    """Inside a :func:`lazy_imports` block, the spec any other finder gives, with a lazy loader."""
+
+    def find_spec(self, name, path, target=None):
+        if not _depth():
+            return None
+        for finder in sys.meta_path:
+            find = getattr(finder, "find_spec", None)
+            if finder is self or find is None:
+                continue
+            spec = find(name, path, target)
+            if spec is not None:
+                break
+        else:
+            return None
+        if isinstance(spec.loader, (importlib.machinery.SourceFileLoader, importlib.machinery.SourcelessFileLoader)):
+            spec.loader = _Loader(spec.loader)
+        return spec
+
+
+_FINDER = _Finder()
+
+
+@contextmanager
+def lazy_imports():
+    """Within the block, each module imported for the first time loads on first use."""
+    if _FINDER not in sys.meta_path:
+        sys.meta_path.insert(0, _FINDER)
+    _state.depth = _depth() + 1
+    try:
+        yield
+    finally:
+        _state.depth -= 1
 
 
 def lazy_module(name: str) -> ModuleType:
-    """The module ``name``, loaded on its first attribute access (at once if already loaded)."""
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.find_spec(name)  # imports the parent packages, not the module
-    if spec is None or spec.loader is None:
-        raise ModuleNotFoundError(f"No module named {name!r}", name=name)
-    loader = importlib.util.LazyLoader(spec.loader)
-    spec.loader = loader
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    loader.exec_module(module)
-    parent, _, child = name.rpartition(".")
-    if parent:  # ``import a.b`` binds b on a; the lazy form does the same
-        setattr(sys.modules[parent], child, module)
-    return module
+    """``import name`` in a :func:`lazy_imports` block, as a function: the module itself."""
+    with lazy_imports():
+        return importlib.import_module(name)
+
+
+def is_loaded(module: ModuleType) -> bool:
+    """Whether a module's body has run (always, for a module not imported lazily)."""
+    return type(module) is not _LazyModule
 
 
 def load_now(*modules: ModuleType) -> None:
-    """Finish loading each lazily imported module now (before threads share them)."""
+    """Run each lazily imported module's body now (a long-running server does it before it serves)."""
     for module in modules:
-        module.__dict__  # noqa: B018 - any attribute access completes a lazy module
+        _load(module)

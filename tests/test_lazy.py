@@ -1,0 +1,98 @@
+"""pcprint.lazy: a module imported in a ``lazy_imports()`` block runs its body on first use,
+once, whatever other imports of it and however many threads touch it."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+import threading
+
+import pytest
+
+from pcprint.lazy import is_loaded, lazy_imports, lazy_module, load_now
+
+
+@pytest.fixture
+def pkg(tmp_path, monkeypatch):
+    """A fresh package ``lazypkg`` whose modules count how often their body ran."""
+    name = f"lazypkg_{abs(hash(tmp_path)) % 10**8}"
+    root = tmp_path / name
+    root.mkdir()
+    (root / "__init__.py").write_text("RUNS = []\n")
+    (root / "slow.py").write_text(textwrap.dedent(f"""
+        import time
+        import {name}
+        {name}.RUNS.append("slow")
+        time.sleep(0.2)
+        VALUE = 42
+    """))
+    (root / "broken.py").write_text("raise RuntimeError('broken body')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    yield name
+    for mod in [m for m in sys.modules if m == name or m.startswith(name + ".")]:
+        del sys.modules[mod]
+
+
+def test_the_body_runs_on_first_attribute_access_and_once(pkg):
+    slow = lazy_module(f"{pkg}.slow")
+    runs = sys.modules[pkg].RUNS
+    assert runs == [] and not is_loaded(slow)
+    __import__(f"{pkg}.slow")  # an ordinary import elsewhere reads only the import metadata
+    assert runs == [] and not is_loaded(slow)
+    assert slow.VALUE == 42 and runs == ["slow"] and is_loaded(slow)
+    assert slow.VALUE == 42 and runs == ["slow"]
+
+
+def test_an_import_statement_in_a_block_is_lazy_and_outside_it_is_not(pkg):
+    code = textwrap.dedent(f"""
+        import sys
+        from pcprint.lazy import lazy_imports, is_loaded
+        with lazy_imports():
+            from {pkg} import slow
+        print(is_loaded(slow), sys.modules["{pkg}"].RUNS)
+        import {pkg}.broken as b  # outside a block: at once
+    """)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)})
+    assert res.stdout.splitlines()[0] == "False []"
+    assert "RuntimeError: broken body" in res.stderr
+
+
+def test_threads_touching_a_lazy_module_at_once_all_see_it_whole(pkg):
+    slow = lazy_module(f"{pkg}.slow")
+    got, errors = [], []
+
+    def read():
+        try:
+            got.append(slow.VALUE)
+        except Exception as exc:  # an AttributeError here is the race of a half-run body
+            errors.append(exc)
+
+    threads = [threading.Thread(target=read) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == [] and got == [42] * 8
+    assert sys.modules[pkg].RUNS == ["slow"]
+
+
+def test_a_failing_body_raises_at_first_use_and_again_at_the_next(pkg):
+    broken = lazy_module(f"{pkg}.broken")
+    for _ in range(2):
+        with pytest.raises(RuntimeError, match="broken body"):
+            broken.anything  # noqa: B018
+
+
+def test_a_missing_module_fails_at_the_block_as_a_plain_import_does():
+    with pytest.raises(ModuleNotFoundError, match="no_such_module_here"):
+        with lazy_imports():
+            import no_such_module_here  # noqa: F401
+
+
+def test_load_now_runs_the_body(pkg):
+    slow = lazy_module(f"{pkg}.slow")
+    load_now(slow)
+    assert is_loaded(slow) and sys.modules[pkg].RUNS == ["slow"]
