@@ -54,7 +54,7 @@ def test_an_import_statement_in_a_block_is_lazy_and_outside_it_is_not(pkg):
         print(is_loaded(slow), sys.modules["{pkg}"].RUNS)
         import {pkg}.broken as b  # outside a block: at once
     """)
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+    res = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True,
                          env={**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)})
     assert res.stdout.splitlines()[0] == "False []"
     assert "RuntimeError: broken body" in res.stderr
@@ -87,9 +87,8 @@ def test_a_failing_body_raises_at_first_use_and_again_at_the_next(pkg):
 
 
 def test_a_missing_module_fails_at_the_block_as_a_plain_import_does():
-    with pytest.raises(ModuleNotFoundError, match="no_such_module_here"):
-        with lazy_imports():
-            import no_such_module_here  # noqa: F401
+    with pytest.raises(ModuleNotFoundError, match="no_such_module_here"), lazy_imports():
+        import no_such_module_here  # noqa: F401
 
 
 def test_load_now_runs_the_body(pkg):
