@@ -107,6 +107,39 @@ def breakdown(tmp: str, repeat: int) -> dict[str, float]:
     return {k: statistics.median(r[k] for r in runs) for k in STAGES}
 
 
+def import_groups(tmp: str) -> dict[str, float]:
+    """Self time (s, as ``python -X importtime`` reports it) of every module a build imports
+    beyond the floor's, by distribution: pcprint's own modules, click, ruamel.yaml, the
+    standard library, and any other. importtime's bookkeeping inflates every figure alike, so
+    compare them with each other, not with the stages above."""
+    import re
+
+    def modules(cmd):
+        res = subprocess.run([sys.executable, "-X", "importtime", *cmd], capture_output=True, text=True, cwd=tmp)
+        out = {}
+        for line in res.stderr.splitlines():
+            m = re.match(r"import time:\s+(\d+) \|\s+\d+ \|\s*(\S+)", line)
+            if m:
+                out[m.group(2)] = int(m.group(1)) * 1e-6
+        return out
+
+    floor = modules(FLOOR[1:])
+    cmd = pcprint_cmd()
+    cmd = cmd[1:] if cmd[0] == sys.executable else cmd  # the console script is a Python file
+    build = modules(cmd + ["build", "5layer", "-o", "pc.stl", "-q"])
+    stdlib = set(sys.stdlib_module_names)
+    groups: dict[str, float] = {}
+    for name, t in build.items():
+        if name in floor:
+            continue
+        top = name.split(".")[0].lstrip("_")
+        group = ("pcprint" if top == "pcprint" else "click" if top == "click" else
+                 "ruamel.yaml" if top.startswith("ruamel") else "numpy (beyond the floor)" if top == "numpy" else
+                 "standard library" if top in stdlib or name.split(".")[0] in stdlib else f"other ({top})")
+        groups[group] = groups.get(group, 0.0) + t
+    return dict(sorted(groups.items(), key=lambda kv: -kv[1]))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=9)
@@ -148,6 +181,12 @@ def main(argv=None) -> int:
         print(f"  {'floor (interpreter, numpy, manifold3d)':<42} {med['floor']:.3f}  {med['floor'] / total:5.1%}")
         for k in STAGES:
             print(f"  {k:<42} {parts[k]:.3f}  {parts[k] / total:5.1%}")
+        beyond = med["build"] - med["floor"] - parts["boolean"]
+        print(f"beyond the floor and the boolean: {beyond:.3f} s CPU = {beyond / med['floor']:.2f}x the floor")
+        groups = import_groups(tmp)
+        print("the imports beyond the floor's, by distribution (importtime's self times, inflated alike):")
+        for k, v in groups.items():
+            print(f"  {k:<42} {v * 1000:6.1f} ms  {v / sum(groups.values()):5.1%}")
     return 0
 
 
