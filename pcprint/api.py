@@ -447,7 +447,7 @@ class DesignResult:
             achieved["rms_db"] = w.rms_db
         else:
             achieved["error_pct"] = 100.0 * (self.made.response.corner_hz / s.target.corner_hz - 1.0)
-        from pcprint.search import OBJECTIVES
+        from pcprint.inverse import OBJECTIVES
         from pcprint.versions import versions
 
         return {
@@ -505,7 +505,7 @@ def design(*, output: str, corner_hz: float | None = None, tolerance_pct: float 
     ``["none"]``: none), ``max_peak_db`` (default 1 dB: no level above it), and no peak
     or static level within 0.5 dB of -3.01 dB (a curve that only grazes it).
 
-    The search (:mod:`pcprint.search`) ranks printable candidates with the vectorised
+    The search (:mod:`pcprint.inverse`) ranks printable candidates with the vectorised
     model and the spec rules; each, best first, is written as a spec (text), loaded back,
     and made (:func:`make`: spec rules, build, mesh rules, response, verified bytes) until
     one passes every rule; ``trust="inside"`` (the default) admits only candidates inside the
@@ -514,14 +514,15 @@ def design(*, output: str, corner_hz: float | None = None, tolerance_pct: float 
     tolerance is at most that wide (% of the corner), ``robust`` makes the narrowest of the
     candidates on target win; nothing is written to disk (``result.spec_text`` and
     ``result.made`` hold it). Raises SpecError (exit 2) for bad input and
-    :class:`pcprint.search.TargetError` (exit 1) for a target out of reach."""
+    :class:`pcprint.inverse.TargetError` (exit 1) for a target out of reach."""
     import dataclasses
     import math
     import time
     from pathlib import Path
 
-    from pcprint import search as srch
+    from pcprint import inverse as srch
     from pcprint.errors import SpecError
+    from pcprint.io import designed_spec
     from pcprint.spec import loader
 
     t0 = time.perf_counter()
@@ -601,11 +602,11 @@ def design(*, output: str, corner_hz: float | None = None, tolerance_pct: float 
         binding = result.binding(cand)
         at_end = [f.path for f, j in zip(result.space.frees, cand.row) if f.size > 1 and j in (0, f.size - 1)]
         margins = result.rules.margins(cand.row, binding)
-        header = srch.header_lines(result, cand, binding, at_end, source_path=from_spec, command=command,
-                                   margins=margins)
+        header = designed_spec.header_lines(result, cand, binding, at_end, source_path=from_spec, command=command,
+                                            margins=margins)
         about = f"Designed by pcprint design for {target.describe()} (from {from_spec})"
-        text = srch.spec_text(source_text, source_path, cand_design, cand.values, result.space.frees,
-                              overrides=all_overrides, header=header, name=name, description=about)
+        text = designed_spec.spec_text(source_text, source_path, cand_design, cand.values, result.space.frees,
+                                       overrides=all_overrides, header=header, name=name, description=about)
         cand_design = dataclasses.replace(cand_design, description=about)
         written = loader.parse_design(text, output)
         if written != cand_design:
@@ -651,7 +652,7 @@ def design(*, output: str, corner_hz: float | None = None, tolerance_pct: float 
 
 def _printer_spread():
     """The printer's part of the corner interval, for the search's --max-spread-pct/--robust."""
-    from pcprint import search as srch
+    from pcprint import inverse as srch
     from pcprint.calibrate.uncertainty import printed_sizes, printer_spread_pct
 
     return srch.Spread(spread_pct=printer_spread_pct, printed_sizes=printed_sizes)

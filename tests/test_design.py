@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from conftest import cli_in
-from pcprint import api, search
+from pcprint import api, inverse
+from pcprint.inverse import evaluate
 from pcprint.checks import resolve_profile
 
 TARGETS = (300.0, 600.0, 1000.0, 2000.0)
@@ -71,12 +72,12 @@ def test_no_printable_neighbour_is_better(designed, hz):
     from pcprint.physics import respond_many
 
     corners = np.array([np.nan if r.corner_hz is None else r.corner_hz for r in respond_many(designs)])
-    obj = search.objective_values(designs, "diameter")
-    rules = search.Rules(sp, resolve_profile(res.design))
+    obj = inverse.objective_values(designs, "diameter")
+    rules = inverse.Rules(sp, resolve_profile(res.design))
     # the constraints on the curve (stop band at a tenth of the target, peak, grazing) hold
     meets = res.search.evaluator.violation(res.search.evaluator(rows)) == 0
     least = res.search.least_objective
-    assert least <= res.winner.objective <= least * (1 + search.CLOSE_OBJECTIVE)
+    assert least <= res.winner.objective <= least * (1 + inverse.CLOSE_OBJECTIVE)
     better = [i for i in range(len(rows)) if abs(corners[i] / hz - 1) <= 0.01 and obj[i] < least - 1e-9
               and meets[i] and rules.ok(rows[i])]
     assert better == [], [sp.values(rows[i]) for i in better]
@@ -86,7 +87,7 @@ def test_binding_rules_are_at_their_limit(designed):
     _, res = designed[600.0]
     assert res.binding, "a least-diameter design sits at some rule"
     sp, x = res.search.space, np.array(res.winner.row)
-    rules = search.Rules(sp, resolve_profile(res.design))
+    rules = inverse.Rules(sp, resolve_profile(res.design))
     assert rules.failures(x) == ()
     for rule_id in res.binding:  # some one-step move breaks it
         hit = False
@@ -122,7 +123,7 @@ def test_json_keys_and_summary(tmp_path):
     # the winner: the closest to the target among those within 1 % of the least diameter;
     # then the others, least diameter first
     least = min(c["diameter"] for c in out["top"])
-    assert out["top"][0]["diameter"] <= least * (1 + search.CLOSE_OBJECTIVE)
+    assert out["top"][0]["diameter"] <= least * (1 + inverse.CLOSE_OBJECTIVE)
     assert [c["diameter"] for c in out["top"][1:]] == sorted(c["diameter"] for c in out["top"][1:])
     assert (tmp_path / "pc.yaml").exists()
     lines = (tmp_path / "front.csv").read_text().splitlines()
@@ -184,10 +185,10 @@ def test_match_biological_beats_ten_thousand_random_printable_designs(tmp_path):
     res = api.design(output=str(tmp_path / "bio.yaml"), match="biological", band="5..1000", samples=SAMPLES)
     assert res.made.stopped_at is None
     sp, t = res.search.space, res.search.target
-    ev = search.Evaluator(sp, t, "diameter")
+    ev = inverse.Evaluator(sp, t, "diameter")
     rows = sp.sample(np.random.default_rng(12345), 10_000)
     rms = ev(rows)[:, 1]
-    rules = search.Rules(sp, resolve_profile(res.design))
+    rules = inverse.Rules(sp, resolve_profile(res.design))
     # the best printable random design: walk them best first (the rules are checked lazily)
     for i in np.argsort(rms):
         if rules.ok(rows[i]):
@@ -204,7 +205,7 @@ def test_tie_volume_matches_the_geometry_layer():
 
     rho = np.array([0.4, 0.15, 0.6])
     ra, rb = np.array([4.0, 2.0, 7.0]), np.array([6.0, 2.5, 9.5])
-    got = search._tie_volume_mm3(rho, ra, rb)
+    got = evaluate._tie_volume_mm3(rho, ra, rb)
     want = [tie_volume_mm3(2 * p, a, b) for p, a, b in zip(rho, ra, rb)]
     assert got == pytest.approx(want, rel=1e-12)
 

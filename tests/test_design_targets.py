@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from conftest import cli_in
-from pcprint import api, search
+from pcprint import api, inverse
+from pcprint.inverse import evaluate, local
 from pcprint.checks import resolve_profile
 from pcprint.physics import respond_many
 from pcprint.physics import trust
@@ -105,18 +106,18 @@ def test_a_grazing_curve_is_refused_as_a_candidate():
     """A static level within 0.5 dB below -3.01 dB has a "corner" but is a flat curve: the
     score refuses it however small it is, and accepts the same design once it is clear."""
     base = api.load("1layer", mesh=False)
-    frees = [search.parse_free("length_mm=5..40")]
-    target = search.Target("corner", corner_hz=100.0, tolerance_pct=100.0 - 1e-9)
-    ev = search.Evaluator(search.Space(base, frees), target, "diameter")
+    frees = [inverse.parse_free("length_mm=5..40")]
+    target = inverse.Target("corner", corner_hz=100.0, tolerance_pct=100.0 - 1e-9)
+    ev = inverse.Evaluator(inverse.Space(base, frees), target, "diameter")
     row = np.zeros(ev.ncols)
-    row[search.COL_CORNER], row[search.COL_OBJ] = 100.0, 5.0
-    row[search.COL_PEAK] = 0.0
+    row[evaluate.COL_CORNER], row[evaluate.COL_OBJ] = 100.0, 5.0
+    row[evaluate.COL_PEAK] = 0.0
     for static, grazes in ((DBDROP - 0.001, True), (DBDROP - 0.49, True), (DBDROP - 0.51, False)):
-        row[search.COL_STATIC] = static
+        row[evaluate.COL_STATIC] = static
         assert bool(ev.score(row[None, :])[0] >= 1e9) is grazes, static
-    row[search.COL_STATIC] = -20.0
+    row[evaluate.COL_STATIC] = -20.0
     for peak, grazes in ((DBDROP + 0.001, True), (DBDROP + 0.49, True), (DBDROP + 0.51, False)):
-        row[search.COL_PEAK] = peak
+        row[evaluate.COL_PEAK] = peak
         assert bool(ev.score(row[None, :])[0] >= 1e9) is grazes, peak
 
 
@@ -230,13 +231,13 @@ def test_the_closest_design_wins_among_equal_objectives(tmp_path):
     s = res.search
     sp, ev = s.space, s.evaluator
     x = np.array(res.winner.row)
-    rows = search._box(sp, x)
+    rows = local._box(sp, x)
     e = ev(rows)
     corners = np.array([np.nan if r.corner_hz is None else r.corner_hz
                         for r in respond_many([sp.design(r) for r in rows])])
     err = np.abs(corners / 2000 - 1)
-    within = (err <= 0.01) & (ev.violation(e) == 0) & (e[:, search.COL_OBJ] <= s.least_objective * 1.01)
-    rules = search.Rules(sp, resolve_profile(res.design))
+    within = (err <= 0.01) & (ev.violation(e) == 0) & (e[:, evaluate.COL_OBJ] <= s.least_objective * 1.01)
+    rules = inverse.Rules(sp, resolve_profile(res.design))
     win_err = abs(res.made.response.corner_hz / 2000 - 1)
     closer = [sp.values(r) for r, w, c in zip(rows, within, err) if w and c < win_err - 1e-12 and rules.ok(r)]
     assert closer == []
@@ -267,8 +268,8 @@ def test_margin_pct_keeps_every_free_size_clear_of_every_rule_by_m_percent(tmp_p
             assert m["margin_pct"] is None or m["margin_pct"] > 5.0, m
     # independently: the written spec with any one free size 5 % smaller or larger passes
     d = api.load(str(tmp_path / "m.yaml"))
-    sp = search.Space(d, search.default_free(d, []))
-    rules = search.Rules(sp, resolve_profile(d))
+    sp = inverse.Space(d, inverse.default_free(d, []))
+    rules = inverse.Rules(sp, resolve_profile(d))
     assert rules.failures_of(d) == ()
     values = {"layers.count": len(d.layers), "gap_mm": d.layers[0].gap_mm, "wall_mm": d.layers[0].wall_mm,
               "core.radius_mm": d.core_radius_mm, "length_mm": d.length_mm, "ties.diameter_mm": d.ties.diameter_mm}
@@ -305,7 +306,7 @@ def test_an_end_bounded_by_the_trust_region_names_its_check(tmp_path):
     assert not (tmp_path / "t.yaml").exists()
     # the end's own design is inside; one grid step thinner is outside on thin film
     base = api.load("3layer", mesh=False)
-    sp = search.Space(base, [search.parse_free("core.radius_mm=1.6..8")])
+    sp = inverse.Space(base, [inverse.parse_free("core.radius_mm=1.6..8")])
     row = sp.nearest(base)
     row[0] = int(np.argmin(np.abs(sp.grids[0] - reach["lowest"]["values"]["core.radius_mm"])))
     assert trust.violations(sp.design(row)) == []

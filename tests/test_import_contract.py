@@ -29,7 +29,7 @@ import pytest
 PKG = Path(__file__).resolve().parent.parent / "pcprint"
 KERNEL = ("pcprint.design", "pcprint.datacache", "pcprint.errors", "pcprint.lazy", "pcprint.tessellation", "pcprint.versions",
           "pcprint.spec", "pcprint.printers", "pcprint.resins", "pcprint.geometry", "pcprint.checks", "pcprint.physics",
-          "pcprint.continuum", "pcprint.io", "pcprint.calibrate", "pcprint.search", "pcprint.slicing")
+          "pcprint.continuum", "pcprint.io", "pcprint.calibrate", "pcprint.inverse", "pcprint.slicing")
 API = ("pcprint.api",)
 WORKFLOWS = ("pcprint.batch", "pcprint.gallery", "pcprint.library")
 CLI = ("pcprint.cli", "pcprint.studio", "pcprint.__main__")  # the front-ends: the commands and the studio's server
@@ -112,7 +112,7 @@ ROOM_TIERS = (
     ("pcprint.slicing",),           # the part as the printer makes it: read by the slice rules above
     ("pcprint.checks",),
     ("pcprint.physics",),
-    ("pcprint.continuum", "pcprint.calibrate", "pcprint.search"),
+    ("pcprint.continuum", "pcprint.calibrate", "pcprint.inverse"),
     ("pcprint.io",),
 )
 _BASE = ROOM_TIERS[0]

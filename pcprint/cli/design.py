@@ -119,7 +119,7 @@ def command(corner_hz, tolerance_pct, match, band, printer, from_spec, free, ove
     from pcprint.errors import SpecError
     from pcprint.io.atomic import write_all
     from pcprint.io.jsonio import dumps
-    from pcprint.search import TargetError
+    from pcprint.inverse import TargetError
 
     if Path(output).exists() and not force:
         raise SpecError("file exists", file=output, expected="pass --force to overwrite it")

@@ -49,7 +49,7 @@ def pareto_figure(res):
     """Objective against target measure: the front, the tolerance and the chosen design."""
     from matplotlib.figure import Figure
 
-    from pcprint.search import OBJECTIVES
+    from pcprint.inverse import OBJECTIVES
 
     key, label = _measure_name(res)
     s = res.search

@@ -532,7 +532,7 @@ def _stopbands(value) -> list[str]:
 def _design_lines(out: dict, max_peak_db: float | None) -> list[str]:
     """The summary's curve line of ``pcprint design`` (its stop bands, peak and static level
     against the constraints) from the result's JSON, worded as the CLI words it."""
-    from pcprint.search import DEFAULT_MAX_PEAK_DB
+    from pcprint.inverse import DEFAULT_MAX_PEAK_DB
 
     cv = out.get("curve") or {}
     if not cv:

@@ -1,0 +1,306 @@
+"""The space of inverse design: the searchable fields, their grids and the candidates.
+
+Each free field (``--free PATH=LO..HI``) lives on a grid, so that every candidate is
+exactly what a spec file can say and what the rules accept: counts are integers; radial
+sizes (gaps, walls, radii, tie diameter) are on a 0.01 mm grid (:data:`RADIAL_STEP_MM`);
+axial sizes (``length_mm``, ``end_cap_mm``) on the design's layer-height grid (rule
+``print.layer_grid``); material values on a log grid, written with three significant
+digits. A candidate is a row of integer grid indices (:class:`Space`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from pcprint.design import Design, make_layers
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_imports
+
+with lazy_imports():
+    from pcprint import resins
+
+#: grid of every radial size the search writes (gaps, walls, radii, bore, tie diameter)
+RADIAL_STEP_MM = 0.01
+#: log10 step of the material grid (about 0.5 %); values are written with 3 significant digits
+LOG_STEP = 0.002
+
+
+@dataclass(frozen=True)
+class Param:
+    """A searchable spec field."""
+
+    path: str
+    kind: str  # "count" | "radial" | "axial" | "log"
+    unit: str
+    default: tuple[float, float] | None = None  # range when no --free is given
+    minimum: float = 0.0  # values must be above (sizes) or at least (counts) this
+
+
+PARAMS: dict[str, Param] = {p.path: p for p in (
+    Param("layers.count", "count", "", (1, 8), 1),
+    Param("gap_mm", "radial", "mm", (0.5, 3.0)),
+    Param("wall_mm", "radial", "mm", (0.2, 2.0)),
+    Param("core.radius_mm", "radial", "mm", (1.6, 8.0)),
+    Param("length_mm", "axial", "mm", (5.0, 40.0)),
+    Param("ties.diameter_mm", "radial", "mm", (0.2, 1.5)),
+    Param("core.bore_diameter_mm", "radial", "mm"),
+    Param("end_cap_mm", "axial", "mm"),
+    Param("ties.per_ring", "count", "", None, 1),
+    Param("ties.rings", "count", "", None, 1),
+    Param("fluid.viscosity_pa_s", "log", "Pa*s"),
+    Param("lamella_material.modulus_pa", "log", "Pa"),
+    Param("resin", "resin", ""),
+)}
+#: the fields a resin library entry sets (a free resin and these cannot both be free)
+RESIN_FIELDS = ("fluid.viscosity_pa_s", "lamella_material.modulus_pa")
+DEFAULT_FREE = tuple(p.path for p in PARAMS.values() if p.default is not None)
+
+
+def _g(x: float) -> str:
+    return f"{x:.6g}"
+
+
+# ---- the free fields -----------------------------------------------------------------------
+@dataclass(frozen=True)
+class Free:
+    """One free field: its grid (``values``, ascending) and the range the user gave."""
+
+    param: Param
+    lo: float
+    hi: float
+    values: tuple[float, ...]
+    text: str  # as given (``--free gap_mm=1..3``) or "default"
+    names: tuple[str, ...] = ()  # the resins of a free ``resin`` (values are their indices)
+
+    @property
+    def path(self) -> str:
+        return self.param.path
+
+    @property
+    def size(self) -> int:
+        return len(self.values)
+
+    def label(self) -> str:
+        if self.names:
+            return f"{self.path}={','.join(self.names)}"
+        return f"{self.path}={_g(self.lo)}..{_g(self.hi)}"
+
+
+#: the most values one free field's grid may hold (0.01 mm steps over 1 m: 100,000)
+MAX_GRID_VALUES = 100_000
+
+
+def _grid_count(param: Param, lo: float, hi: float, layer_height_mm: float) -> int:
+    """How many values :func:`_grid_values` would list (an upper estimate), without listing them."""
+    if param.kind == "count":
+        return int(hi) - int(lo) + 1
+    if param.kind == "log":
+        return int((math.log10(hi) - math.log10(lo)) / LOG_STEP) + 2
+    step = layer_height_mm if param.kind == "axial" else RADIAL_STEP_MM
+    return int(math.floor(hi / step + 1e-9) - math.ceil(lo / step - 1e-9)) + 1
+
+
+def _grid_values(param: Param, lo: float, hi: float, layer_height_mm: float) -> tuple[float, ...]:
+    if param.kind == "count":
+        return tuple(float(v) for v in range(int(lo), int(hi) + 1))
+    if param.kind == "log":
+        a, b = math.log10(lo), math.log10(hi)
+        n = max(int(math.floor((b - a) / LOG_STEP + 1e-9)) + 1, 1)
+        vals = sorted({float(f"{10 ** (a + i * LOG_STEP):.3g}") for i in range(n)} | {float(f"{hi:.3g}")})
+        return tuple(v for v in vals if lo * (1 - 1e-12) <= v <= hi * (1 + 1e-12)) or (float(f"{lo:.3g}"),)
+    step = layer_height_mm if param.kind == "axial" else RADIAL_STEP_MM
+    digits = max(0, -int(math.floor(math.log10(step))) + 3)
+    i0, i1 = math.ceil(lo / step - 1e-9), math.floor(hi / step + 1e-9)
+    return tuple(round(i * step, digits) for i in range(i0, i1 + 1))
+
+
+def parse_free(text: str, *, layer_height_mm: float = 0.05, printer: str = "form2") -> Free:
+    """``PATH=LO..HI`` -> :class:`Free` (SpecError, exit 2, naming the option); ``resin``
+    or ``resin=NAME,NAME,...``: the library resins ``printer`` accepts at the layer height
+    (pcprint.resins), or those of them named."""
+    where = f"--free {text}"
+    path, eq, rng = text.partition("=")
+    path = path.strip()
+    if path not in PARAMS:
+        raise SpecError(f"{path or '(empty)'} cannot be searched", file=where,
+                        expected="one of " + ", ".join(PARAMS))
+    param = PARAMS[path]
+    if param.kind == "resin":
+        ok = resins.accepted_by(printer, layer_height_mm)
+        asked = [n.strip() for n in rng.split(",")] if eq else list(ok)
+        for n in asked:
+            if n not in ok:
+                why = "not in the resin library" if n not in resins.names() else \
+                    f"not accepted by {printer} at {_g(layer_height_mm)} mm layers"
+                raise SpecError(f"resin {n!r} is {why}", file=where,
+                                expected="resin, or resin=NAME,... of " + ", ".join(ok))
+        if not asked or len(set(asked)) != len(asked):
+            raise SpecError("no resin, or one named twice", file=where, expected="distinct names of " + ", ".join(ok))
+        return Free(param, 0.0, float(len(asked) - 1), tuple(float(i) for i in range(len(asked))), text,
+                    names=tuple(asked))
+    lo_s, dots, hi_s = rng.partition("..")
+    try:
+        if not eq or not dots:
+            raise ValueError
+        lo, hi = float(lo_s), float(hi_s)
+    except ValueError:
+        example = "1..6" if param.kind == "count" else "0.5..3"
+        raise SpecError(f"cannot parse the range {rng!r}", file=where, expected=f"PATH=LO..HI, e.g. {path}={example}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+        raise SpecError(f"{_g(lo)}..{_g(hi)} is not a range", file=where, expected="finite LO <= HI")
+    if param.kind == "count":
+        if lo != int(lo) or hi != int(hi):
+            raise SpecError(f"{path} is a count, {rng} is not a range of integers", file=where,
+                            expected=f"integers, e.g. {path}=1..6")
+        if lo < param.minimum or hi > 1000:
+            raise SpecError(f"{path} from {_g(lo)} to {_g(hi)}", file=where,
+                            expected=f"integers from {_g(param.minimum)} to 1000")
+    elif lo <= 0:
+        raise SpecError(f"{path} from {_g(lo)}", file=where, expected=f"LO > 0 {param.unit}".rstrip())
+    elif hi > 1e6 and param.kind != "log":
+        raise SpecError(f"{path} up to {_g(hi)} mm", file=where, expected="HI <= 1000000 mm")
+    n_values = _grid_count(param, lo, hi, layer_height_mm)  # counted before the grid is built
+    if n_values > MAX_GRID_VALUES:
+        raise SpecError(f"{path} from {_g(lo)} to {_g(hi)} is {n_values:,} grid values", file=where,
+                        expected=f"at most {MAX_GRID_VALUES:,} values per free field: a narrower range")
+    values = _grid_values(param, lo, hi, layer_height_mm)
+    if not values:
+        step = layer_height_mm if param.kind == "axial" else RADIAL_STEP_MM
+        raise SpecError(f"no value on the {_g(step)} mm grid lies in {_g(lo)}..{_g(hi)}", file=where,
+                        expected="a wider range")
+    return Free(param, lo, hi, values, text)
+
+
+def default_free(base: Design, pinned: Sequence[str]) -> list[Free]:
+    """The default free fields (the paper's design space: layer count, gap, wall, core radius,
+    length, tie diameter), less the pinned ones and the ties' field for a tie-less design."""
+    out = []
+    for path in DEFAULT_FREE:
+        if path in pinned or (path.startswith("ties.") and base.ties is None):
+            continue
+        p = PARAMS[path]
+        lo, hi = p.default
+        out.append(Free(p, lo, hi, _grid_values(p, lo, hi, base.print.layer_height_mm), "default"))
+    return out
+
+
+def pinned_paths(overrides: Sequence[str]) -> set[str]:
+    """The searchable fields that ``--set`` pins (``layers.0.gap_mm`` pins ``gap_mm``)."""
+    out = set()
+    for o in overrides:
+        path = o.partition("=")[0].strip()
+        if path in PARAMS:
+            out.add(path)
+        elif path == "layers":
+            out.update(("layers.count", "gap_mm", "wall_mm"))
+        elif path.startswith("layers.") and path.rpartition(".")[2] in ("gap_mm", "wall_mm"):
+            out.add(path.rpartition(".")[2])
+        elif path in ("core", "ties"):
+            out.update(p for p in PARAMS if p.startswith(path + "."))
+    return out
+
+
+# ---- the space -----------------------------------------------------------------------------
+class Space:
+    """The base design and its free fields; candidates are rows of grid indices."""
+
+    def __init__(self, base: Design, frees: Sequence[Free]):
+        self.base = base
+        self.frees = list(frees)
+        self.paths = [f.path for f in self.frees]
+        self.k = len(self.frees)
+        self.sizes = np.array([f.size for f in self.frees], int)
+        self.grids = [np.array(f.values, float) for f in self.frees]
+        if not self.frees:
+            raise SpecError("nothing to search", file="--free", expected="at least one free field, PATH=LO..HI")
+        layered = {"layers.count", "gap_mm", "wall_mm"} & set(self.paths)
+        same = len({(la.gap_mm, la.wall_mm) for la in base.layers}) == 1
+        if "layers.count" in self.paths and not same and not {"gap_mm", "wall_mm"} <= set(self.paths):
+            raise SpecError("layers.count is free but the --from layers differ", file="--free layers.count",
+                            expected="a --from spec with identical layers, or also --free gap_mm and --free wall_mm")
+        self.layered = bool(layered)
+        if "resin" in self.paths and set(RESIN_FIELDS) & set(self.paths):
+            both = next(p for p in self.paths if p in RESIN_FIELDS)
+            raise SpecError(f"{both} is free, and so is the resin that sets it", file=f"--free {both}",
+                            expected="free the resin or its values, not both")
+        self.resins = {}
+        if "resin" in self.paths:
+            self.resins = {n: resins.get(n) for n in self.frees[self.paths.index("resin")].names}
+        if base.ties is None and any(p.startswith("ties.") for p in self.paths):
+            bad = next(p for p in self.paths if p.startswith("ties."))
+            raise SpecError(f"{bad} is free but the design has no ties", file=f"--free {bad}",
+                            expected="a --from spec with ties")
+
+    def values(self, row) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for j, p in enumerate(self.paths):
+            f = self.frees[j]
+            out[p] = f.names[int(row[j])] if f.names else float(self.grids[j][int(row[j])])
+        return out
+
+    def design(self, row, name: str | None = None) -> Design:
+        return self.design_of(self.values(row), name)
+
+    def design_of(self, v: dict[str, Any], name: str | None = None) -> Design:
+        """The design with the free fields at the values ``v`` (on the grid or not)."""
+        b = self.base
+        n = int(v.get("layers.count", len(b.layers)))
+        gaps = [v["gap_mm"]] * n if "gap_mm" in v else [b.layers[min(i, len(b.layers) - 1)].gap_mm for i in range(n)]
+        walls = [v["wall_mm"]] * n if "wall_mm" in v else [b.layers[min(i, len(b.layers) - 1)].wall_mm for i in range(n)]
+        r = v.get("core.radius_mm", b.core_radius_mm)
+        changes: dict[str, Any] = {"layers": make_layers(r, list(zip(gaps, walls))), "core_radius_mm": r}
+        for path, attr in (("length_mm", "length_mm"), ("end_cap_mm", "end_cap_mm"),
+                           ("core.bore_diameter_mm", "bore_diameter_mm")):
+            if path in v:
+                changes[attr] = v[path]
+        if b.ties is not None and any(p.startswith("ties.") for p in v):
+            changes["ties"] = dataclasses.replace(
+                b.ties, diameter_mm=v.get("ties.diameter_mm", b.ties.diameter_mm),
+                per_ring=int(v.get("ties.per_ring", b.ties.per_ring)), rings=int(v.get("ties.rings", b.ties.rings)))
+        if "fluid.viscosity_pa_s" in v:
+            changes["fluid"] = dataclasses.replace(b.fluid, viscosity_pa_s=v["fluid.viscosity_pa_s"])
+        if "lamella_material.modulus_pa" in v:
+            changes["lamella"] = dataclasses.replace(b.lamella, modulus_pa=v["lamella_material.modulus_pa"])
+        if "resin" in v:
+            r = self.resins[v["resin"]]
+            changes["lamella"] = dataclasses.replace(b.lamella, **r.lamella_material())
+            changes["fluid"] = dataclasses.replace(b.fluid, **r.fluid())
+            changes["print"] = dataclasses.replace(b.print, resin=r.code)
+            changes["spec"] = {**b.spec, "resin": r.name}  # the rules read the library entry from it
+        if name is not None:
+            changes["name"] = name
+        return dataclasses.replace(b, **changes)
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        rows = (rng.random((n, self.k)) * self.sizes).astype(int)
+        rows = np.minimum(rows, self.sizes - 1)
+        _, first = np.unique(rows, axis=0, return_index=True)
+        return rows[np.sort(first)]
+
+    def clip(self, rows: np.ndarray) -> np.ndarray:
+        return np.clip(rows, 0, self.sizes - 1)
+
+    def nearest(self, design: Design) -> np.ndarray:
+        """The grid row closest to a design's own values (the ``--from`` design)."""
+        cur = {"layers.count": len(design.layers), "gap_mm": design.layers[0].gap_mm,
+               "wall_mm": design.layers[0].wall_mm, "core.radius_mm": design.core_radius_mm,
+               "length_mm": design.length_mm, "end_cap_mm": design.end_cap_mm,
+               "core.bore_diameter_mm": design.bore_diameter_mm,
+               "fluid.viscosity_pa_s": design.fluid.viscosity_pa_s,
+               "lamella_material.modulus_pa": design.lamella.modulus_pa}
+        if "resin" in self.paths:
+            names = self.frees[self.paths.index("resin")].names
+            cur["resin"] = names.index(design.spec.get("resin")) if design.spec.get("resin") in names else 0
+        if design.ties is not None:
+            cur.update({"ties.diameter_mm": design.ties.diameter_mm, "ties.per_ring": design.ties.per_ring,
+                        "ties.rings": design.ties.rings})
+        return np.array([int(np.argmin(np.abs(g - cur[p]))) for p, g in zip(self.paths, self.grids)])
+
+
+def _values_text(values: dict[str, Any]) -> str:
+    return ", ".join(f"{k}={v if isinstance(v, str) else _g(v)}" for k, v in values.items())
