@@ -72,10 +72,14 @@ def _load(module: ModuleType) -> None:
     with _LOCK:
         if type(module) is not _LazyModule or id(module) in _loading:  # loaded, or being loaded by this thread
             return
+        spec = ModuleType.__getattribute__(module, "__spec__")
+        if spec.parent and spec.parent != spec.name and spec.parent in sys.modules:
+            _load(sys.modules[spec.parent])  # a package's body runs before its modules', as in any import
+            if type(module) is not _LazyModule:  # the package's body loaded this module
+                return
         _loading.add(id(module))
         depth, _state.depth = _depth(), 0  # the body's own imports are as it writes them
         try:
-            spec = ModuleType.__getattribute__(module, "__spec__")
             spec.loader.exec_module(module)
             module.__class__ = ModuleType
         finally:

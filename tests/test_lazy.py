@@ -29,6 +29,11 @@ def pkg(tmp_path, monkeypatch):
         VALUE = 42
     """))
     (root / "broken.py").write_text("raise RuntimeError('broken body')\n")
+    sub = root / "sub"
+    sub.mkdir()
+    (sub / "__init__.py").write_text(f"import {name}\n{name}.RUNS.append('sub')\nfrom {name}.sub import leaf\n"
+                                     "NAME = leaf.NAME\n")
+    (sub / "leaf.py").write_text(f"import {name}\n{name}.RUNS.append('leaf')\nNAME = 'leaf'\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     yield name
     for mod in [m for m in sys.modules if m == name or m.startswith(name + ".")]:
@@ -95,3 +100,13 @@ def test_load_now_runs_the_body(pkg):
     slow = lazy_module(f"{pkg}.slow")
     load_now(slow)
     assert is_loaded(slow) and sys.modules[pkg].RUNS == ["slow"]
+
+
+def test_a_package_runs_before_its_module_even_when_the_module_is_used_first(pkg):
+    """The package's body (which imports the module itself) runs first, then the module's,
+    once each: the order of a plain import."""
+    leaf = lazy_module(f"{pkg}.sub.leaf")
+    assert sys.modules[pkg].RUNS == []
+    assert leaf.NAME == "leaf"
+    assert sys.modules[pkg].RUNS == ["sub", "leaf"]
+    assert sys.modules[f"{pkg}.sub"].NAME == "leaf"
