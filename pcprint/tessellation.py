@@ -26,6 +26,21 @@ MIN_SEGMENTS = 16
 #: symmetric about both axes (ties at 0/90/180/270 degrees meet equivalent facets).
 SEGMENT_MULTIPLE = 4
 
+#: The relative precision manifold3d gives a solid built from its factories (float
+#: epsilon, ``Manifold.get_precision()``): the kernel's absolute vertex tolerance is this
+#: times the solid's largest coordinate.
+KERNEL_RELATIVE_PRECISION = 2.0**-23
+#: manifold3d's CrossSection (Clipper2) rounds coordinates to 8 decimals: a vertex moves
+#: by up to sqrt(2)/2 * 1e-8 mm.
+CROSS_SECTION_GRID_MM = 1e-8
+#: float32 keeps 24 bits: a coordinate x moves by at most |x| * 2**-24 when it is written.
+FLOAT32_RELATIVE = 2.0**-24
+#: How many vertex tolerances apart two surfaces must be to be told apart reliably: the
+#: verifier (pcprint.geometry.verify) identifies each cavity by its radii within this many
+#: tolerances of the written file, so a gap narrower than that cannot be checked, and the
+#: loader refuses it (pcprint.spec.feasibility) rather than fail verification after building.
+KERNEL_SEPARATION_FACTOR = 1e3
+
 
 # ---- tessellation arithmetic ---------------------------------------------------------
 def segments_for_radius(radius_mm: float, chord_tolerance_mm: float) -> int:
@@ -48,6 +63,21 @@ def segments_for_radius(radius_mm: float, chord_tolerance_mm: float) -> int:
 def sagitta_mm(radius_mm: float, segments: int) -> float:
     """Largest distance between the circle and its inscribed regular n-gon."""
     return radius_mm * (1.0 - math.cos(math.pi / segments))
+
+
+def written_tolerance_mm(scale_mm: float) -> float:
+    """A vertex's tolerance in a written file of a solid whose largest coordinate is
+    ``scale_mm``: the kernel's rounding (never below CrossSection's grid) plus float32
+    rounding (one ulp per coordinate, 3 coordinates)."""
+    kernel = max(KERNEL_RELATIVE_PRECISION * scale_mm, CROSS_SECTION_GRID_MM)
+    return kernel + math.sqrt(3.0) * FLOAT32_RELATIVE * scale_mm
+
+
+def kernel_separation_mm(design: Design) -> float:
+    """The narrowest gap the kernel, the written file and the verifier keep apart reliably
+    in ``design``'s solid: :data:`KERNEL_SEPARATION_FACTOR` vertex tolerances at its
+    largest coordinate (the outer radius, or the length: the part stands on z = 0)."""
+    return KERNEL_SEPARATION_FACTOR * written_tolerance_mm(max(design.outer_radius_mm, design.length_mm))
 
 
 def polygon_factor(segments: int) -> float:

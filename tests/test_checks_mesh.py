@@ -103,6 +103,21 @@ def _coarse_mesh():
     return d, real(d)
 
 
+def _fluid_off_report():
+    # every spec rule passes, but five ties per ring round both walls of the 1.5 mm gap up to
+    # multiples of 20 segments at a 0.3 mm chord tolerance: the inner wall (r 24.2, 20-gon,
+    # sagitta 0.296 mm) loses far more area than the outer (r 25.7, 40-gon, 0.079 mm), so the
+    # cavity holds 9.2 % more than the fluid the report states (segments checked in
+    # test_fluid_report_names_the_excess)
+    d = fluid_off_design()
+    return d, real(d)
+
+
+def fluid_off_design():
+    return make_design(1, gap_mm=1.5, wall_mm=1.0, core_radius_mm=24.2, chord_tolerance_mm=0.3,
+                       ties=TieLayout(per_ring=5, rings=1, diameter_mm=0.8))
+
+
 def _two_bodies():
     d = design2()
     return d, concentric(d) + Manifold.cube((2, 2, 2)).translate((30, 0, 0))
@@ -156,6 +171,7 @@ MESH_FIXTURES = {
     "mesh.cavity_volume": (_volume_off, lambda: (design2(), concentric(design2()))),
     "mesh.genus": (_missing_tie, lambda: (design2(), concentric(design2()))),
     "mesh.fluid_volume_drift": (_coarse_mesh, lambda: (design2(), real(design2()))),
+    "mesh.fluid_report": (_fluid_off_report, lambda: (design2(), real(design2()))),
     "mesh.wall_thickness": (
         _thin_wall,
         lambda: (design2(wall_mm=0.4, end_cap_mm=0.4), real(design2(wall_mm=0.4, end_cap_mm=0.4))),

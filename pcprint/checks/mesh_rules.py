@@ -429,6 +429,19 @@ def _cavity_volumes(ctx: Context) -> list[tuple[int, object, float, float, float
 #: design far below it (a polygonal annulus differs by about (2/3) t / r, t the sagitta).
 FLUID_DRIFT_PCT = 1.0
 
+#: ... and this much before the report's fluid is wrong (an error, percent). Why 5 %: an
+#: inscribed polygon of sagitta t <= chord tolerance d misses about (2/3) t x its perimeter
+#: of a circle's area, so a gap g between radii r_a < r_b, whose walls the segment rounding
+#: (a multiple of 4, or of lcm(4, ties.per_ring) on walls the ties cross) can leave at any
+#: sagittas between 0 and d, holds (4/3) pi (r_a t_a - r_b t_b) x span more than the exact
+#: annulus: up to about (2/3) d / g of it. At the default 0.005 mm and the narrowest sealed
+#: gap (1 mm) that is 0.33 %; 5 % takes a tolerance above 7.5 % of the gap (g < 13 d), where
+#: the stated fluid no longer describes the part. The drift warning covers 1-5 %.
+FLUID_REPORT_PCT = 5.0
+#: The chord tolerance, as a fraction of the narrowest gap, that keeps (2/3) d / g within
+#: the drift warning's 1 %: what the error suggests.
+_TOLERANCE_PER_GAP = 1.5 * FLUID_DRIFT_PCT / 100.0
+
 
 @rule(
     "mesh.fluid_volume_drift",
@@ -443,7 +456,7 @@ def fluid_volume_drift(ctx: Context) -> Iterator[Finding]:
         if not exact > 0 or abs(printed - exact) > tol:
             continue  # beyond what tessellation explains: mesh.cavity_volume's error
         pct = 100.0 * (printed - exact) / exact
-        if abs(pct) > FLUID_DRIFT_PCT:
+        if FLUID_DRIFT_PCT < abs(pct) <= FLUID_REPORT_PCT:  # above: mesh.fluid_report's error
             yield Finding(
                 message=f"cavity {layer.number} as printed holds {_fmt(printed)} mm3, {_fmt(pct)} % off the exact "
                 f"{_fmt(exact)} mm3 the report states (more than {FLUID_DRIFT_PCT:g} %): lower "
@@ -453,6 +466,37 @@ def fluid_volume_drift(ctx: Context) -> Iterator[Finding]:
                 limit=FLUID_DRIFT_PCT,
                 unit="%",
                 data={"printed_mm3": printed, "exact_mm3": exact},
+            )
+
+
+@rule(
+    "mesh.fluid_report",
+    severity="error",
+    description=f"each printed cavity holds within {FLUID_REPORT_PCT:g} % of the fluid volume the report "
+    "states (fluid.per_layer analytic_mm3; fluid.measured_mm3 is the mesh's): beyond that the chord "
+    "tolerance is too coarse for the gap and the report's fluid does not describe the part",
+    kind="mesh",
+    source="docs/design-rules.md section 4.1 (fluid the report states); tessellation deficit as in "
+    "mesh.cavity_volume",
+)
+def fluid_report(ctx: Context) -> Iterator[Finding]:
+    for i, layer, printed, exact, _ in _cavity_volumes(ctx):
+        if not exact > 0:
+            continue
+        pct = 100.0 * (printed - exact) / exact
+        if abs(pct) > FLUID_REPORT_PCT:
+            d = ctx.design
+            finer = _TOLERANCE_PER_GAP * min(x.gap_mm for x in d.layers)
+            yield Finding(
+                message=f"cavity {layer.number} as built holds {_fmt(printed)} mm3, {_fmt(pct)} % off the "
+                f"{_fmt(exact)} mm3 the report states as its fluid (more than {FLUID_REPORT_PCT:g} %): "
+                f"chord tolerance {_fmt(d.mesh.chord_tolerance_mm)} mm is too coarse for a {_fmt(layer.gap_mm)} mm "
+                f"gap; use mesh.chord_tolerance_mm <= {finer:.3g} mm",
+                path="mesh.chord_tolerance_mm",
+                measured=abs(pct),
+                limit=FLUID_REPORT_PCT,
+                unit="%",
+                data={"printed_mm3": printed, "reported_mm3": exact, "layer": layer.number},
             )
 
 

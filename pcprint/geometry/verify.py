@@ -24,12 +24,7 @@ import numpy as np
 from pcprint.design import Design
 from pcprint.errors import GeometryError
 from pcprint.geometry.analytic import cavity_analytic, polygon_factor, sagitta_mm
-from pcprint.tessellation import segment_table
-
-#: manifold3d's CrossSection (Clipper2) rounds coordinates to 8 decimals: a vertex moves
-#: by up to sqrt(2)/2 * 1e-8 mm.
-CROSS_SECTION_GRID_MM = 1e-8
-
+from pcprint.tessellation import CROSS_SECTION_GRID_MM, KERNEL_SEPARATION_FACTOR, segment_table, written_tolerance_mm
 
 def kernel_tolerance_mm(solid) -> float:
     """The kernel's absolute vertex tolerance for ``solid`` (its relative precision times
@@ -39,10 +34,6 @@ def kernel_tolerance_mm(solid) -> float:
     return max(solid.get_precision() * scale, CROSS_SECTION_GRID_MM)
 
 
-#: float32 keeps 24 bits: a coordinate x moves by at most |x| * 2**-24 when it is written.
-FLOAT32_RELATIVE = 2.0**-24
-#: the relative precision manifold3d gives a solid built from its factories (float epsilon)
-KERNEL_RELATIVE_PRECISION = 2.0**-23
 
 
 def cavity_volume_bound(
@@ -118,7 +109,9 @@ def _verify_shells(design: Design, facts, segs: dict[float, int], kernel_tol: fl
     n_layers = len(design.layers)
     z0, z1 = design.cavity_z_mm
     assigned: dict[int, list[int]] = {layer.number: [] for layer in design.layers}
-    slack = 1e3 * kernel_tol
+    # the window each cavity is identified in; the loader refuses a gap narrower than it
+    # (pcprint.spec.feasibility), so no cavity falls in a neighbour's window
+    slack = KERNEL_SEPARATION_FACTOR * kernel_tol
     for k, h in enumerate(holes):
         match = None
         for layer in design.layers:
@@ -280,7 +273,7 @@ def verify_written(design: Design, vertices: np.ndarray, faces: np.ndarray, *, f
     v, f = weld(vertices, faces)
     scale = float(np.abs(v).max()) if len(v) else 0.0
     # the kernel's rounding, plus float32 rounding (one ulp per coordinate, 3 coordinates)
-    tol = max(KERNEL_RELATIVE_PRECISION * scale, CROSS_SECTION_GRID_MM) + math.sqrt(3.0) * FLOAT32_RELATIVE * scale
+    tol = written_tolerance_mm(scale)
     _verify_shells(design, analyse(v, f), segs, tol, fluid=fluid, where=f"{what}: ")
 
 

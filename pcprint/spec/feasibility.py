@@ -10,7 +10,7 @@ from typing import Iterator
 
 from pcprint.design import Design
 from pcprint.spec.fields import MAX_TIES
-from pcprint.tessellation import buildable_problems
+from pcprint.tessellation import KERNEL_SEPARATION_FACTOR, buildable_problems, kernel_separation_mm
 
 Problem = tuple[str, str, str]  # (spec path, what is wrong, what is expected)
 
@@ -70,9 +70,23 @@ def _shape_problems(design: Design, mesh: bool) -> Iterator[Problem]:
         yield "core.bore_diameter_mm", thin("the core wall around the bore", r - 0.5 * bore), f"core.radius_mm - bore_diameter_mm/2 {fix_tol}"
     elif mesh and bore == 0.0 and r <= min_t:
         yield "core.radius_mm", thin("the solid core", r), f"radius_mm {fix_tol}"
+    # Below the chord tolerance's floor, the kernel's: a gap narrower than
+    # KERNEL_SEPARATION_FACTOR vertex tolerances (of the kernel and the written file's
+    # float32) cannot be told from its neighbours by the verifier, which would then fail
+    # only after building; a chord tolerance fine enough lets such a gap through the floor above.
+    sep = kernel_separation_mm(design) if mesh and design.layers else 0.0
+    scale = max(design.outer_radius_mm, design.length_mm)
     for i, layer in enumerate(design.layers):
         if mesh and layer.gap_mm <= min_t:
             yield f"layers.{i}.gap_mm", thin(f"the gap of layer {layer.number}", layer.gap_mm), f"gap_mm {fix_tol}"
+        elif mesh and layer.gap_mm <= sep:
+            yield (
+                f"layers.{i}.gap_mm",
+                f"the gap of layer {layer.number} is {_g(layer.gap_mm)} mm, narrower than the geometry kernel "
+                f"and an STL keep surfaces apart in a part this size ({KERNEL_SEPARATION_FACTOR:g} x "
+                f"relative precision {sep / KERNEL_SEPARATION_FACTOR / scale:.3g} x {_g(scale)} mm = {_g(sep)} mm)",
+                f"gap_mm > {_g(sep)} mm",
+            )
         if mesh and layer.wall_mm <= min_t:
             yield f"layers.{i}.wall_mm", thin(f"the wall of layer {layer.number}", layer.wall_mm), f"wall_mm {fix_tol}"
 
