@@ -447,7 +447,8 @@ _TOLERANCE_PER_GAP = 1.5 * FLUID_DRIFT_PCT / 100.0
     "mesh.fluid_volume_drift",
     severity="warning",
     description=f"each printed cavity holds within {FLUID_DRIFT_PCT:g} % of the exact fluid volume the "
-    "report states (a coarse chord tolerance on a thin gap moves it further)",
+    f"report states (a coarse chord tolerance on a thin gap moves it further; beyond {FLUID_REPORT_PCT:g} % "
+    "mesh.fluid_report's error)",
     kind="mesh",
     source="docs/design-rules.md section 4.1 (fluid volume drift); exact volumes as in mesh.cavity_volume",
 )
