@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from conftest import cli_in, make_design
+from pcprint import api
 from pcprint.errors import SpecError
 from pcprint.spec import check_feasible
 from pcprint.spec.feasibility import problems
@@ -110,6 +111,26 @@ def test_the_suggested_tolerance_brings_the_fluid_within_the_drift_warning(tmp_p
     rep = json.loads(res.stdout)
     assert abs(rep["fluid"]["measured_relative_difference"]) < 0.01
     assert not {f["rule"] for f in rep["drc"]["findings"]} & {"mesh.fluid_report", "mesh.fluid_volume_drift"}
+
+
+@pytest.mark.parametrize("tol, gap, core, excess, rule", [
+    # the inner wall just below a step of the segment count, the outer just above it
+    (0.02, 0.043802, 2.315474, 0.07051, "mesh.fluid_report"),      # 24- and 28-gon: +7.05 %
+    (0.1, 0.295821, 11.486071, 0.04937, "mesh.fluid_volume_drift"),  # 24- and 28-gon: +4.94 %, a warning
+])
+def test_the_error_fires_exactly_above_5_percent_on_either_side(tol, gap, core, excess, rule):
+    d = api.load("3layer", [f"mesh.chord_tolerance_mm={tol}", f"layers.gap_mm={gap}", "layers.count=1",
+                            f"core.radius_mm={core}", "ties=none"])
+    made = api.make(d, force=True)
+    r_a, r_b = core, core + gap
+    n_a, n_b = fewest_segments(r_a, tol), fewest_segments(r_b, tol)
+    assert (n_a, n_b) == (24, 28)
+    polygon = d.cavity_span_mm * (ngon_area(r_b, n_b) - ngon_area(r_a, n_a))
+    exact = math.pi * (r_b**2 - r_a**2) * d.cavity_span_mm
+    assert polygon / exact - 1.0 == pytest.approx(excess, abs=1e-5)
+    assert made.report["fluid"]["measured_mm3"] == pytest.approx(polygon, rel=1e-12)
+    fired = {f.rule_id for f in made.check.findings}
+    assert rule in fired and not ({"mesh.fluid_report", "mesh.fluid_volume_drift"} - {rule}) & fired
 
 
 # ---- gaps below what the kernel keeps apart: refused when loaded, not after building ----------
