@@ -29,7 +29,7 @@ def check_one(
 
     design = None
     try:
-        design = api.load(spec_ref, overrides=overrides, preset_dirs=preset_dirs, mesh=mesh)
+        design = api.load(spec_ref, overrides=overrides, preset_dirs=preset_dirs)
         # unverified: a defective solid is reported as mesh-rule findings (exit 1, with
         # where), not as the build's stop at the first failed stage (exit 3)
         made = api.make(design, mesh=mesh, verify=False, force=True, response=False, printer=printer)

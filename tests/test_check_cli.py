@@ -294,8 +294,9 @@ def test_a_reader_closing_the_pipe_keeps_the_exit_code():
     import sys
 
     # 1000 layers of biological findings: far more than a pipe buffer, so the write breaks
+    # (gaps from 50 um: 1 um gaps in a part 250 mm across are below what the kernel keeps apart)
     cmd = [sys.executable, "-m", "pcprint", "check", "biological", "--no-mesh", "--format", "github",
-           "--set", "layers.count=1000"]
+           "--set", "layers.count=1000", "--set", "layers.gap_mm.from=0.05"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     first = p.stdout.readline()
     p.stdout.close()

@@ -184,13 +184,13 @@ def test_gap_just_above_the_kernel_floor_builds_and_verifies(tmp_path):
     assert rep["geometry"]["cavities"] == 3 and [c["layer"] for c in rep["cavities"]] == [1, 2, 3]
 
 
-def test_check_refuses_the_micron_gap_only_when_it_would_build_the_mesh(tmp_path):
+
+def test_check_refuses_the_micron_gap_even_without_the_mesh_but_response_takes_it(tmp_path):
+    # as for every mesh-level impossibility: check --no-mesh refuses it, response needs no mesh
     args = ("--set", "layers.gap_mm=0.0023", "--set", "mesh.chord_tolerance_mm=0.001")
-    res = cli_in(tmp_path, "check", "3layer", *args)
-    assert res.exit_code == 2
-    assert ("Error: --set layers.gap_mm=0.0023: layers.0.gap_mm: the gap of layer 1 is 0.0023 mm, narrower than the "
-            "geometry kernel") in res.output
-    # --no-mesh builds nothing, so only the spec rules judge the gap (as for `response`)
-    res = cli_in(tmp_path, "check", "3layer", *args, "--no-mesh")
-    assert res.exit_code == 1
-    assert "error gap.sealed_min: fluid gap of layer 1 is 0.0023 mm, below the minimum sealed gap 1 mm" in res.output
+    for extra in ((), ("--no-mesh",)):
+        res = cli_in(tmp_path, "check", "3layer", *args, *extra)
+        assert res.exit_code == 2
+        assert ("Error: --set layers.gap_mm=0.0023: layers.0.gap_mm: the gap of layer 1 is 0.0023 mm, narrower than "
+                "the geometry kernel") in res.stderr
+    assert cli_in(tmp_path, "response", "3layer", *args).exit_code == 0

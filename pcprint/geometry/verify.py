@@ -26,14 +26,13 @@ from pcprint.errors import GeometryError
 from pcprint.geometry.analytic import cavity_analytic, polygon_factor, sagitta_mm
 from pcprint.tessellation import CROSS_SECTION_GRID_MM, KERNEL_SEPARATION_FACTOR, segment_table, written_tolerance_mm
 
+
 def kernel_tolerance_mm(solid) -> float:
     """The kernel's absolute vertex tolerance for ``solid`` (its relative precision times
     its size), and never below the 1e-8 mm grid CrossSection stores coordinates on."""
     b = solid.bounding_box()
     scale = max(abs(float(x)) for x in b) if not solid.is_empty() else 0.0
     return max(solid.get_precision() * scale, CROSS_SECTION_GRID_MM)
-
-
 
 
 def cavity_volume_bound(

@@ -24,8 +24,9 @@ def problems(design: Design, *, mesh: bool = True) -> Iterator[Problem]:
 
     With ``mesh`` (the commands that build a mesh: build, check, render, the gallery) also
     every reason it cannot be tessellated at its ``mesh.chord_tolerance_mm``: surfaces
-    thinner than two chord tolerances, polygons that cross, ties that would poke through
-    a wall or touch. ``response`` and ``sweep`` need no mesh and skip these."""
+    thinner than two chord tolerances, gaps narrower than the kernel keeps surfaces apart
+    (:func:`pcprint.tessellation.kernel_separation_mm`), polygons that cross, ties that
+    would poke through a wall or touch. ``response`` and ``sweep`` need no mesh and skip these."""
     shape = list(_shape_problems(design, mesh))
     yield from shape
     if mesh and not shape:  # the tessellation is only worth judging for a shape that can exist
