@@ -35,11 +35,16 @@ KERNEL_RELATIVE_PRECISION = 2.0**-23
 CROSS_SECTION_GRID_MM = 1e-8
 #: float32 keeps 24 bits: a coordinate x moves by at most |x| * 2**-24 when it is written.
 FLOAT32_RELATIVE = 2.0**-24
-#: How many vertex tolerances apart two surfaces must be to be told apart reliably: the
-#: verifier (pcprint.geometry.verify) identifies each cavity by its radii within this many
-#: tolerances of the written file, so a gap narrower than that cannot be checked, and the
-#: loader refuses it (pcprint.spec.feasibility) rather than fail verification after building.
+#: How many vertex tolerances apart two neighbouring cavities must be: the verifier
+#: (pcprint.geometry.verify) identifies each cavity by its radii within this many vertex
+#: tolerances of the written file, so cavities closer than that would be taken for each
+#: other, and the loader refuses them (pcprint.spec.feasibility) rather than fail
+#: verification after building.
 KERNEL_SEPARATION_FACTOR = 1e3
+#: How many vertex tolerances wide a gap must be: both its walls move by up to one vertex
+#: tolerance, so its fluid by up to 2 / this of itself; 200 keeps that within the 1 %
+#: fluid drift warning (pcprint.checks.mesh_rules).
+KERNEL_GAP_FACTOR = 200.0
 
 
 # ---- tessellation arithmetic ---------------------------------------------------------
@@ -73,11 +78,22 @@ def written_tolerance_mm(scale_mm: float) -> float:
     return kernel + math.sqrt(3.0) * FLOAT32_RELATIVE * scale_mm
 
 
+def design_tolerance_mm(design: Design) -> float:
+    """:func:`written_tolerance_mm` for ``design``'s solid, whose largest coordinate is its
+    outer radius or its length (the part stands on z = 0)."""
+    return written_tolerance_mm(max(design.outer_radius_mm, design.length_mm))
+
+
 def kernel_separation_mm(design: Design) -> float:
-    """The narrowest gap the kernel, the written file and the verifier keep apart reliably
-    in ``design``'s solid: :data:`KERNEL_SEPARATION_FACTOR` vertex tolerances at its
-    largest coordinate (the outer radius, or the length: the part stands on z = 0)."""
-    return KERNEL_SEPARATION_FACTOR * written_tolerance_mm(max(design.outer_radius_mm, design.length_mm))
+    """How far apart neighbouring cavities of ``design`` must be for the verifier to tell
+    them apart: :data:`KERNEL_SEPARATION_FACTOR` vertex tolerances."""
+    return KERNEL_SEPARATION_FACTOR * design_tolerance_mm(design)
+
+
+def kernel_gap_mm(design: Design) -> float:
+    """The narrowest gap ``design``'s solid and its STL represent reliably:
+    :data:`KERNEL_GAP_FACTOR` vertex tolerances."""
+    return KERNEL_GAP_FACTOR * design_tolerance_mm(design)
 
 
 def polygon_factor(segments: int) -> float:

@@ -19,7 +19,7 @@ from pcprint import api
 from pcprint.errors import SpecError
 from pcprint.spec import check_feasible
 from pcprint.spec.feasibility import problems
-from pcprint.tessellation import kernel_separation_mm
+from pcprint.tessellation import kernel_gap_mm, kernel_separation_mm
 
 # The narrow gap: layer 1 of the 3layer preset cut to one 0.21 mm gap over a 5.2 mm core
 # at a 0.1 mm chord tolerance (the gap is 2.1 chord tolerances), no ties, written anyway.
@@ -133,64 +133,83 @@ def test_the_error_fires_exactly_above_5_percent_on_either_side(tol, gap, core, 
     assert rule in fired and not ({"mesh.fluid_report", "mesh.fluid_volume_drift"} - {rule}) & fired
 
 
-# ---- gaps below what the kernel keeps apart: refused when loaded, not after building ----------
+# ---- gaps and cavities closer than the kernel keeps apart: refused when loaded, not after building ----
 
 
-def test_kernel_separation_is_1000_vertex_tolerances_of_the_written_file():
+def test_kernel_floors_are_vertex_tolerances_of_the_written_file():
     d = make_design(3)  # outer radius 13 mm, length 20 mm: the length is the largest coordinate
-    assert kernel_separation_mm(d) == pytest.approx(1e3 * 20.0 * (2.0**-23 + math.sqrt(3.0) * 2.0**-24), rel=1e-15)
+    vertex = 20.0 * (2.0**-23 + math.sqrt(3.0) * 2.0**-24)  # the kernel's rounding plus float32's
+    assert kernel_gap_mm(d) == pytest.approx(200.0 * vertex, rel=1e-15)
+    assert kernel_separation_mm(d) == pytest.approx(1e3 * vertex, rel=1e-15)
     assert kernel_separation_mm(make_design(3, length_mm=140.0)) == pytest.approx(0.0311426588, rel=1e-9)
 
 
+MICRON = ("--set", "layers.gap_mm=0.0023", "--set", "length_mm=140", "--set", "mesh.chord_tolerance_mm=0.001")
+GAP_LINE = ("layers.0.gap_mm: the gap of layer 1 is 0.0023 mm, too narrow for the geometry kernel and an STL (a vertex "
+            "tolerance of 3.11e-05 mm in a part 140 mm in size): their rounding alone could move its fluid by more "
+            "than 1 % (gap_mm > 200 x 3.11e-05 = 0.00622853 mm)")
+
+
 def test_micron_gap_is_refused_at_its_field():
-    # 2.3 um passes the chord-tolerance floor (> 2 x 0.001 mm) but not the kernel's (4.449 um)
-    d = make_design(3, gap_mm=0.0023, chord_tolerance_mm=0.001)
+    # 2.3 um passes the chord-tolerance floor (> 2 x 0.001 mm) but not the kernel's (6.2 um at 140 mm)
+    d = make_design(3, gap_mm=0.0023, length_mm=140.0, chord_tolerance_mm=0.001)
     with pytest.raises(SpecError) as info:
         check_feasible(d)
     assert info.value.exit_code == 2
-    assert info.value.one_line() == (
-        "<spec>: layers.0.gap_mm: the gap of layer 1 is 0.0023 mm, narrower than the geometry kernel and an "
-        "STL keep surfaces apart in a part this size (1000 x relative precision 2.22e-07 x 20 mm = 0.00444895 mm) "
-        "(gap_mm > 0.00444895 mm)"
-    )
+    assert info.value.one_line() == "<spec>: " + GAP_LINE
     assert [p[0] for p in problems(d)] == ["layers.0.gap_mm", "layers.1.gap_mm", "layers.2.gap_mm"]
-    assert next(iter(problems(make_design(3, gap_mm=0.004449, chord_tolerance_mm=0.001))), None) is None
+    assert next(iter(problems(make_design(3, gap_mm=0.00623, length_mm=140.0, chord_tolerance_mm=0.001))), None) is None
+    # in a 20 mm part the floor is 0.89 um: the same 2.3 um gap loads (and builds, next test)
+    assert next(iter(problems(make_design(3, gap_mm=0.0023, chord_tolerance_mm=0.001))), None) is None
     # a physics-only load (no mesh) keeps it
     assert next(iter(problems(d, mesh=False)), None) is None
+
+
+def test_micron_gap_in_a_small_part_builds_and_verifies(tmp_path):
+    res = cli_in(tmp_path, "build", "3layer", "--set", "layers.gap_mm=0.0023", "--set", "mesh.chord_tolerance_mm=0.001",
+                 "--force", "--json", "-o", "p.stl", "--fluid-out", "f.stl")
+    assert res.exit_code == 0, res.output
+    rep = json.loads(res.stdout)
+    assert [c["layer"] for c in rep["cavities"]] == [1, 2, 3]
+    assert abs(rep["fluid"]["measured_relative_difference"]) < 0.01
 
 
 def test_forced_micron_gap_build_is_bad_input_not_a_verification_failure(tmp_path):
     # 2.3 um gaps and walls in a 140 mm part: built, it failed verification (exit 3: the
     # cavities fell in each other's identification windows); now refused as it is loaded
-    args = ("--set", "layers.gap_mm=0.0023", "--set", "layers.wall_mm=0.0023", "--set", "length_mm=140",
-            "--set", "ties=none", "--set", "mesh.chord_tolerance_mm=0.001")
-    res = cli_in(tmp_path, "build", "3layer", *args, "--force", "-o", "p.stl")
+    res = cli_in(tmp_path, "build", "3layer", *MICRON, "--set", "layers.wall_mm=0.0023", "--set", "ties=none",
+                 "--force", "-o", "p.stl")
     assert res.exit_code == 2
-    assert res.stderr.splitlines()[0] == (
-        "Error: --set layers.gap_mm=0.0023: layers.0.gap_mm: the gap of layer 1 is 0.0023 mm, narrower than "
-        "the geometry kernel and an STL keep surfaces apart in a part this size (1000 x relative precision "
-        "2.22e-07 x 140 mm = 0.0311427 mm) (gap_mm > 0.0311427 mm)"
+    lines = res.stderr.splitlines()
+    assert lines[0] == "Error: --set layers.gap_mm=0.0023: " + GAP_LINE
+    assert lines[1] == (
+        "Error: --set layers.wall_mm=0.0023: layers.0.wall_mm: the cavities of layers 1 and 2 are 0.0046 mm apart "
+        "(lamella 0.0023 mm and the wider gap), too close for the geometry kernel and an STL to tell apart (a vertex "
+        "tolerance of 3.11e-05 mm in a part 140 mm in size) (wall_mm plus the wider neighbouring gap_mm > 1000 x "
+        "3.11e-05 + chord_tolerance_mm = 0.0321427 mm)"
     )
     assert "Traceback" not in res.output and files_under(tmp_path) == []
 
 
-def test_gap_just_above_the_kernel_floor_builds_and_verifies(tmp_path):
-    # the same 2.3 um walls with gaps just wider than the floor: the verifier tells them apart
+def test_cavities_just_farther_apart_than_the_window_build_and_verify(tmp_path):
+    # the same 2.3 um walls with 31.2 um gaps (33.5 um apart, the window 32.1 um): told apart
     args = ("--set", "layers.gap_mm=0.0312", "--set", "layers.wall_mm=0.0023", "--set", "length_mm=140",
             "--set", "ties=none", "--set", "mesh.chord_tolerance_mm=0.001")
     res = cli_in(tmp_path, "build", "3layer", *args, "--force", "--json", "-o", "p.stl", "--fluid-out", "f.stl")
     assert res.exit_code == 0, res.output
     rep = json.loads(res.stdout)
     assert rep["geometry"]["cavities"] == 3 and [c["layer"] for c in rep["cavities"]] == [1, 2, 3]
-
+    # 29.5 um gaps: 31.8 um apart, inside the window
+    with pytest.raises(SpecError) as info:
+        api.load("3layer", [a for a in args if a != "--set"][1:] + ["layers.gap_mm=0.0295"])
+    assert [line.split(": ")[1] for line in info.value.lines()] == ["layers.0.wall_mm", "layers.1.wall_mm"]
+    assert "the cavities of layers 1 and 2 are 0.0318 mm apart" in str(info.value)
 
 
 def test_check_refuses_the_micron_gap_even_without_the_mesh_but_response_takes_it(tmp_path):
     # as for every mesh-level impossibility: check --no-mesh refuses it, response needs no mesh
-    args = ("--set", "layers.gap_mm=0.0023", "--set", "mesh.chord_tolerance_mm=0.001")
     for extra in ((), ("--no-mesh",)):
-        res = cli_in(tmp_path, "check", "3layer", *args, *extra)
+        res = cli_in(tmp_path, "check", "3layer", *MICRON, *extra)
         assert res.exit_code == 2
-        assert ("Error: --set layers.gap_mm=0.0023: layers.0.gap_mm: the gap of layer 1 is 0.0023 mm, narrower than "
-                "the geometry kernel") in res.stderr
-    assert cli_in(tmp_path, "response", "3layer", *args).exit_code == 0
+        assert "Error: --set layers.gap_mm=0.0023: " + GAP_LINE in res.stderr.splitlines()
+    assert cli_in(tmp_path, "response", "3layer", *MICRON).exit_code == 0

@@ -144,7 +144,9 @@ def test_profile_of_one_layer_takes_from_and_graded_biological_stack():
         "ties: {per_ring: 8, rings: 3, diameter_mm: 0.8}",
         "ties: none",
     ) + "mesh: {chord_tolerance_mm: 0.00001}\n"
-    d = parse_design(text, "t.yaml")
+    # physics only (as the biological preset): in this 20 mm part its micron cavities are
+    # closer than the geometry kernel and an STL tell apart, so a mesh-building load refuses it
+    d = parse_design(text, "t.yaml", mesh=False)
     gaps = [l.gap_mm for l in d.layers]
     assert len(gaps) == 30 and gaps[0] == 0.001 and gaps[-1] == pytest.approx(0.008, rel=1e-15)
     assert all(b > a for a, b in zip(gaps, gaps[1:]))

@@ -108,8 +108,8 @@ def _verify_shells(design: Design, facts, segs: dict[float, int], kernel_tol: fl
     n_layers = len(design.layers)
     z0, z1 = design.cavity_z_mm
     assigned: dict[int, list[int]] = {layer.number: [] for layer in design.layers}
-    # the window each cavity is identified in; the loader refuses a gap narrower than it
-    # (pcprint.spec.feasibility), so no cavity falls in a neighbour's window
+    # the window each cavity is identified in; the loader refuses neighbouring cavities
+    # closer than it (pcprint.spec.feasibility), so no cavity falls in a neighbour's window
     slack = KERNEL_SEPARATION_FACTOR * kernel_tol
     for k, h in enumerate(holes):
         match = None

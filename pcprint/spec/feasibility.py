@@ -10,7 +10,8 @@ from typing import Iterator
 
 from pcprint.design import Design
 from pcprint.spec.fields import MAX_TIES
-from pcprint.tessellation import KERNEL_SEPARATION_FACTOR, buildable_problems, kernel_separation_mm
+from pcprint.tessellation import (KERNEL_GAP_FACTOR, KERNEL_SEPARATION_FACTOR, buildable_problems, design_tolerance_mm,
+                                  kernel_gap_mm, kernel_separation_mm)
 
 Problem = tuple[str, str, str]  # (spec path, what is wrong, what is expected)
 
@@ -24,8 +25,9 @@ def problems(design: Design, *, mesh: bool = True) -> Iterator[Problem]:
 
     With ``mesh`` (the commands that build a mesh: build, check, render, the gallery) also
     every reason it cannot be tessellated at its ``mesh.chord_tolerance_mm``: surfaces
-    thinner than two chord tolerances, gaps narrower than the kernel keeps surfaces apart
-    (:func:`pcprint.tessellation.kernel_separation_mm`), polygons that cross, ties that
+    thinner than two chord tolerances, gaps and neighbouring cavities closer than the
+    kernel and an STL keep apart (:func:`pcprint.tessellation.kernel_gap_mm`,
+    :func:`~pcprint.tessellation.kernel_separation_mm`), polygons that cross, ties that
     would poke through a wall or touch. ``response`` and ``sweep`` need no mesh and skip these."""
     shape = list(_shape_problems(design, mesh))
     yield from shape
@@ -71,25 +73,40 @@ def _shape_problems(design: Design, mesh: bool) -> Iterator[Problem]:
         yield "core.bore_diameter_mm", thin("the core wall around the bore", r - 0.5 * bore), f"core.radius_mm - bore_diameter_mm/2 {fix_tol}"
     elif mesh and bore == 0.0 and r <= min_t:
         yield "core.radius_mm", thin("the solid core", r), f"radius_mm {fix_tol}"
-    # Below the chord tolerance's floor, the kernel's: a gap narrower than
-    # KERNEL_SEPARATION_FACTOR vertex tolerances (of the kernel and the written file's
-    # float32) cannot be told from its neighbours by the verifier, which would then fail
-    # only after building; a chord tolerance fine enough lets such a gap through the floor above.
-    sep = kernel_separation_mm(design) if mesh and design.layers else 0.0
-    scale = max(design.outer_radius_mm, design.length_mm)
+    # Below the chord tolerance's floor, the kernel's (a chord tolerance fine enough lets a
+    # micron gap through the first): a gap of a few vertex tolerances has no reliable fluid,
+    # and neighbouring cavities closer than the verifier's window would be taken for each
+    # other, so verification would fail only after building.
+    if mesh and design.layers:
+        vertex = design_tolerance_mm(design)
+        floor, window = kernel_gap_mm(design), kernel_separation_mm(design) + tol
+        scale = max(design.outer_radius_mm, design.length_mm)
+        size = f"a vertex tolerance of {vertex:.3g} mm in a part {_g(scale)} mm in size"
     for i, layer in enumerate(design.layers):
         if mesh and layer.gap_mm <= min_t:
             yield f"layers.{i}.gap_mm", thin(f"the gap of layer {layer.number}", layer.gap_mm), f"gap_mm {fix_tol}"
-        elif mesh and layer.gap_mm <= sep:
+        elif mesh and layer.gap_mm <= floor:
             yield (
                 f"layers.{i}.gap_mm",
-                f"the gap of layer {layer.number} is {_g(layer.gap_mm)} mm, narrower than the geometry kernel "
-                f"and an STL keep surfaces apart in a part this size ({KERNEL_SEPARATION_FACTOR:g} x "
-                f"relative precision {sep / KERNEL_SEPARATION_FACTOR / scale:.3g} x {_g(scale)} mm = {_g(sep)} mm)",
-                f"gap_mm > {_g(sep)} mm",
+                f"the gap of layer {layer.number} is {_g(layer.gap_mm)} mm, too narrow for the geometry kernel "
+                f"and an STL ({size}): their rounding alone could move its fluid by more than 1 %",
+                f"gap_mm > {KERNEL_GAP_FACTOR:g} x {vertex:.3g} = {_g(floor)} mm",
             )
         if mesh and layer.wall_mm <= min_t:
             yield f"layers.{i}.wall_mm", thin(f"the wall of layer {layer.number}", layer.wall_mm), f"wall_mm {fix_tol}"
+        elif mesh and i + 1 < len(design.layers):
+            # cavities i and i+1: their inner walls are gap_i + wall_i apart, their outer
+            # walls wall_i + gap_(i+1); the verifier confuses them only if both are inside its window
+            apart = layer.wall_mm + max(layer.gap_mm, design.layers[i + 1].gap_mm)
+            if apart <= window:
+                yield (
+                    f"layers.{i}.wall_mm",
+                    f"the cavities of layers {layer.number} and {layer.number + 1} are {_g(apart)} mm apart "
+                    f"(lamella {_g(layer.wall_mm)} mm and the wider gap), too close for the geometry kernel and "
+                    f"an STL to tell apart ({size})",
+                    f"wall_mm plus the wider neighbouring gap_mm > {KERNEL_SEPARATION_FACTOR:g} x {vertex:.3g} "
+                    f"+ chord_tolerance_mm = {_g(window)} mm",
+                )
 
     t = design.ties
     if t is None or not design.layers:
