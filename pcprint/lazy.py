@@ -36,7 +36,6 @@ say which ``pip install "pcprint[...]"`` brings them.
 from __future__ import annotations
 
 import importlib
-import importlib.abc
 import importlib.machinery
 import sys
 import threading
@@ -87,7 +86,7 @@ def _load(module: ModuleType) -> None:
             _loading.discard(id(module))
 
 
-class _Loader(importlib.abc.Loader):
+class _Loader:  # a loader by its methods (importlib.abc costs 35 ms of imports)
     def __init__(self, loader):
         self.loader = loader
 
@@ -100,7 +99,7 @@ class _Loader(importlib.abc.Loader):
         module.__class__ = _LazyModule
 
 
-class _Finder(importlib.abc.MetaPathFinder):
+class _Finder:  # a meta path finder by its method
     """Inside a :func:`lazy_imports` block, the spec any other finder gives, with a lazy loader."""
 
     def find_spec(self, name, path, target=None):
