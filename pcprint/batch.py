@@ -13,6 +13,10 @@ from typing import Sequence
 
 from pcprint.checks.records import SpecCheck, display_path, error_fields, worst_exit_code  # noqa: F401  (re-exported)
 from pcprint.errors import EXIT_INTERNAL, PcprintError, internal_error_line
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+checks = lazy_module("pcprint.checks")
 
 
 def check_one(
@@ -25,8 +29,6 @@ def check_one(
     warnings_as_errors: bool = False,
     sliced: bool = False,
 ) -> SpecCheck:
-    from pcprint import api
-
     design = None
     try:
         design = api.load(spec_ref, overrides=overrides, preset_dirs=preset_dirs)
@@ -35,10 +37,8 @@ def check_one(
         made = api.make(design, mesh=mesh, verify=False, force=True, response=False, printer=printer)
         result = made.findings_check
         if sliced and made.part is not None:  # the slice rules: the exposure model on the part
-            from pcprint.checks import resolve_profile
-
             model = api.exposure(design, printer=printer)
-            cut = api.slice_part(made.part, model, resolve_profile(design, printer))
+            cut = api.slice_part(made.part, model, checks.resolve_profile(design, printer))
             result = api.check_sliced(design, made.part, cut, printer=printer)
     except PcprintError as exc:
         file = display_path(getattr(exc, "file", None) or (design.source if design else None)) or spec_ref

@@ -14,10 +14,19 @@ compared as a set of file names only (PNG bytes vary between matplotlib versions
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 from typing import Any, Sequence
 
 from pcprint.io.atomic import atomic_write
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+atomic = lazy_module("pcprint.io.atomic")
+figure = lazy_module("matplotlib.figure")
+io_section = lazy_module("pcprint.io.section")
+library = lazy_module("pcprint.library")
+plots = lazy_module("pcprint.io.plots")
 
 REGENERATE = "pcprint presets list --gallery docs/gallery.md"
 
@@ -93,13 +102,9 @@ def bode_thumbnail(response, path: str | os.PathLike, *, title: str) -> Path:
 
 def bode_thumbnail_bytes(response, path: str | os.PathLike, *, title: str) -> bytes:
     """:func:`bode_thumbnail`'s image, as bytes in the format of ``path``'s extension."""
-    from matplotlib.figure import Figure
-
-    from pcprint.io.plots import bode, figure_bytes
-
-    fig = Figure(figsize=(3.4, 2.5), layout="constrained")
+    fig = figure.Figure(figsize=(3.4, 2.5), layout="constrained")
     ax = fig.add_subplot()
-    bode([response], ax=ax, labels=[title])
+    plots.bode([response], ax=ax, labels=[title])
     ax.tick_params(labelsize=6)
     ax.xaxis.label.set_fontsize(7)
     ax.yaxis.label.set_fontsize(7)
@@ -109,7 +114,7 @@ def bode_thumbnail_bytes(response, path: str | os.PathLike, *, title: str) -> by
     corner = getattr(response, "corner_hz", None)
     ax.set_title(f"{title}: -3 dB at {_num(corner)} Hz" if corner is not None else f"{title}: no -3 dB crossing",
                  fontsize=8)
-    return figure_bytes(fig, str(path))
+    return plots.figure_bytes(fig, str(path))
 
 
 def write_gallery(
@@ -125,14 +130,8 @@ def write_gallery(
     longer listed (``<name>-section.png``/``<name>-bode.png`` named in the page being
     replaced) are removed after the new set is in place; any other file in the image folder
     is left alone."""
-    from pcprint import api
-    from pcprint.io.atomic import write_all
-    from pcprint.io.section import section_bytes, section_of_part
-
     if rows is None:
-        from pcprint.library import list_presets
-
-        rows = list_presets(preset_dirs)
+        rows = library.list_presets(preset_dirs)
     page = Path(page)
     img_dir = page.with_suffix("")
     files: list[tuple[Path, bytes]] = []
@@ -142,12 +141,12 @@ def write_gallery(
         # the whole chain, rules reported rather than stopping it (the gallery shows the
         # physics-only biological design too)
         made = api.make(design, force=True)
-        section = section_of_part(design, made.part)
-        files.append((img_dir / sec_name, section_bytes(design, section, img_dir / sec_name, dpi=90)))
+        section = io_section.section_of_part(design, made.part)
+        files.append((img_dir / sec_name, io_section.section_bytes(design, section, img_dir / sec_name, dpi=90)))
         files.append((img_dir / bode_name, bode_thumbnail_bytes(made.response, img_dir / bode_name, title=r["name"])))
     rel = os.path.relpath(img_dir, page.parent).replace(os.sep, "/")
     stale = _images_of_page(page, rel) - {p.name for p, _ in files}
-    write_all([*files, (page, gallery_markdown(rows, rel))])
+    atomic.write_all([*files, (page, gallery_markdown(rows, rel))])
     for name in sorted(stale):
         try:
             os.unlink(img_dir / name)
@@ -159,8 +158,6 @@ def write_gallery(
 def _images_of_page(page: Path, rel: str) -> set[str]:
     """The image names the current ``page`` (if any) links in its image folder and this
     module would have written (``*-section.png``, ``*-bode.png``)."""
-    import re
-
     try:
         text = page.read_text(encoding="utf-8", errors="replace")
     except OSError:

@@ -16,6 +16,12 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from pcprint.design import Design
+from pcprint.errors import PcprintError, SpecError
+from pcprint.lazy import lazy_module
+
+analytic = lazy_module("pcprint.geometry.analytic")
+api = lazy_module("pcprint.api")
+presets = lazy_module("pcprint.spec.presets")
 
 #: Keys of every summary row (``presets list --json``), in display order.
 SUMMARY_KEYS = (
@@ -56,11 +62,8 @@ def design_summary(
 
     ``name`` is the name the row is listed under (for a preset: its file stem, the name
     you type); default the design's own ``name``, which is always ``design_name``."""
-    from pcprint import api
-    from pcprint.geometry.analytic import fluid_summary
-
     meta = dict(design.meta or {})
-    fluid = fluid_summary(design, None)  # analytic: no mesh
+    fluid = analytic.fluid_summary(design, None)  # analytic: no mesh
     made = api.make(design, mesh=False, force=True)  # spec rules and the response: no mesh
     response, checked = made.response, made.spec_check
     tags = meta.get("tags") or []
@@ -112,8 +115,6 @@ def preset_summary(path_or_name: str | os.PathLike, preset_dirs: Sequence[str] =
     The row's ``name`` is the preset name - the file stem, what ``pcprint build NAME``
     looks up - even when the spec's own ``name:`` differs (that is ``design_name``).
     Raises :class:`pcprint.errors.SpecError` (exit 2) for an unknown name or bad spec."""
-    from pcprint import api
-
     design = api.load(str(path_or_name), preset_dirs=tuple(preset_dirs))
     stem = Path(design.source).stem if design.source else design.name
     return design_summary(design, path=design.source, name=stem)
@@ -126,13 +127,10 @@ def list_presets(preset_dirs: Sequence[str] = (), *, broken: str = "raise") -> l
     A preset file that does not load (a :class:`pcprint.errors.PcprintError`) raises
     (``broken="raise"``), or becomes an :func:`error_summary` row (``broken="row"``) so
     that one bad file in a preset folder does not hide the others."""
-    from pcprint.errors import PcprintError
-    from pcprint.spec.presets import list_preset_paths
-
     if broken not in ("raise", "row"):
         raise ValueError(f"broken must be 'raise' or 'row', not {broken!r}")
     rows = []
-    for p in list_preset_paths(tuple(preset_dirs)):
+    for p in presets.list_preset_paths(tuple(preset_dirs)):
         try:
             rows.append(preset_summary(str(p), preset_dirs))
         except PcprintError as exc:
@@ -145,10 +143,7 @@ def list_presets(preset_dirs: Sequence[str] = (), *, broken: str = "raise") -> l
 
 def preset_path(name: str, preset_dirs: Sequence[str] = ()) -> Path:
     """The file a preset name resolves to (exit 2 with a did-you-mean when unknown)."""
-    from pcprint.errors import SpecError
-    from pcprint.spec.presets import find_preset, preset_hint  # the loader's own did-you-mean
-
-    found = find_preset(name, tuple(preset_dirs))
+    found = presets.find_preset(name, tuple(preset_dirs))
     if found is None:
-        raise SpecError("not a preset", file=name, expected=preset_hint(name, tuple(preset_dirs)))
+        raise SpecError("not a preset", file=name, expected=presets.preset_hint(name, tuple(preset_dirs)))
     return Path(found)

@@ -7,8 +7,15 @@ compute; they parse options, call the API, print, and map errors to exit codes
 
 from __future__ import annotations
 
+import errno
+import importlib
+import logging
 import os
+import signal
 import sys
+import threading
+import warnings
+from gettext import gettext
 
 # One BLAS thread unless the user says otherwise, set before numpy is first imported: the
 # model's eigenvalue problems are small (a few hundred rows), where OpenBLAS's threads only
@@ -20,6 +27,10 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import click  # noqa: E402
 
 from pcprint.errors import EXIT_FAILED, EXIT_INPUT  # noqa: E402
+from pcprint.lazy import lazy_module  # noqa: E402
+
+common = lazy_module("pcprint.cli.common")
+versions = lazy_module("pcprint.versions")
 
 
 def _sigterm_as_interrupt():
@@ -27,9 +38,6 @@ def _sigterm_as_interrupt():
     progress are removed and the command says "interrupted" (exit 3). Returns the previous
     handler, which the caller puts back when the command ends (a SIGTERM during the
     interpreter's own shutdown must not print a traceback)."""
-    import signal
-    import threading
-
     def interrupt(_signum, _frame):
         raise KeyboardInterrupt
 
@@ -45,43 +53,31 @@ class _OneLineErrors(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
-        from pcprint.cli.common import interrupted, protect_streams, stdout_failed
-
-        import logging
-
         # matplotlib logs warnings to stderr when it is imported (e.g. "created a temporary
         # cache directory" when HOME is not writable); only pcprint's one line goes there
         logging.getLogger("matplotlib").setLevel(logging.ERROR)
         previous = _sigterm_as_interrupt()
-        restore = protect_streams()
+        restore = common.protect_streams()
         try:
             return self._main(args, prog_name, complete_var, **extra)
         except KeyboardInterrupt:  # outside a command body (which says so itself)
-            interrupted()
+            common.interrupted()
         except OSError as exc:  # `pcprint --version > /dev/full`: click printed outside a command
-            import errno
-
             if exc.errno == errno.EPIPE:  # `pcprint --help | head -1`: the reader had enough
-                import os
-
                 os.dup2(os.open(os.devnull, os.O_WRONLY), 1)
                 sys.exit(0)
             if exc.errno not in (errno.ENOSPC, errno.EIO, errno.EDQUOT, errno.EFBIG, errno.EBADF):
                 raise
-            stdout_failed(exc)
+            common.stdout_failed(exc)
         finally:
             restore()
             if previous is not None:
-                import signal
-
                 signal.signal(signal.SIGTERM, previous)
 
     def _main(self, args, prog_name, complete_var, **extra):
         # numpy's floating-point RuntimeWarnings (overflow in an intermediate at extreme
         # valid values) are not for users: results are checked for finiteness and a
         # non-finite quantity is reported as null. stderr carries only pcprint's lines.
-        import warnings
-
         warnings.filterwarnings("ignore", category=RuntimeWarning)
         try:
             rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
@@ -131,8 +127,6 @@ SHORT_HELP = {
 
 
 def _command(name: str) -> click.Command:
-    import importlib
-
     cmd = importlib.import_module(f"pcprint.cli.{name}").command
     cmd.short_help = cmd.short_help or SHORT_HELP.get(name)
     return cmd
@@ -148,6 +142,16 @@ class _Pcprint(_OneLineErrors):
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
         return _command(cmd_name) if cmd_name in COMMANDS else None
 
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        """The list of commands in ``pcprint --help``, each with its ``SHORT_HELP`` line:
+        the command modules are not imported to print it (a command without such a line is)."""
+        names = self.list_commands(ctx)
+        limit = formatter.width - 6 - max(len(name) for name in names)
+        rows = [(name, SHORT_HELP[name] if name in SHORT_HELP else _command(name).get_short_help_str(limit))
+                for name in names]
+        with formatter.section(gettext("Commands")):
+            formatter.write_dl(rows)
+
     def resolve_command(self, ctx: click.Context, args: list[str]):
         try:
             return super().resolve_command(ctx, args)
@@ -158,9 +162,7 @@ class _Pcprint(_OneLineErrors):
 def _print_version(ctx: click.Context, _param, value: bool) -> None:
     if not value or ctx.resilient_parsing:
         return
-    from pcprint.versions import version_text
-
-    click.echo(version_text())
+    click.echo(versions.version_text())
     ctx.exit()
 
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
+import os
+import shlex
 import sys
 from pathlib import Path
 
@@ -9,7 +12,14 @@ import click
 
 from pcprint.cli.common import (EXIT_CODES_HELP, Stages, format_g, guard, info, load_design, say, quiet_verbose_options,
                                 spec_options, uncertainty_losses, uncertainty_options, uncertainty_spreads)
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
 
+api = lazy_module("pcprint.api")
+atomic = lazy_module("pcprint.io.atomic")
+drc_formats = lazy_module("pcprint.io.drc_formats")
+geometry_build = lazy_module("pcprint.geometry.build")
+jsonio = lazy_module("pcprint.io.jsonio")
 
 
 #: a build estimated above this many triangles is announced before it starts
@@ -17,19 +27,15 @@ LARGE_MESH_TRIANGLES = 1_000_000
 
 
 def _kind(path: str, option: str) -> str:
-    from pcprint.errors import SpecError
-
     if path == "":
         raise SpecError("an empty file name", file=option, expected="a file name ending in .stl or .3mf")
 
-    from pcprint.api import MESH_FORMATS
-
     ext = Path(path).suffix.lower()
-    if ext not in MESH_FORMATS:
+    if ext not in api.MESH_FORMATS:
         raise SpecError(
             f"{option}: unsupported output type '{ext or '(none)'}'",
             file=path,
-            expected="a file name ending in " + " or ".join(MESH_FORMATS),
+            expected="a file name ending in " + " or ".join(api.MESH_FORMATS),
         )
     return ext
 
@@ -41,10 +47,6 @@ def _drc_summary(result) -> str:
 
 def _refuse_same_targets(targets: dict[str, str | None]) -> None:
     """Two outputs onto one file would silently replace the printable part: refuse (exit 2)."""
-    from pcprint.errors import SpecError
-
-    import os
-
     seen: dict[str, str] = {}
     for option, path in targets.items():
         if path is None:
@@ -59,11 +61,6 @@ def _refuse_same_targets(targets: dict[str, str | None]) -> None:
 def _refuse_on_rule_errors(result, force: bool, already_shown=None) -> None:
     """Print the findings (those not printed by an earlier pass); exit 1 (before anything is
     written) on rule errors unless forced."""
-    import dataclasses
-    import sys
-
-    from pcprint.io.drc_formats import finding_lines
-
     if result is None or result.passed:
         return
     if already_shown is not None and not already_shown.passed:
@@ -72,7 +69,7 @@ def _refuse_on_rule_errors(result, force: bool, already_shown=None) -> None:
         result_new = dataclasses.replace(result, findings=fresh)
     else:
         result_new = result
-    for line in finding_lines(result_new):
+    for line in drc_formats.finding_lines(result_new):
         info(line)
     if force:
         if already_shown is not None:  # the last pass: say it once
@@ -111,12 +108,6 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, as_printe
     errors nothing is written and the exit code is 1, unless --force. The report
     includes the frequency model (-3 dB point, static level, peak) and the trapped
     fluid. Nothing is written unless the whole build and verification succeed."""
-    from pcprint import api
-    from pcprint.io.atomic import write_all
-    from pcprint.io.jsonio import dumps
-
-    from pcprint.errors import SpecError
-
     design = load_design(spec_ref, overrides, preset_dirs)
     default = output is None
     out = output if output is not None else str(Path("out") / f"{design.name}.stl")
@@ -146,9 +137,7 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, as_printe
     # anything is written, all or nothing.
     targets = [(out, "part")] + ([(fluid_out, "fluid")] if fluid_out is not None else [])
     targets += [(report_path, "report")] if report_path is not None else []
-    from pcprint.geometry.build import check_triangle_budget
-
-    estimate = check_triangle_budget(design)  # over the budget: refused here, before the warning
+    estimate = geometry_build.check_triangle_budget(design)  # over the budget: refused here, before the warning
     if estimate > LARGE_MESH_TRIANGLES and not quiet:
         info(f"warning: about {estimate:,} triangles: this build takes a while "
              "(a coarser mesh.chord_tolerance_mm builds faster)")
@@ -159,13 +148,13 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, as_printe
         if as_printed and result.stopped_at is None:
             stages.start("as printed")
             result.report["as_printed"] = api.as_printed(design, part=result.part)
-            fresh = dumps(result.report).encode("utf-8")
+            fresh = jsonio.dumps(result.report).encode("utf-8")
             result.files = [(p, fresh if p == report_path else b) for p, b in result.files]
         stages.start("write")
         if result.stopped_at is None:
             # the report on stdout is one of the outputs: written with them (streams last),
             # so that "every output is complete" includes it
-            write_all(result.files + ([("-", dumps(result.report))] if json_out else []))
+            atomic.write_all(result.files + ([("-", jsonio.dumps(result.report))] if json_out else []))
     finally:
         stages.done()
     _refuse_on_rule_errors(result.spec_check, force)
@@ -184,12 +173,8 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, as_printe
         corner = f"{r['corner_hz']:.4g} Hz" if r["corner_hz"] is not None else "none"
         info(f"-3 dB point {corner}; reference: {r['reference']}; design rules: {_drc_summary(check_result)}")
         if check_result is not None and check_result.warnings and check_result.passed:
-            import dataclasses
-
-            from pcprint.io.drc_formats import finding_lines
-
             # the warnings themselves, not only their count (errors were listed above)
-            for line in finding_lines(dataclasses.replace(check_result, findings=check_result.warnings)):
+            for line in drc_formats.finding_lines(dataclasses.replace(check_result, findings=check_result.warnings)):
                 say(line)
         if "as_printed" in report:
             a = report["as_printed"]
@@ -203,8 +188,6 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, as_printe
                  f"{uncertainty_spreads(u)}){uncertainty_losses(u)}")
         carries = ""
         if design.overrides:  # say so: out/<name>.stl is then not the spec file's design
-            import shlex
-
             carries = " (with " + " ".join(f"--set {shlex.quote(o)}" for o in design.overrides) + ")"
         info("wrote " + ", ".join("stdout" if path == "-" else path for path, _ in files) + carries)
 
@@ -212,8 +195,6 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, as_printe
 def _closed(stream) -> bool:
     """Whether a stream's file descriptor is closed (``>&-``): Python then has no sys.stdout
     at all, or one whose descriptor fstat refuses."""
-    import os
-
     try:
         os.fstat(stream.fileno())
     except (OSError, ValueError, AttributeError):

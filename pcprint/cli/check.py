@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
+import sys
+
 import click
 
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, exit_code_on_closed_pipe, guard, info, preset_dirs_from, say,
                                 spec_options, summary_options)
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+atomic = lazy_module("pcprint.io.atomic")
+batch = lazy_module("pcprint.batch")
+drc_formats = lazy_module("pcprint.io.drc_formats")
+jsonio = lazy_module("pcprint.io.jsonio")
+printers = lazy_module("pcprint.printers")
 
 
 @click.command("check", epilog=EXIT_CODES_HELP)
@@ -31,22 +41,12 @@ def command(spec_refs, json_out, fmt, junit_path, printer, no_mesh, warnings_as_
     The rules on the spec need no geometry; unless --no-mesh, the geometry is also built
     (nothing is written) and measured. A SPEC with bad input is reported and the others
     are still checked; the exit code is the worst over all of them."""
-    import sys
-
-    from pcprint.batch import check_many, worst_exit_code
-    from pcprint.io import drc_formats
-    from pcprint.io.atomic import atomic_write
-    from pcprint.io.jsonio import dumps
-
     if printer is not None:  # an unknown --printer is bad input for every file: fail once, early
-        from pcprint.errors import SpecError
-        from pcprint.printers import list_profiles
-
-        if printer not in list_profiles():  # the option's fault, not a spec's (as `pcprint rules` says it)
+        if printer not in printers.list_profiles():  # the option's fault, not a spec's (as `pcprint rules` says it)
             raise SpecError(f"unknown printer {printer!r}", file="--printer",
-                            expected="one of: " + ", ".join(list_profiles()))
+                            expected="one of: " + ", ".join(printers.list_profiles()))
     fmt = "json" if json_out else fmt
-    checks = check_many(
+    checks = batch.check_many(
         spec_refs,
         overrides=overrides,
         preset_dirs=preset_dirs_from(preset_dirs),
@@ -55,13 +55,13 @@ def command(spec_refs, json_out, fmt, junit_path, printer, no_mesh, warnings_as_
         warnings_as_errors=warnings_as_errors,
         sliced=sliced and not no_mesh,
     )
-    exit_code_on_closed_pipe(worst_exit_code(checks))
+    exit_code_on_closed_pipe(batch.worst_exit_code(checks))
     for c in checks:
         if c.error is not None and fmt != "github":
             for line in c.error.lines():  # at most SpecErrors.MAX_LINES, then "... and N more problems"
                 say(f"Error: {line}")
     if fmt == "json":
-        click.echo(dumps(drc_formats.json_results(checks)), nl=False)
+        click.echo(jsonio.dumps(drc_formats.json_results(checks)), nl=False)
     elif fmt == "github":
         for line in drc_formats.github_lines(checks):
             click.echo(line)
@@ -69,7 +69,7 @@ def command(spec_refs, json_out, fmt, junit_path, printer, no_mesh, warnings_as_
         for line in drc_formats.text_lines(checks):
             click.echo(line)
     if junit_path:
-        atomic_write(junit_path, drc_formats.junit_xml(checks))
+        atomic.atomic_write(junit_path, drc_formats.junit_xml(checks))
     for c in checks:
         info(drc_formats.summary_line(c))
-    sys.exit(worst_exit_code(checks))
+    sys.exit(batch.worst_exit_code(checks))

@@ -5,13 +5,21 @@ from __future__ import annotations
 import contextvars
 import errno
 import functools
+import importlib.util
+import inspect
+import math
 import os
 import sys
+import time
+from types import ModuleType
 from typing import Callable
 
 import click
 
-from pcprint.errors import EXIT_FAILED, EXIT_INTERNAL, PcprintError, internal_error_line
+from pcprint.errors import EXIT_FAILED, EXIT_INTERNAL, PcprintError, SpecError, internal_error_line
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
 
 EXIT_CODES_HELP = (
     "Exit codes: 0 ok; 1 design-rule errors; 2 bad input (spec, options, impossible "
@@ -31,8 +39,6 @@ class FiniteFloat(click.ParamType):
         self.limit = limit
 
     def convert(self, value, param, ctx):
-        import math
-
         try:
             x = float(value)
         except (TypeError, ValueError):
@@ -52,6 +58,14 @@ class OutputPath(click.Path):
         return super().convert(value, param, ctx)
 
 
+def _loaded(name: str) -> ModuleType | None:
+    """The module ``name`` if it has run: not one that is only imported lazily
+    (:mod:`pcprint.lazy`) and not used yet (touching it would load it; nothing was written
+    through it)."""
+    module = sys.modules.get(name)
+    return None if module is None or isinstance(module, importlib.util._LazyModule) else module
+
+
 def guard(fn: Callable) -> Callable:
     """Run a command body; turn pcprint errors into one line on stderr and an exit code.
 
@@ -59,7 +73,7 @@ def guard(fn: Callable) -> Callable:
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
-        atomic = sys.modules.get("pcprint.io.atomic")
+        atomic = _loaded("pcprint.io.atomic")
         if atomic is not None:
             atomic._STATE.complete = False  # (a command run before this one in the same process)
         try:
@@ -96,7 +110,7 @@ def interrupted():
     (the signal came while the last file was renamed, when signals are held, or after):
     then nothing was interrupted and the command ends with the exit code it had decided
     (see :func:`exit_code_on_closed_pipe`), 0 if none."""
-    atomic = sys.modules.get("pcprint.io.atomic")
+    atomic = _loaded("pcprint.io.atomic")
     if atomic is not None and atomic.outputs_complete():
         ctx = click.get_current_context(silent=True)
         sys.exit(ctx.meta.get(_PIPE_EXIT_KEY, 0) if ctx else 0)
@@ -276,8 +290,6 @@ def preset_dirs_from(cli_dirs: tuple[str, ...]) -> tuple[str, ...]:
     folder of ``$PCPRINT_PRESET_PATH`` that does not exist is skipped with a one-line warning
     (set once in a shell profile, it must not break every command, one with a spec file
     least of all) - as a shell skips a missing folder of ``$PATH``."""
-    from pcprint.errors import SpecError
-
     env = os.environ.get(PRESET_PATH_ENV, "")
     env_dirs = tuple(p for p in env.split(os.pathsep) if p)
     for d in cli_dirs:
@@ -296,8 +308,6 @@ def preset_dirs_from(cli_dirs: tuple[str, ...]) -> tuple[str, ...]:
 
 def load_design(spec_ref: str, overrides: tuple[str, ...] = (), preset_dirs: tuple[str, ...] = (), *,
                 mesh: bool = True):
-    from pcprint import api
-
     return api.load(spec_ref, overrides=overrides, preset_dirs=preset_dirs_from(preset_dirs), mesh=mesh)
 
 
@@ -324,8 +334,6 @@ class Stages:
     shows neither. Pass :meth:`start` as ``api.make(on_stage=...)``."""
 
     def __init__(self, *, quiet: bool = False, verbose: bool = False, stream=None):
-        import time
-
         self.stream = stream if stream is not None else sys.stderr
         self.live = not quiet and bool(getattr(self.stream, "isatty", lambda: False)())
         self.verbose = verbose and not quiet
@@ -376,9 +384,6 @@ def summary_options(fn: Callable) -> Callable:
     :func:`info`: ``-q`` silences the summary (data on stdout, errors and warnings still
     show); ``-v`` adds a last line with the time the command took. Apply it under
     :func:`guard` (closer to the function), so error lines are printed by ``guard``."""
-    import inspect
-    import time
-
     wants = {n for n in ("quiet", "verbose") if n in inspect.signature(fn).parameters}  # a command may use them too
 
     @functools.wraps(fn)
@@ -403,8 +408,6 @@ def summary_options(fn: Callable) -> Callable:
 
 
 def _timing(show: bool, t0: float) -> None:
-    import time
-
     if show:
         click.echo(f"time: {(time.perf_counter() - t0) * 1e3:.0f} ms", err=True)
 
@@ -435,8 +438,6 @@ def format_pm(value: float, err: float | None, unit: str = "") -> str:
     """``value ± err unit`` for a human summary: the error to 2 significant digits and the
     value rounded to the same decimal place (666.9, 99.6 -> "667 ± 100"); no exponent
     notation for magnitudes in 1e-3..1e6 (outside it, both in the same ``e`` notation)."""
-    import math
-
     u = f" {unit}" if unit else ""
     if err is None or not math.isfinite(err) or err <= 0:
         return (f"{value:.4g}" if value is not None else "none") + u
@@ -471,8 +472,6 @@ def uncertainty_losses(u: dict) -> str:
 def format_g(x: float | None, sig: int = 4) -> str:
     """``x`` to ``sig`` significant digits for a human summary, as ``:.4g`` but without
     exponent notation for magnitudes in 1e-3..1e6 (12345 Hz -> "12340", not "1.234e+04")."""
-    import math
-
     if x is None:
         return "none"
     if x == 0 or not math.isfinite(x) or not 1e-3 <= abs(x) < 1e6:

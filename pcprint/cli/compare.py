@@ -6,6 +6,16 @@ import click
 
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, FiniteFloat, exit_code_on_closed_pipe, guard, info, load_design, say,
                                 spec_options, summary_options)
+from pcprint.errors import DataError, EXIT_OK, EXIT_RULES
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+atomic = lazy_module("pcprint.io.atomic")
+calibrate_compare = lazy_module("pcprint.calibrate.compare")
+jsonio = lazy_module("pcprint.io.jsonio")
+measured_plots = lazy_module("pcprint.io.measured_plots")
+measurements = lazy_module("pcprint.io.measurements")
+plots = lazy_module("pcprint.io.plots")
 
 
 def _fmt(x, spec: str = ".4g") -> str:
@@ -122,43 +132,32 @@ def command(spec_ref, data_path, plot_path, json_out, max_rms_db, mains, mains_w
     deviates more. Bad data (a missing column, text in a number, a frequency <= 0, NaN, no
     rows) is an error line naming the file, line and column, one per bad cell, exit 2. The
     file format and every definition: docs/measurements.md."""
-    from pcprint import api
-    from pcprint.errors import EXIT_OK, EXIT_RULES, DataError
-    from pcprint.io.jsonio import dumps
-    from pcprint.io.measurements import COMPARE_NORMALISE
-
     if max_rms_db is not None and max_rms_db < 0:
         raise DataError(f"{max_rms_db:g} dB is negative", file="--max-rms-db", expected="a level in dB >= 0")
     design = load_design(spec_ref, overrides, preset_dirs, mesh=False)
     meas = api.load_measurements(data_path, design, amp_gain_v_per_c=amp_gain,
                                  mains_hz=None if mains is None else float(mains), mains_width_hz=mains_width_hz,
-                                 normalise=normalise, default_normalise=COMPARE_NORMALISE)
+                                 normalise=normalise, default_normalise=measurements.COMPARE_NORMALISE)
     res = api.compare(design, meas, max_rms_db=max_rms_db, seed=seed, resamples=resamples,
                       bootstrap_over=bootstrap_over)
     out = res.to_dict()
     code = EXIT_RULES if res.passed is False else EXIT_OK
     exit_code_on_closed_pipe(code)  # (also the code when a signal comes once the plot is written)
     if plot_path:
-        from pcprint.io.atomic import write_all
-        from pcprint.io.measured_plots import compare_plot
-        from pcprint.io.plots import figure_bytes
-
-        fig = compare_plot(res.curve, meas, model_corner_hz=out["model_corner_hz"],
+        fig = measured_plots.compare_plot(res.curve, meas, model_corner_hz=out["model_corner_hz"],
                            measured_corner=out["measured_corner_hz"],
                            title=f"{design.name}: measured normalised compression vs the model")["figure"]
-        write_all([(plot_path, figure_bytes(fig, plot_path))])
+        atomic.write_all([(plot_path, plots.figure_bytes(fig, plot_path))])
     for line in summary_lines(out):
         (say if line.startswith("warning:") else info)(line)  # warnings show under -q
     out["mains_spikes"] = None
     if mains is None:
-        from pcprint.calibrate.compare import mains_spikes, mains_warning
-
-        spikes = mains_spikes(meas.freq_hz, res.deviation_db, specimen=meas.specimen)
+        spikes = calibrate_compare.mains_spikes(meas.freq_hz, res.deviation_db, specimen=meas.specimen)
         out["mains_spikes"] = spikes
         if spikes is not None:
-            say(mains_warning(spikes))
+            say(calibrate_compare.mains_warning(spikes))
     if plot_path:
         info(f"wrote {plot_path}")
     if json_out:
-        click.echo(dumps(out), nl=False)
+        click.echo(jsonio.dumps(out), nl=False)
     return code

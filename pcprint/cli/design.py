@@ -2,17 +2,31 @@
 
 from __future__ import annotations
 
+import shlex
+import sys
+from pathlib import Path
+
 import click
 
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, FiniteFloat, guard, info, preset_dir_option, preset_dirs_from,
                                 say, summary_options)
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+atomic = lazy_module("pcprint.io.atomic")
+cli_response = lazy_module("pcprint.cli.response")
+design_plots = lazy_module("pcprint.io.design_plots")
+jsonio = lazy_module("pcprint.io.jsonio")
+physics_trust = lazy_module("pcprint.physics.trust")
+plausibility = lazy_module("pcprint.spec.plausibility")
+plots = lazy_module("pcprint.io.plots")
 
 #: design's exit 1 is also a target out of reach (the generic footer says only rule errors)
 DESIGN_EXIT_HELP = EXIT_CODES_HELP.replace(
     "1 design-rule errors;", "1 out of reach: no printable design within the free ranges reaches the target;")
 
 OBJECTIVES = ("diameter", "resin", "fluid", "length")
-
 
 
 def _v(v) -> str:
@@ -111,14 +125,6 @@ def command(corner_hz, tolerance_pct, match, band, printer, from_spec, free, ove
     clear of -3.01 dB. A target no printable design in the ranges reaches is exit 1,
     naming the reachable range found by optimisation (its least and greatest corner under
     the same rules and constraints), each end with its design and what bounds it."""
-    import shlex
-    import sys
-    from pathlib import Path
-
-    from pcprint import api
-    from pcprint.errors import SpecError
-    from pcprint.io.atomic import write_all
-    from pcprint.io.jsonio import dumps
     from pcprint.inverse import TargetError
 
     if Path(output).exists() and not force:
@@ -133,24 +139,17 @@ def command(corner_hz, tolerance_pct, match, band, printer, from_spec, free, ove
                          max_spread_pct=max_spread_pct, robust=robust, as_printed_check=as_printed)
     except TargetError as exc:
         if json_out and getattr(exc, "reach", None):  # out of reach: the ends for a script, too
-            click.echo(dumps({"error": exc.one_line(), "reach": exc.reach}), nl=False)
+            click.echo(jsonio.dumps({"error": exc.one_line(), "reach": exc.reach}), nl=False)
         raise
     files: list[tuple[str, bytes | str]] = [(output, res.spec_text)]
     if pareto_path:
-        from pcprint.io.design_plots import pareto_csv, pareto_figure
-
         if pareto_path.lower().endswith(".csv"):
-            files.append((pareto_path, pareto_csv(res)))
+            files.append((pareto_path, design_plots.pareto_csv(res)))
         else:
-            from pcprint.io.plots import figure_bytes
-
-            files.append((pareto_path, figure_bytes(pareto_figure(res), pareto_path)))
+            files.append((pareto_path, plots.figure_bytes(design_plots.pareto_figure(res), pareto_path)))
     if plot_path:
-        from pcprint.io.design_plots import match_figure
-        from pcprint.io.plots import figure_bytes
-
-        files.append((plot_path, figure_bytes(match_figure(res), plot_path)))
-    write_all(files)
+        files.append((plot_path, plots.figure_bytes(design_plots.match_figure(res), plot_path)))
+    atomic.write_all(files)
     out = res.to_dict()
     if not quiet:
         s, w = res.search, res.winner
@@ -176,18 +175,14 @@ def command(corner_hz, tolerance_pct, match, band, printer, from_spec, free, ove
                 meas = (f"{c['corner_hz']:.5g} Hz" if s.target.kind == "corner" else f"{c['rms_db']:.3g} dB")
                 info(f"  #{i}: {minimize} {c[minimize]:.4g} {unit}, {meas}: "
                      + ", ".join(f"{k}={_v(v)}" for k, v in c["values"].items()))
-        from pcprint.cli.response import interval_line
-        from pcprint.physics.trust import summary_line
-        info(summary_line(out["trust"]))
-        info(interval_line(out["corner_interval"]))
+        info(physics_trust.summary_line(out["trust"]))
+        info(cli_response.interval_line(out["corner_interval"]))
         if max_spread_pct is not None or robust:
             pr = out["corner_interval"]["parts"]["printer"]["spread_pct"]
             info(f"robust: the printer's part of the interval {pr:.3g} %"
                  + (f" (<= {max_spread_pct:g} %)" if max_spread_pct is not None else " (the narrowest found on target)"))
         info(f"searched {res.search.evaluated} designs in {res.seconds:.2f} s; wrote " + ", ".join(p for p, _ in files))
-    from pcprint.spec.plausibility import warning_lines
-
-    for line in warning_lines(res.design):  # a warning: shown under -q too
+    for line in plausibility.warning_lines(res.design):  # a warning: shown under -q too
         say(line)
     if json_out:
-        click.echo(dumps(out), nl=False)
+        click.echo(jsonio.dumps(out), nl=False)

@@ -2,10 +2,25 @@
 
 from __future__ import annotations
 
+import numpy as np
+from pathlib import Path
+
 import click
 
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, FiniteFloat, exit_code_on_closed_pipe, format_g, format_pm, guard,
                                 info, load_design, say, spec_options, summary_options)
+from pcprint.errors import EXIT_RULES
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+atomic = lazy_module("pcprint.io.atomic")
+calibrate_compare = lazy_module("pcprint.calibrate.compare")
+calibrate_fit = lazy_module("pcprint.calibrate.fit")
+jsonio = lazy_module("pcprint.io.jsonio")
+measured_plots = lazy_module("pcprint.io.measured_plots")
+pcprint_versions = lazy_module("pcprint.versions")
+plots = lazy_module("pcprint.io.plots")
+spec = lazy_module("pcprint.spec")
 
 FIT_EXIT_HELP = (EXIT_CODES_HELP + " For fit: 1 = the data do not fix the free values (fit.identifiable false; "
                  "nothing written).")
@@ -81,18 +96,9 @@ def command(spec_ref, data_path, free, output, json_out, weights, mains, mains_w
     values correlate beyond 0.95 or the Jacobian is singular, the data do not fix them: the
     fit says so in one line, names the value to fix, prints no values, writes nothing and
     exits 1."""
-    import numpy as np
-
-    from pcprint import api
-    from pcprint.errors import EXIT_RULES
-    from pcprint.io.atomic import write_all
-    from pcprint.io.jsonio import dumps
-
     design = load_design(spec_ref, overrides, preset_dirs, mesh=False)
-    from pcprint.calibrate.fit import parse_free
-
     for text in free:  # bad --free before the data are read
-        parse_free(text, design)
+        calibrate_fit.parse_free(text, design)
     m = api.load_measurements(data_path, design, amp_gain_v_per_c=amp_gain,
                               mains_hz=float(mains) if mains else None, mains_width_hz=mains_width_hz,
                               normalise=normalise)
@@ -110,45 +116,33 @@ def command(spec_ref, data_path, free, output, json_out, weights, mains, mains_w
     files = []
     if output is not None and result.identifiable:
         text = api.calibrated_spec(design, result, data=data_path, output=output)
-        from pcprint.spec import parse_design
-
-        parse_design(text, output, mesh=False)  # it must load back: never write a spec that does not
+        spec.parse_design(text, output, mesh=False)  # it must load back: never write a spec that does not
         files.append((output, text.encode("utf-8")))
         fit["output"] = output
     if plot_path is not None and result.identifiable:
-        from pathlib import Path
-
-        from pcprint.calibrate.fit import fitted_band
-        from pcprint.io.measured_plots import fit_plot
-        from pcprint.io.plots import figure_bytes
-
         lo, hi = float(np.min(m.freq_hz)), float(np.max(m.freq_hz))
-        band = fitted_band(result, np.geomspace(lo, hi, 300))
+        band = calibrate_fit.fitted_band(result, np.geomspace(lo, hi, 300))
         free_text = ", ".join(f"{fr.path} = {format_pm(result.values[fr.path], result.stderr[fr.path])}"
                               for fr in result.free)
-        fig = fit_plot(band, m, offsets_db=result.extra.get("offsets_db"), free_text=free_text,
+        fig = measured_plots.fit_plot(band, m, offsets_db=result.extra.get("offsets_db"), free_text=free_text,
                        title=f"{design.name} fitted to {Path(data_path).name}")["figure"]
-        files.append((plot_path, figure_bytes(fig, plot_path)))
+        files.append((plot_path, plots.figure_bytes(fig, plot_path)))
         fit["plot"] = plot_path
-    write_all(files)  # both or neither
+    atomic.write_all(files)  # both or neither
     for line in summary_lines(fit, design.name, data_path, output):
         info(line)
     fit["mains_spikes"] = None
     if not mains:
-        from pcprint.calibrate.compare import mains_spikes, mains_warning
-
         # against the starting design's model: a spike a fit would smear into its values
         freq, back = np.unique(np.asarray(m.freq_hz, float), return_inverse=True)  # specimens share frequencies
         model_db = api.respond(design, freq_hz=freq).db[back]
-        spikes = mains_spikes(m.freq_hz, np.asarray(m.transmittance_db) - model_db, specimen=m.specimen)
+        spikes = calibrate_compare.mains_spikes(m.freq_hz, np.asarray(m.transmittance_db) - model_db, specimen=m.specimen)
         fit["mains_spikes"] = spikes
         if spikes is not None:
-            say(mains_warning(spikes))
+            say(calibrate_compare.mains_warning(spikes))
     if files:
         info("wrote " + ", ".join(p for p, _ in files))
     exit_code_on_closed_pipe(code)
     if json_out:
-        from pcprint.versions import versions
-
-        click.echo(dumps({"name": design.name, "fit": fit, "tool": versions()}), nl=False)
+        click.echo(jsonio.dumps({"name": design.name, "fit": fit, "tool": pcprint_versions.versions()}), nl=False)
     raise SystemExit(code)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import sys
@@ -10,6 +11,17 @@ from pathlib import Path
 import click
 
 from pcprint.cli.common import OutputPath, PRESET_PATH_ENV, guard, info, preset_dir_option, preset_dirs_from, say, summary_options
+from pcprint.errors import EXIT_INPUT, SpecError
+from pcprint.lazy import lazy_module
+
+atomic = lazy_module("pcprint.io.atomic")
+jsonio = lazy_module("pcprint.io.jsonio")
+library = lazy_module("pcprint.library")
+loader = lazy_module("pcprint.spec.loader")
+pcprint_gallery = lazy_module("pcprint.gallery")
+pcprint_versions = lazy_module("pcprint.versions")
+records = lazy_module("pcprint.checks.records")
+yamltree = lazy_module("pcprint.spec.yamltree")
 
 # the shared --preset-dir; here its help also says the folders come before the built-ins
 _PRESET_DIR_HELP = (
@@ -27,8 +39,6 @@ def _num(v, digits: int = 4) -> str:
 def _fixed(v, sig: int = 3) -> str:
     """``v`` to ``sig`` significant digits in plain decimals, trailing zeros kept (8.50,
     12.3, 0.0000725): one format down a column, never an exponent."""
-    import math
-
     if v is None:
         return "-"
     if v == 0 or not math.isfinite(v):
@@ -83,9 +93,7 @@ def summary_comment(row: dict) -> str:
         f"# tags:     {', '.join(row['tags'])}",
         f"# file:     {row['path']}",
     ]
-    from pcprint.spec.yamltree import comment_text
-
-    return "\n".join(comment_text(x) for x in lines) + "\n"  # a file name cannot end a comment
+    return "\n".join(yamltree.comment_text(x) for x in lines) + "\n"  # a file name cannot end a comment
 
 
 @click.group("presets")
@@ -116,26 +124,18 @@ def list_cmd(preset_dirs: tuple[str, ...], as_json: bool, gallery: str | None) -
     # A preset file that does not load is listed with rules "error" and its message (also
     # on stderr); the others are still listed, and the exit code is then 2. (The help text
     # stays as it is: the README's generated CLI reference shows it.)
-    from pcprint.errors import EXIT_INPUT
-    from pcprint.library import list_presets
-
     dirs = preset_dirs_from(preset_dirs)
-    rows = list_presets(dirs, broken="row")
+    rows = library.list_presets(dirs, broken="row")
     broken = [r for r in rows if r["error"]]
     if gallery and broken:
         # the gallery prunes images of presets it does not list: never write it partial
         say(f"{gallery} not written: {len(broken)} preset(s) do not load")
     elif gallery:
-        from pcprint.gallery import write_gallery
-
-        written = write_gallery(gallery, dirs, rows=rows)
+        written = pcprint_gallery.write_gallery(gallery, dirs, rows=rows)
         info(f"wrote {gallery} and {len(written)} images in {Path(gallery).with_suffix('')}")
     if as_json:
-        from pcprint.io.jsonio import dumps
-        from pcprint.versions import versions
-
-        tool = versions()  # per entry: the output stays a list
-        click.echo(dumps([{**r, "tool": dict(tool)} for r in rows]), nl=False)
+        tool = pcprint_versions.versions()  # per entry: the output stays a list
+        click.echo(jsonio.dumps([{**r, "tool": dict(tool)} for r in rows]), nl=False)
     else:
         click.echo(format_table(rows), nl=False)
     for r in broken:
@@ -150,13 +150,10 @@ def list_cmd(preset_dirs: tuple[str, ...], as_json: bool, gallery: str | None) -
 @guard
 def show_cmd(name: str, preset_dirs: tuple[str, ...]) -> None:
     """Print preset NAME's YAML verbatim (comments included), then its computed summary."""
-    from pcprint.library import preset_path, preset_summary
-    from pcprint.spec.yamltree import read_text
-
     dirs = preset_dirs_from(preset_dirs)
-    path = preset_path(name, dirs)
-    text = read_text(str(path))  # the spec reader's guards: a regular file of at most 1 MiB
-    row = preset_summary(str(path), dirs)
+    path = library.preset_path(name, dirs)
+    text = yamltree.read_text(str(path))  # the spec reader's guards: a regular file of at most 1 MiB
+    row = library.preset_summary(str(path), dirs)
     click.echo(text if text.endswith("\n") else text + "\n", nl=False)
     click.echo("")
     click.echo(summary_comment(row), nl=False)
@@ -168,11 +165,8 @@ _NAME_LINE = re.compile(r"^name:[ \t]*([^#\n]*?)([ \t]*#.*)?$", re.MULTILINE)
 def _yaml_string(value: str) -> str:
     """``value`` as a YAML scalar that reads back as that string: plain when YAML 1.2 reads
     it as a string, else double-quoted (``123``, ``1e3``, ``true``, ``null`` are not)."""
-    from pcprint.errors import SpecError
-    from pcprint.spec.yamltree import Where, compose_value
-
     try:
-        plain = compose_value(value, "name", Where("name"))[0] == value
+        plain = yamltree.compose_value(value, "name", yamltree.Where("name"))[0] == value
     except SpecError:
         plain = False
     if plain:
@@ -186,9 +180,7 @@ def renamed_copy(text: str, preset: str, new_name: str) -> str:
     m = _NAME_LINE.search(text)
     if m is not None:
         text = text[: m.start()] + f"name: {_yaml_string(new_name)}{m.group(2) or ''}" + text[m.end():]
-    from pcprint.spec.yamltree import comment_text
-
-    shown = comment_text(preset)  # a name from a preset folder: never a YAML line of its own
+    shown = yamltree.comment_text(preset)  # a name from a preset folder: never a YAML line of its own
     header = f"# Started from preset '{shown}' (pcprint presets copy {shown} ...); edit freely.\n"
     return header + text
 
@@ -205,13 +197,7 @@ def copy_cmd(name: str, dest: str, preset_dirs: tuple[str, ...], force: bool) ->
 
     The copy's `name:` becomes DEST's file stem. DEST may be a folder (the copy is then
     DEST/NAME.yaml). Refuses to overwrite an existing file unless --force."""
-    from pcprint.errors import SpecError
-    from pcprint.io.atomic import atomic_write
-    from pcprint.library import preset_path
-    from pcprint.spec.loader import default_name
-    from pcprint.spec.yamltree import read_text
-
-    src = preset_path(name, preset_dirs_from(preset_dirs))
+    src = library.preset_path(name, preset_dirs_from(preset_dirs))
     target = Path(dest)
     # a folder: an existing one, or a DEST ending in a separator (made by the write below,
     # which creates a target's missing folders)
@@ -219,13 +205,11 @@ def copy_cmd(name: str, dest: str, preset_dirs: tuple[str, ...], force: bool) ->
         target = target / f"{name}.yaml"
     if target.exists() and not force:
         raise SpecError("file exists", file=str(target), expected="pass --force to overwrite it")
-    text = read_text(str(src))  # the spec reader's guards: a regular file of at most 1 MiB
+    text = yamltree.read_text(str(src))  # the spec reader's guards: a regular file of at most 1 MiB
     # the stem made a valid name exactly as the loader names a spec without `name:`
     # (`my design.yaml` -> `my_design`), so the copy loads
-    atomic_write(target, renamed_copy(text, name, default_name(str(target))))
-    from pcprint.checks.records import display_path
-
-    shown = display_path(str(src))
+    atomic.atomic_write(target, renamed_copy(text, name, loader.default_name(str(target))))
+    shown = records.display_path(str(src))
     info(f"copied preset {name}{'' if shown.startswith('<preset') else f' ({shown})'} to {target}")
 
 

@@ -7,6 +7,11 @@ from pathlib import Path
 import click
 
 from pcprint.cli.common import OutputPath, FiniteFloat, guard, info, load_design, spec_options, summary_options
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+io_section = lazy_module("pcprint.io.section")
 
 IMAGE_TYPES = (".png", ".svg", ".pdf")  # as the plots (pcprint.io.plots.figure_bytes)
 
@@ -38,10 +43,6 @@ def command(spec_ref: str, overrides, preset_dirs, output: str | None, angle_deg
     and the bore visible), with the core radius, bore, innermost gap and wall, outer
     diameter and length labelled. Like `build`, but no design-rule check: a design that
     is not printable can still be drawn."""
-    from pcprint import api
-    from pcprint.errors import SpecError
-    from pcprint.io.section import render_section, section_of_part
-
     design = load_design(spec_ref, overrides, preset_dirs)
     out = Path(output) if output else Path("out") / f"{design.name}.png"
     if out.suffix.lower() not in IMAGE_TYPES:  # refused before the build, not after it
@@ -50,8 +51,8 @@ def command(spec_ref: str, overrides, preset_dirs, output: str | None, angle_deg
             expected="a file name ending in " + ", ".join(IMAGE_TYPES[:-1]) + " or " + IMAGE_TYPES[-1],
         )
     part = api.build(design)
-    section = section_of_part(design, part, angle_deg)
-    render_section(design, section, out, dpi=dpi)
+    section = io_section.section_of_part(design, part, angle_deg)
+    io_section.render_section(design, section, out, dpi=dpi)
     info(
         f"wrote {out}: section at {section.angle_deg:g} deg; resin {section.resin_area_mm2:.4g} mm2, "
         f"fluid {section.fluid_area_mm2:.4g} mm2"

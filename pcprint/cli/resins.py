@@ -5,6 +5,14 @@ from __future__ import annotations
 import click
 
 from pcprint.cli.common import guard
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+jsonio = lazy_module("pcprint.io.jsonio")
+pcprint_versions = lazy_module("pcprint.versions")
+printers = lazy_module("pcprint.printers")
+resins = lazy_module("pcprint.resins")
 
 RESINS_EXIT_HELP = ("Exit codes: 0 ok; 2 bad input (an unknown resin or printer, options); 4 internal error "
                     "(a bug: PCPRINT_DEBUG=1 shows the traceback).")
@@ -41,11 +49,9 @@ def format_table(rows: list[dict]) -> str:
 
 def format_entry(d: dict) -> str:
     """``pcprint resins show NAME``: every value with its sources and note."""
-    from pcprint.resins import shown_unit
-
     lines = [f"{d['name']}: {d['title']} ({d['code']}, {d['family']})", ""]
     for key, v in d["values"].items():
-        lines.append(f"{key:<22} {v['value']:g} {shown_unit(v['unit'])}  {v['state']}  [{v['confidence']}]  "
+        lines.append(f"{key:<22} {v['value']:g} {resins.shown_unit(v['unit'])}  {v['state']}  [{v['confidence']}]  "
                      f"{', '.join(v['source'])}")
         if v["note"]:
             lines.append(f"    {v['note']}")
@@ -80,22 +86,14 @@ def command(ctx: click.Context, printer: str | None, layer_height_mm: float | No
     confidence; `pcprint resins show NAME` prints every value's sources and notes."""
     if ctx.invoked_subcommand is not None:
         return
-    from pcprint import api
-    from pcprint.errors import SpecError
-    from pcprint.printers import list_profiles
-
     if layer_height_mm is not None and printer is None:
         raise SpecError("needs --printer", file="--layer-height", expected="--printer NAME --layer-height MM")
-    if printer is not None and printer not in list_profiles():  # the option's fault, not a spec's
-        raise SpecError(f"unknown printer {printer!r}", file="--printer", expected="one of: " + ", ".join(list_profiles()))
+    if printer is not None and printer not in printers.list_profiles():  # the option's fault, not a spec's
+        raise SpecError(f"unknown printer {printer!r}", file="--printer", expected="one of: " + ", ".join(printers.list_profiles()))
     rows = api.resins(printer, layer_height_mm)
     if as_json:
-        from pcprint.io.jsonio import dumps
-
-        from pcprint.versions import versions
-
-        tool = versions()  # per entry: the output stays a list
-        click.echo(dumps([{**r, "tool": dict(tool)} for r in rows]), nl=False)
+        tool = pcprint_versions.versions()  # per entry: the output stays a list
+        click.echo(jsonio.dumps([{**r, "tool": dict(tool)} for r in rows]), nl=False)
         return
     click.echo(format_table(rows), nl=False)
     click.echo(f"tags: {_TAGS}")
@@ -108,17 +106,10 @@ def command(ctx: click.Context, printer: str | None, layer_height_mm: float | No
 def show(name: str, as_json: bool) -> None:
     """Print one resin library entry: every value with its unit, state, confidence,
     sources and note; its printers and layer heights; its source list."""
-    from pcprint import api, resins
-    from pcprint.errors import SpecError
-
     if name not in resins.names():  # the argument's fault
         raise SpecError("not a library resin", file=name, expected=resins.unknown_hint(name))
     d = api.resin(name)
     if as_json:
-        from pcprint.io.jsonio import dumps
-
-        from pcprint.versions import versions
-
-        click.echo(dumps({**d, "tool": versions()}), nl=False)
+        click.echo(jsonio.dumps({**d, "tool": pcprint_versions.versions()}), nl=False)
         return
     click.echo(format_entry(d), nl=False)

@@ -2,55 +2,58 @@
 
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 import click
 
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, format_g, guard, info, load_design, say, spec_options, summary_options,
                                 uncertainty_losses, uncertainty_options, uncertainty_spreads)
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+atomic = lazy_module("pcprint.io.atomic")
+calibrate_uncertainty = lazy_module("pcprint.calibrate.uncertainty")
+jsonio = lazy_module("pcprint.io.jsonio")
+physics = lazy_module("pcprint.physics")
+physics_response = lazy_module("pcprint.physics.response")
+plausibility = lazy_module("pcprint.spec.plausibility")
+plots = lazy_module("pcprint.io.plots")
+tables = lazy_module("pcprint.io.tables")
+trust = lazy_module("pcprint.physics.trust")
 
 
 def grid_options(fn: Callable) -> Callable:
     """``--fmin/--fmax/--points``: the log-spaced frequency grid (shared with ``sweep``)."""
-    from pcprint.physics import DEFAULT_FMAX_HZ, DEFAULT_FMIN_HZ, DEFAULT_POINTS
-
-    fn = click.option("--points", type=click.IntRange(2, 1_000_000), default=DEFAULT_POINTS, show_default=True,
+    fn = click.option("--points", type=click.IntRange(2, 1_000_000), default=physics.DEFAULT_POINTS, show_default=True,
                       help="Number of log-spaced grid points.")(fn)
-    fn = click.option("--fmax", "fmax_hz", type=float, default=DEFAULT_FMAX_HZ, show_default=True,
+    fn = click.option("--fmax", "fmax_hz", type=float, default=physics.DEFAULT_FMAX_HZ, show_default=True,
                       help=f"Highest frequency of the grid [Hz]; {_GRID_RANGE}.")(fn)
-    fn = click.option("--fmin", "fmin_hz", type=float, default=DEFAULT_FMIN_HZ, show_default=True,
+    fn = click.option("--fmin", "fmin_hz", type=float, default=physics.DEFAULT_FMIN_HZ, show_default=True,
                       help=f"Lowest frequency of the grid [Hz]; {_GRID_RANGE}.")(fn)
     return fn
 
 
 def _grid_range() -> str:
-    from pcprint.physics import GRID_FMAX_LIMIT_HZ, GRID_FMIN_LIMIT_HZ
-
-    return f"{GRID_FMIN_LIMIT_HZ:g} Hz <= fmin < fmax <= {GRID_FMAX_LIMIT_HZ:g} Hz"
+    return f"{physics.GRID_FMIN_LIMIT_HZ:g} Hz <= fmin < fmax <= {physics.GRID_FMAX_LIMIT_HZ:g} Hz"
 
 
 _GRID_RANGE = _grid_range()
 
 
 def make_grid(fmin_hz: float, fmax_hz: float, points: int):
-    import math
-
-    from pcprint.physics.response import frequency_grid
-
-    from pcprint.errors import SpecError
-    from pcprint.physics import GRID_FMAX_LIMIT_HZ, GRID_FMIN_LIMIT_HZ
-
     # one line, exit 2 (a SpecError through guard); the physics is only trusted in this range
     def fail(option: str, value: float, what: str) -> SpecError:
         return SpecError(f"{value:g} Hz {what}", file=option, expected=_GRID_RANGE)
 
-    if not (math.isfinite(fmin_hz) and GRID_FMIN_LIMIT_HZ <= fmin_hz <= GRID_FMAX_LIMIT_HZ):
+    if not (math.isfinite(fmin_hz) and physics.GRID_FMIN_LIMIT_HZ <= fmin_hz <= physics.GRID_FMAX_LIMIT_HZ):
         raise fail("--fmin", fmin_hz, "is out of range")
-    if not (math.isfinite(fmax_hz) and fmax_hz <= GRID_FMAX_LIMIT_HZ):
+    if not (math.isfinite(fmax_hz) and fmax_hz <= physics.GRID_FMAX_LIMIT_HZ):
         raise fail("--fmax", fmax_hz, "is out of range")
     if not fmax_hz > fmin_hz:
         raise fail("--fmax", fmax_hz, f"is not above --fmin {fmin_hz:g} Hz")
-    return frequency_grid(fmin_hz, fmax_hz, points)
+    return physics_response.frequency_grid(fmin_hz, fmax_hz, points)
 
 
 def _fmt(x, spec: str = ".4g", unit: str = "") -> str:
@@ -121,21 +124,14 @@ def command(spec_refs, csv_path, plot_path, phase, as_printed, json_out, fmin_hz
 
     Several SPECs are overlaid in one plot and one CSV (like the paper's Fig. 4). The
     summary table goes to stderr; --set applies to every SPEC."""
-    from pcprint import api
-    from pcprint.io.jsonio import dumps
-
     grid = make_grid(fmin_hz, fmax_hz, points)
     designs = [load_design(ref, overrides, preset_dirs, mesh=False) for ref in spec_refs]  # no mesh: no tessellation rules
-    from pcprint.physics import check_batch
-
-    check_batch(designs, grid, stages=True)  # every SPEC together, counted before any is computed
+    physics.check_batch(designs, grid, stages=True)  # every SPEC together, counted before any is computed
     responses = [api.respond(d, freq_hz=grid) for d in designs]
     reports = [api.report(d, response=r) for d, r in zip(designs, responses)]
-    from pcprint.calibrate.uncertainty import corner_interval
-
     for d, r, rep in zip(designs, responses, reports):
         # the corner under the resin's stated uncertainty and the printer's tolerance
-        rep["response"]["corner_interval"] = corner_interval(d, nominal_corner_hz=r.corner_hz)
+        rep["response"]["corner_interval"] = calibrate_uncertainty.corner_interval(d, nominal_corner_hz=r.corner_hz)
     bands = [None] * len(designs)
     if uncertainty:
         bands = [api.uncertainty(d, uncertainty, grid, samples=samples, seed=seed, nominal_corner_hz=r.corner_hz)
@@ -150,28 +146,21 @@ def command(spec_refs, csv_path, plot_path, phase, as_printed, json_out, fmin_hz
     # render everything before writing anything
     files = []
     if csv_path:
-        from pcprint.io.tables import response_csv
-
-        files.append((csv_path, "csv", response_csv(responses)))
+        files.append((csv_path, "csv", tables.response_csv(responses)))
     if plot_path:
-        from pcprint.io.plots import bode
-
         title = "compression transmittance X0/XN"
-        files.append((plot_path, "plot", bode(responses, phase=phase, title=title, bands=bands)["figure"]))
+        files.append((plot_path, "plot", plots.bode(responses, phase=phase, title=title, bands=bands)["figure"]))
     _write(files)
 
     for line in summary_lines(reports):
         info(line)
-    from pcprint.physics.trust import summary_line
-    from pcprint.spec.plausibility import warning_lines
-
     for rep in reports:
         lead = "" if len(reports) == 1 else f"{rep['name']}: "
-        info(lead + summary_line(rep["trust"]))
+        info(lead + trust.summary_line(rep["trust"]))
         info(lead + interval_line(rep["response"]["corner_interval"]))
 
     for d in designs:  # a value far from every plausible one: name the likely unit slip
-        for line in warning_lines(d):
+        for line in plausibility.warning_lines(d):
             say(line if len(designs) == 1 else f"{d.name}: {line}")  # a warning: shown under -q too
     for rep in reports if uncertainty else ():
         u = rep["response"]["uncertainty"]
@@ -191,13 +180,10 @@ def command(spec_refs, csv_path, plot_path, phase, as_printed, json_out, fmin_hz
     for path, kind, _ in files:
         info(f"wrote {path}")
     if json_out:
-        click.echo(dumps(reports), nl=False)
+        click.echo(jsonio.dumps(reports), nl=False)
 
 
 def _write(files) -> None:
     """Render every output to bytes (a bad --plot name fails here), then write them all or
     none: a failing plot never leaves a CSV behind."""
-    from pcprint.io.atomic import write_all
-    from pcprint.io.plots import figure_bytes
-
-    write_all([(path, payload if kind == "csv" else figure_bytes(payload, path)) for path, kind, payload in files])
+    atomic.write_all([(path, payload if kind == "csv" else plots.figure_bytes(payload, path)) for path, kind, payload in files])

@@ -5,6 +5,12 @@ from __future__ import annotations
 import click
 
 from pcprint.cli.common import EXIT_CODES_HELP, guard
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+checks = lazy_module("pcprint.checks")
+jsonio = lazy_module("pcprint.io.jsonio")
+printers = lazy_module("pcprint.printers")
 
 # what the [P]/[S]/[I]/[U] tags mean (the profiles' `confidence` of each limit)
 CONFIDENCE_LEGEND = {
@@ -45,18 +51,13 @@ def legend(profile, rows: list[dict]) -> str:
 @guard
 def command(printer, json_out) -> None:
     """List every design rule: id, severity, limit, unit, source, confidence, description."""
-    from pcprint.checks import RULES
-    from pcprint.errors import SpecError
-    from pcprint.io.jsonio import dumps
-    from pcprint.printers import list_profiles, load_profile
-
-    known = list_profiles()
+    known = printers.list_profiles()
     if printer not in known:  # the option's fault, not a spec's
         raise SpecError(f"unknown printer {printer!r}", file="--printer", expected="one of: " + ", ".join(known))
-    profile = load_profile(printer)
-    rows = [r.to_dict(profile) for r in RULES.values()]
+    profile = printers.load_profile(printer)
+    rows = [r.to_dict(profile) for r in checks.RULES.values()]
     if json_out:
-        click.echo(dumps({"printer": profile.name, "title": profile.title, "rules": rows, "profile": profile.to_dict()}), nl=False)
+        click.echo(jsonio.dumps({"printer": profile.name, "title": profile.title, "rules": rows, "profile": profile.to_dict()}), nl=False)
         return
     click.echo(f"{profile.title} ({profile.name}): {len(rows)} rules")
     for r in rows:

@@ -5,6 +5,12 @@ from __future__ import annotations
 import click
 
 from pcprint.cli.common import OutputPath, guard, info, summary_options
+from pcprint.lazy import lazy_module
+
+atomic = lazy_module("pcprint.io.atomic")
+jsonio = lazy_module("pcprint.io.jsonio")
+schema = lazy_module("pcprint.spec.schema")
+spec = lazy_module("pcprint.spec")
 
 
 @click.command("schema")
@@ -29,19 +35,12 @@ from pcprint.cli.common import OutputPath, guard, info, summary_options
 @summary_options
 def command(output: str | None, fmt: str) -> None:
     """Print the JSON Schema of the spec format (sorted keys), or a field reference."""
-    from pcprint import spec
-    from pcprint.io.jsonio import dumps
-
     if fmt == "markdown":
-        from pcprint.spec.schema import field_reference_markdown
-
-        text = field_reference_markdown()
+        text = schema.field_reference_markdown()
     else:
-        text = dumps(spec.json_schema())
+        text = jsonio.dumps(spec.json_schema())
     if output:
-        from pcprint.io.atomic import atomic_write
-
-        atomic_write(output, text)
+        atomic.atomic_write(output, text)
         info(f"wrote {output}")
     else:
         click.echo(text, nl=False)

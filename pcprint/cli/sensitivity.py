@@ -5,6 +5,12 @@ from __future__ import annotations
 import click
 
 from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, say, spec_options, summary_options
+from pcprint.errors import require
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+jsonio = lazy_module("pcprint.io.jsonio")
+pcprint_versions = lazy_module("pcprint.versions")
 
 INSTALL_HINT = 'pip install "pcprint[sensitivity]" (SALib)'
 
@@ -33,13 +39,8 @@ def command(spec_ref, json_out, global_ranges, samples, seed, overrides, preset_
 
     --global adds Sobol indices (first-order S1, total ST) of the -3 dB point over the given
     ranges (docs/calibration.md)."""
-    from pcprint import api
-    from pcprint.io.jsonio import dumps
-
     design = load_design(spec_ref, overrides, preset_dirs, mesh=False)
     if global_ranges:
-        from pcprint.errors import require
-
         require("SALib", "SALib", "sensitivity", "Sobol indices", file="--global")  # exit 2 before any work
     result = api.sensitivity(design, ranges=global_ranges, samples=samples, seed=seed)
     d = result.to_dict()
@@ -58,6 +59,4 @@ def command(spec_ref, json_out, global_ranges, samples, seed, overrides, preset_
         if g["indices"] is None:
             info(f"  none: {g['missing_corners']} draws have no -3 dB point")
     if json_out:
-        from pcprint.versions import versions
-
-        click.echo(dumps({"sensitivity": d, "tool": versions()}), nl=False)
+        click.echo(jsonio.dumps({"sensitivity": d, "tool": pcprint_versions.versions()}), nl=False)

@@ -2,12 +2,22 @@
 
 from __future__ import annotations
 
+import os
 import sys
 
 import click
 
 from pcprint.cli.common import (EXIT_CODES_HELP, FiniteFloat, Stages, guard, info, load_design, quiet_verbose_options,
                                 spec_options)
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+atomic = lazy_module("pcprint.io.atomic")
+drc_formats = lazy_module("pcprint.io.drc_formats")
+jsonio = lazy_module("pcprint.io.jsonio")
+printers = lazy_module("pcprint.printers")
+resins = lazy_module("pcprint.resins")
 
 
 @click.command("slice", epilog=EXIT_CODES_HELP)
@@ -45,14 +55,6 @@ def command(spec_ref, output, png_dir, printer, resin, layer_height_mm, pixel_mm
     Exit 1 when the table's design rules fail (slice anyway with --force) or a slice rule
     finds an error.
     """
-    import os
-
-    from pcprint import api
-    from pcprint.errors import SpecError
-    from pcprint.io.atomic import write_all
-    from pcprint.io.drc_formats import finding_lines
-    from pcprint.io.jsonio import dumps
-
     if output is not None and png_dir is not None:
         raise SpecError("-o and --png-dir both given", file="--png-dir", expected="one of them")
     if output is not None and not output.lower().endswith(".zip"):
@@ -61,13 +63,9 @@ def command(spec_ref, output, png_dir, printer, resin, layer_height_mm, pixel_mm
         if v is not None and not v > 0:
             raise SpecError(f"{v:g} mm", file=name, expected="a length in mm above 0")
     if printer is not None:
-        from pcprint.printers import list_profiles
-
-        if printer not in list_profiles():
-            raise SpecError(f"unknown printer {printer!r}", file="--printer", expected="one of: " + ", ".join(list_profiles()))
+        if printer not in printers.list_profiles():
+            raise SpecError(f"unknown printer {printer!r}", file="--printer", expected="one of: " + ", ".join(printers.list_profiles()))
     if resin is not None:
-        from pcprint import resins
-
         if resin not in resins.names():
             raise SpecError(f"unknown resin {resin!r}", file="--resin", expected=resins.unknown_hint(resin))
     design = load_design(spec_ref, overrides, preset_dirs)
@@ -82,11 +80,11 @@ def command(spec_ref, output, png_dir, printer, resin, layer_height_mm, pixel_mm
             files = api.layer_files(run, zip_path=output, png_dir=png_dir)
             if png_dir is not None:
                 os.makedirs(png_dir, exist_ok=True)
-            write_all(files)
+            atomic.write_all(files)
     finally:
         stages.done()
     check = run.made.findings_check
-    for line in finding_lines(check):
+    for line in drc_formats.finding_lines(check):
         info(line)
     if run.sliced is None:
         info(f"Error: {len(check.errors)} design-rule error(s); not sliced (use --force to slice anyway)")
@@ -108,5 +106,5 @@ def command(spec_ref, output, png_dir, printer, resin, layer_height_mm, pixel_mm
         if files:
             info("wrote " + (output if output else f"{len(files)} PNGs in {png_dir}"))
     if json_out:
-        click.echo(dumps(run.to_dict()), nl=False)
+        click.echo(jsonio.dumps(run.to_dict()), nl=False)
     sys.exit(0 if check.passed or force else 1)

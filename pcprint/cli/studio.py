@@ -2,9 +2,18 @@
 
 from __future__ import annotations
 
+import importlib
+import sys
+
 import click
 
 from pcprint.cli.common import guard, info, preset_dir_option, preset_dirs_from
+from pcprint.errors import EXIT_INPUT
+from pcprint.lazy import lazy_module
+
+api = lazy_module("pcprint.api")
+studio = lazy_module("pcprint.studio")
+studio_run = lazy_module("pcprint.studio.run")
 
 
 @click.command("studio")
@@ -27,28 +36,19 @@ def command(spec_ref, port, host, no_browser, designs_dir, preset_dirs) -> None:
     The page calls the same functions as the CLI. It listens on 127.0.0.1 only, unless
     --host; it refuses requests naming another host or coming from another site. Stop it
     with Ctrl-C. Needs the optional extra: pip install "pcprint[studio]"."""
-    import sys
-
-    from pcprint.errors import EXIT_INPUT
-    from pcprint.studio import INSTALL_HINT
-
-    try:
-        import starlette  # noqa: F401
-        import uvicorn  # noqa: F401
+    try:  # the extra, before the server's module (which imports it) is loaded
+        importlib.import_module("starlette")
+        importlib.import_module("uvicorn")
     except ImportError:
-        click.echo(f"Error: pcprint studio needs the studio extra: {INSTALL_HINT}", err=True)
+        click.echo(f"Error: pcprint studio needs the studio extra: {studio.INSTALL_HINT}", err=True)
         sys.exit(EXIT_INPUT)
-    from pcprint.studio.run import serve
-
     dirs = preset_dirs_from(preset_dirs)
     initial = None
     if spec_ref is not None:
-        from pcprint import api
-
         api.load(spec_ref, preset_dirs=dirs, mesh=False)  # a bad SPEC fails now, with the CLI's message
         initial = spec_ref
     if host != "127.0.0.1":
         info(f"warning: listening on {host}: other machines on the network can reach the page "
              "(it reads and writes the designs folder)")
-    serve(host=host, port=port, designs_dir=designs_dir, initial=initial, preset_dirs=dirs, open_browser=not no_browser,
-          say=info)
+    studio_run.serve(host=host, port=port, designs_dir=designs_dir, initial=initial, preset_dirs=dirs, open_browser=not no_browser,
+                     say=info)

@@ -6,6 +6,13 @@ import click
 
 from pcprint.cli.common import OutputPath, EXIT_CODES_HELP, guard, info, preset_dirs_from, spec_options, summary_options
 from pcprint.cli.response import _fmt, _write, grid_options, make_grid
+from pcprint.lazy import lazy_module
+
+jsonio = lazy_module("pcprint.io.jsonio")
+pcprint_versions = lazy_module("pcprint.versions")
+physics_sweep = lazy_module("pcprint.physics.sweep")
+plots = lazy_module("pcprint.io.plots")
+tables = lazy_module("pcprint.io.tables")
 
 
 @click.command("sweep", epilog=EXIT_CODES_HELP)
@@ -30,21 +37,14 @@ def command(spec_ref, varies, plot_path, csv_path, json_out, fmin_hz, fmax_hz, p
     several --vary, every combination of their values (the last varying fastest).
 
     All designs are evaluated in one vectorised batch. The table goes to stderr."""
-    from pcprint.io.jsonio import dumps
-    from pcprint.physics.sweep import sweep
-
     grid = make_grid(fmin_hz, fmax_hz, points)
-    sw = sweep(spec_ref, list(varies), freq_hz=grid, overrides=overrides, preset_dirs=preset_dirs_from(preset_dirs))
+    sw = physics_sweep.sweep(spec_ref, list(varies), freq_hz=grid, overrides=overrides, preset_dirs=preset_dirs_from(preset_dirs))
 
     files = []
     if csv_path:
-        from pcprint.io.tables import sweep_csv
-
-        files.append((csv_path, "csv", sweep_csv(sw)))
+        files.append((csv_path, "csv", tables.sweep_csv(sw)))
     if plot_path:
-        from pcprint.io.plots import sweep_plot
-
-        files.append((plot_path, "plot", sweep_plot(sw)["figure"]))
+        files.append((plot_path, "plot", plots.sweep_plot(sw)["figure"]))
     _write(files)
 
     keys = sw.value_columns()
@@ -61,6 +61,4 @@ def command(spec_ref, varies, plot_path, csv_path, json_out, fmin_hz, fmax_hz, p
     for path, _, _ in files:
         info(f"wrote {path}")
     if json_out:
-        from pcprint.versions import versions
-
-        click.echo(dumps({**sw.to_dict(), "tool": versions()}), nl=False)
+        click.echo(jsonio.dumps({**sw.to_dict(), "tool": pcprint_versions.versions()}), nl=False)

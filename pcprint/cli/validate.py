@@ -5,6 +5,10 @@ from __future__ import annotations
 import click
 
 from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, spec_options, summary_options
+from pcprint.lazy import lazy_module
+
+continuum = lazy_module("pcprint.continuum")
+jsonio = lazy_module("pcprint.io.jsonio")
 
 
 def _lines(rep: dict) -> list[str]:
@@ -71,11 +75,8 @@ def command(spec_ref, refine, json_out, with_ties, overrides, preset_dirs) -> No
     caps, and simply supported) against the membrane form and the Morley bending term.
     Per layer: the lumped value, the continuum value and their ratio. The table goes to
     stderr; --json prints the numbers on stdout."""
-    from pcprint.continuum import validate
-    from pcprint.io.jsonio import dumps
-
-    rep = validate(load_design(spec_ref, overrides, preset_dirs), refine=refine, ties=with_ties)
+    rep = continuum.validate(load_design(spec_ref, overrides, preset_dirs), refine=refine, ties=with_ties)
     for line in _lines(rep):
         info(line)
     if json_out:
-        click.echo(dumps(rep), nl=False)
+        click.echo(jsonio.dumps(rep), nl=False)

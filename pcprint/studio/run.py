@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import socket
+import webbrowser
 from typing import Callable, Sequence
+
+from pcprint.errors import SpecError, require
+from pcprint.lazy import lazy_module
+
+studio_server = lazy_module("pcprint.studio.server")
 
 
 def bind(host: str, port: int) -> socket.socket:
     """A listening socket on ``host:port`` (port 0: any free one). Bound here, not by
     uvicorn, so the address printed (and opened) is the one listening, port 0 included."""
-    from pcprint.errors import SpecError
-
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     sock = socket.socket(family, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -27,14 +31,11 @@ def bind(host: str, port: int) -> socket.socket:
 def make_server(*, sock: socket.socket, host: str, designs_dir: str, initial: str | None = None,
                 preset_dirs: Sequence[str] = ()):
     """The uvicorn server for the app on ``sock`` (run it with ``server.run(sockets=[sock])``)."""
-    import uvicorn
-
-    from pcprint.studio.server import Studio, create_app
-
+    uvicorn = require("uvicorn", "uvicorn", "studio", "pcprint studio")
     port = sock.getsockname()[1]
-    studio = Studio(designs_dir=designs_dir, initial=initial, preset_dirs=preset_dirs)
+    studio = studio_server.Studio(designs_dir=designs_dir, initial=initial, preset_dirs=preset_dirs)
     state = {"initial": True} if initial is not None else {"preset": "5layer"}
-    app = create_app(studio, host=host, port=port, initial_state=state)
+    app = studio_server.create_app(studio, host=host, port=port, initial_state=state)
     config = uvicorn.Config(app, log_level="warning", access_log=False, lifespan="off")
     return uvicorn.Server(config)
 
@@ -53,8 +54,6 @@ def serve(*, host: str, port: int, designs_dir: str, initial: str | None, preset
     address = url(host, sock.getsockname()[1])
     say(f"pcprint studio: {address} (designs in {designs_dir}; Ctrl-C stops it)")
     if open_browser:
-        import webbrowser
-
         webbrowser.open(address)
     try:
         server.run(sockets=[sock])

@@ -26,11 +26,16 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import importlib.util
+import io
 import ipaddress
 import json
 import os
 import re
+import sys
+import tempfile
 import threading
+import zipfile
 from collections import OrderedDict
 from importlib import resources
 from pathlib import Path
@@ -43,7 +48,26 @@ from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-from pcprint.errors import EXIT_INPUT, EXIT_INTERNAL, PcprintError, SpecError, internal_error_line
+from pcprint.errors import DataError, DataErrors, EXIT_INPUT, EXIT_INTERNAL, PcprintError, SpecError, internal_error_line
+from pcprint.lazy import lazy_module, load_now
+
+api = lazy_module("pcprint.api")
+atomic = lazy_module("pcprint.io.atomic")
+calibrated = lazy_module("pcprint.io.calibrated")
+checks = lazy_module("pcprint.checks")
+cli_compare = lazy_module("pcprint.cli.compare")
+cli_response = lazy_module("pcprint.cli.response")
+drc_formats = lazy_module("pcprint.io.drc_formats")
+jsonio = lazy_module("pcprint.io.jsonio")
+library = lazy_module("pcprint.library")
+loader = lazy_module("pcprint.spec.loader")
+measurements = lazy_module("pcprint.io.measurements")
+pcprint_spec = lazy_module("pcprint.spec")
+physics_trust = lazy_module("pcprint.physics.trust")
+plots = lazy_module("pcprint.io.plots")
+spec_presets = lazy_module("pcprint.spec.presets")
+studio_spec_text = lazy_module("pcprint.studio.spec_text")
+uncertainty = lazy_module("pcprint.calibrate.uncertainty")
 
 #: the largest request body accepted (a spec is a few kB; the page never sends more than
 #: a spec and its changes): 1 MiB
@@ -154,9 +178,7 @@ def _error(exc: BaseException) -> JSONResponse:
 
 def _number(x, spec: str = ".4g", unit: str = "") -> str:
     """A number as the CLI's summary table prints it (``pcprint response``)."""
-    from pcprint.cli.response import _fmt
-
-    return _fmt(x, spec, unit)
+    return cli_response._fmt(x, spec, unit)
 
 
 @dataclasses.dataclass
@@ -196,13 +218,11 @@ class Studio:
     def source(self, src: Any) -> tuple[str, str, str | None]:
         """``(kind, ref, text)`` of the page's ``source``: a preset, a saved design, the spec
         ``pcprint studio`` was started with, or a spec's text (``ref`` is then its name)."""
-        from pcprint.spec.presets import preset_names
-
         if not isinstance(src, dict) or len(src) == 0:
             raise SpecError("no source", file="source", expected="{preset: NAME}, {design: NAME}, {initial: true} or {text, filename}")
         if "preset" in src:
             name = src["preset"]
-            if name not in preset_names(self.preset_dirs):
+            if name not in spec_presets.preset_names(self.preset_dirs):
                 raise SpecError(f"no preset {str(name)[:80]!r}", file="preset", expected="a name from the preset list")
             return "preset", name, None
         if "design" in src:
@@ -224,8 +244,6 @@ class Studio:
                         expected="{preset: NAME}, {design: NAME}, {initial: true} or {text, filename}")
 
     def load(self, body: dict, *, mesh: bool):
-        from pcprint import api
-
         kind, ref, text = self.source(body.get("source"))
         overrides = body.get("overrides", [])
         if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
@@ -238,20 +256,15 @@ class Studio:
 
     def source_text(self, body: dict) -> tuple[str, str]:
         """``(name, text)`` of the spec the page's state starts from."""
-        from pcprint.spec.loader import resolve_spec
-
         kind, ref, text = self.source(body.get("source"))
         if text is not None:
             return ref, text
-        return resolve_spec(ref, self.preset_dirs)
+        return loader.resolve_spec(ref, self.preset_dirs)
 
     # ---- the endpoints' work (synchronous, run in the thread pool) -------------------------
     def response(self, body: dict) -> dict[str, Any]:
         """Validation and the frequency response: no mesh is built (``mesh=False``: the
         tessellation rules are skipped, as in ``pcprint response``)."""
-        from pcprint import api
-        from pcprint.io.plots import PC_BAND_HZ
-
         design = self.load(body, mesh=False)
         resp = api.respond(design)
         rep = api.report(design, response=resp)
@@ -270,7 +283,7 @@ class Studio:
             },
             "corner_hz": r["corner_hz"],
             "curve": {"freq_hz": [float(f) for f in resp.freq_hz], "db": [float(d) for d in resp.db]},
-            "band_hz": list(PC_BAND_HZ),
+            "band_hz": list(plots.PC_BAND_HZ),
             "findings": findings(api.check(design)),
             "spec": json.loads(json.dumps(dict(design.spec), default=str)),
             "model": rep.get("model"),
@@ -285,15 +298,11 @@ class Studio:
         printer's tolerance (what ``pcprint response --json`` reports as
         ``response.corner_interval``, and its summary line). A Monte Carlo run: the page asks
         for it after the response, so a response update does not wait for it."""
-        from pcprint import api
-        from pcprint.calibrate.uncertainty import corner_interval
-        from pcprint.cli.response import interval_line
-
         design = self.load(body, mesh=False)
         if self.superseded(body):
             return {"superseded": True}
-        ci = corner_interval(design, nominal_corner_hz=api.respond(design).corner_hz)
-        return {"corner_interval": json.loads(json.dumps(ci, default=float)), "line": interval_line(ci)}
+        ci = uncertainty.corner_interval(design, nominal_corner_hz=api.respond(design).corner_hz)
+        return {"corner_interval": json.loads(json.dumps(ci, default=float)), "line": cli_response.interval_line(ci)}
 
     def _key(self, body: dict) -> str:
         src = body.get("source")
@@ -320,9 +329,6 @@ class Studio:
         each mesh's bytes verified as read back), its findings and a key for its files. One
         build at a time (two cores); a build whose tab has asked for a newer state since is
         dropped before it starts."""
-        from pcprint import api
-        from pcprint.io.jsonio import dumps
-
         design = self.load(body, mesh=True)  # bad input fails here, before the queue
         key = self._key(body)
         with self._build_lock:
@@ -347,7 +353,7 @@ class Studio:
         return {"key": key, "name": design.name, "passed": built.passed, "findings": findings(made.findings_check),
                 "geometry": {k: g.get(k) for k in ("bodies", "cavities", "triangles", "resin_ml")},
                 "summary": {"corner": _number(made.report["response"]["corner_hz"], unit=" Hz")},
-                "report_bytes": len(dumps(made.report))}
+                "report_bytes": len(jsonio.dumps(made.report))}
 
     def mesh(self, key: str, which: str) -> bytes:
         built = self._builds.get(key)
@@ -361,8 +367,6 @@ class Studio:
         NAME.json`` writes it, naming NAME.stl as the part it belongs with); the YAML is the
         spec with the changes written in (:func:`spec_text`). Refused, as the CLI does
         without ``--force``, when the design has rule errors."""
-        from pcprint import api
-
         if kind not in DOWNLOADS:
             raise Refused(404, f"unknown download {kind!r} (one of {', '.join(DOWNLOADS)})")
         suffix = DOWNLOADS[kind][0]
@@ -397,13 +401,10 @@ class Studio:
     def spec_text(self, body: dict, *, name: str | None = None):
         """``(design, text)``: the state as a spec file, checked to load back to the same
         design (a change the text cannot carry is an error, never a silent difference)."""
-        from pcprint import api
-        from pcprint.studio.spec_text import spec_with_overrides
-
         design = self.load(body, mesh=False)
         src_name, src_text = self.source_text(body)
         overrides = body.get("overrides", [])
-        text = spec_with_overrides(src_text, src_name, overrides, name=name)
+        text = studio_spec_text.spec_with_overrides(src_text, src_name, overrides, name=name)
         back = api.parse(text, src_name, mesh=False)
         want = dataclasses.replace(design, name=name) if name is not None else design
         if back != want:
@@ -416,12 +417,9 @@ class Studio:
         exports and imports): the spec text's tree, changes written in and ``name:`` set,
         as JSON; checked, as :meth:`spec_text` is, to load back to the same design. JSON is
         YAML, so every pcprint command reads it as a spec."""
-        from pcprint import api
-        from pcprint.io.calibrated import _yaml
-
         design = self.load(body, mesh=False)
         _, text = self.spec_text(body, name=design.name)
-        tree = _yaml().load(text)
+        tree = calibrated._yaml().load(text)
         out = json.dumps(_plain(tree), indent=2, ensure_ascii=False) + "\n"
         src_name, _ = self.source_text(body)
         if api.parse(out, src_name, mesh=False) != design:
@@ -431,8 +429,6 @@ class Studio:
     def save(self, body: dict) -> dict[str, Any]:
         """Write the state as ``DIR/NAME.yaml``. An existing design of that name is replaced
         only with ``overwrite: true`` in the request (409 otherwise: the page asks first)."""
-        from pcprint.io.atomic import atomic_write
-
         name = body.get("name")
         path = self.design_path(name)
         if path.exists() and body.get("overwrite") is not True:
@@ -440,7 +436,7 @@ class Studio:
                          "(save with overwrite to replace it)")
         _, text = self.spec_text(body, name=name)
         self.designs_dir.mkdir(parents=True, exist_ok=True)
-        atomic_write(path, text)
+        atomic.atomic_write(path, text)
         return {"saved": name, "file": path.name}
 
     def batch(self, body: dict) -> tuple[str, bytes]:
@@ -450,9 +446,6 @@ class Studio:
         under ``presets/`` and ``designs/``. A design the CLI would refuse (rule errors,
         a spec that does not load) gets no files; its error lines go in ``errors.txt``.
         Entries have a fixed time, so the same designs give the same zip."""
-        import io
-        import zipfile
-
         entries: list[tuple[str, bytes]] = []
         errors: list[str] = []
         sources = [("presets", {"preset": p["name"]}) for p in self.presets()]
@@ -487,15 +480,11 @@ class Studio:
         return [{"name": p.stem} for p in sorted(self.designs_dir.glob("*.yaml")) if DESIGN_NAME.fullmatch(p.stem)]
 
     def presets(self) -> list[dict[str, Any]]:
-        from pcprint.library import list_presets
-
-        return list_presets(self.preset_dirs, broken="row")
+        return library.list_presets(self.preset_dirs, broken="row")
 
     def design_for_target(self, body: dict) -> dict[str, Any]:
         """``pcprint design``'s search (``api.design``) from the page's options; the result is
         a spec's text, which the page loads as its new source."""
-        from pcprint import api
-
         opts = body.get("options") or {}
         if not isinstance(opts, dict):
             raise SpecError("options must be a mapping", file="options")
@@ -546,9 +535,7 @@ def _design_lines(out: dict, max_peak_db: float | None) -> list[str]:
 
 
 def _trust_line(trust) -> str | None:
-    from pcprint.physics.trust import summary_line
-
-    return summary_line(trust) if trust else None
+    return physics_trust.summary_line(trust) if trust else None
 
 
 def _plain(tree):
@@ -568,8 +555,6 @@ def _plain(tree):
 
 def _renamed(exc, path: str, name: str):
     """``exc`` (a DataError or DataErrors) with ``path`` named ``name`` in every line."""
-    from pcprint.errors import DataError, DataErrors
-
     def one(e):
         return type(e)(e.message, file=name if e.file == path else e.file, line=e.line, col=e.col, path=e.path,
                        expected=e.expected)
@@ -584,13 +569,6 @@ def _compare(studio: "Studio", body: dict) -> dict[str, Any]:
     the measured -3 dB point with its bootstrap 95 % interval and the CLI's summary lines.
     The file is written to a private folder under its own base name, and messages name it as
     the CLI run in its folder does (``FILE.csv:LINE: column: ...``)."""
-    import tempfile
-
-    from pcprint import api
-    from pcprint.cli.compare import summary_lines
-    from pcprint.errors import DataError
-    from pcprint.io.measurements import COMPARE_NORMALISE, mains_spikes, mains_warning
-
     text, filename = body.get("csv"), body.get("filename") or "measured.csv"
     if not isinstance(text, str) or not isinstance(filename, str):
         raise DataError("csv and filename must be strings", file="csv")
@@ -605,16 +583,16 @@ def _compare(studio: "Studio", body: dict) -> dict[str, Any]:
         path = Path(folder) / filename
         path.write_text(text, encoding="utf-8")
         try:
-            meas = api.load_measurements(str(path), design, amp_gain_v_per_c=gain, default_normalise=COMPARE_NORMALISE)
+            meas = api.load_measurements(str(path), design, amp_gain_v_per_c=gain, default_normalise=measurements.COMPARE_NORMALISE)
         except DataError as exc:  # name the file as the user does: by its base name
             raise _renamed(exc, str(path), filename) from None
         res = api.compare(design, meas)
     out = res.to_dict()
-    lines = [line.replace(str(path), filename) for line in summary_lines(out)]
+    lines = [line.replace(str(path), filename) for line in cli_compare.summary_lines(out)]
     # the CLI's warning when the deviations spike at the mains frequency's multiples (no --mains here)
-    spikes = mains_spikes(meas.freq_hz, res.deviation_db, specimen=meas.specimen)
+    spikes = measurements.mains_spikes(meas.freq_hz, res.deviation_db, specimen=meas.specimen)
     if spikes is not None:
-        lines.append(mains_warning(spikes))
+        lines.append(measurements.mains_warning(spikes))
     return {"measured": {"freq_hz": [float(f) for f in meas.freq_hz], "db": [float(d) for d in meas.transmittance_db]},
             "measured_corner": out["measured_corner_hz"], "model_corner_hz": out["model_corner_hz"],
             "rms_db": out["rms_db"], "lines": lines}
@@ -623,14 +601,11 @@ def _compare(studio: "Studio", body: dict) -> dict[str, Any]:
 def findings(check_result) -> list[dict[str, Any]]:
     """Each finding with the CLI's line (``severity rule: message [path] (...)``) and the
     rule's source."""
-    from pcprint.checks import RULES
-    from pcprint.io.drc_formats import _suffix
-
     out = []
     for f in check_result.findings:
-        rule = RULES.get(f.rule_id)
+        rule = checks.RULES.get(f.rule_id)
         out.append({"rule": f.rule_id, "severity": f.severity, "path": f.path, "message": f.message,
-                    "line": f"{f.severity} {f.rule_id}: {f.message}{_suffix(f)}",
+                    "line": f"{f.severity} {f.rule_id}: {f.message}{drc_formats._suffix(f)}",
                     "source": rule.source if rule is not None else None})
     return out
 
@@ -698,13 +673,9 @@ def create_app(studio: Studio, *, host: str, port: int, initial_state: dict | No
             return _error(exc)
 
     def schema(_body):
-        from pcprint import spec
-
-        return spec.json_schema()
+        return pcprint_spec.json_schema()
 
     def resins(_body):
-        from pcprint import api
-
         return api.resins()
 
     routes = [
@@ -728,4 +699,16 @@ def create_app(studio: Studio, *, host: str, port: int, initial_state: dict | No
         Mount("/static", app=StaticFiles(directory=str(STATIC)), name="static"),
     ]
     app = Starlette(routes=routes)
+    finish_loading()
     return Guard(app, host=host, port=port)
+
+
+def finish_loading() -> None:
+    """Load now what this module imports lazily, and in turn what those modules import
+    lazily, until no module is left half-imported: the request handlers run in a thread
+    pool, and Python 3.11's LazyLoader is not safe when two threads use a module for the
+    first time at once (:mod:`pcprint.lazy`)."""
+    load_now(api, atomic, calibrated, checks, cli_compare, cli_response, drc_formats, jsonio, library, loader,
+             measurements, pcprint_spec, physics_trust, plots, spec_presets, studio_spec_text, uncertainty)
+    while pending := [m for m in list(sys.modules.values()) if isinstance(m, importlib.util._LazyModule)]:
+        load_now(*pending)

@@ -6,6 +6,12 @@ from __future__ import annotations
 import io
 from typing import Sequence
 
+from pcprint.lazy import lazy_module
+
+calibrated = lazy_module("pcprint.io.calibrated")
+comments = lazy_module("ruamel.yaml.comments")
+spec = lazy_module("pcprint.spec")
+spec_overrides = lazy_module("pcprint.spec.overrides")
 
 
 def spec_with_overrides(source_text: str, source_name: str, overrides: Sequence[str], *,
@@ -15,16 +21,10 @@ def spec_with_overrides(source_text: str, source_name: str, overrides: Sequence[
     shorthand are written out as the explicit list before a single layer is changed (the
     shorthand has no layer 1 to change). The caller checks that the text loads back to the
     design it stands for (:func:`pcprint.studio.server` does, before writing it)."""
-    from ruamel.yaml.comments import CommentedMap, CommentedSeq
-
-    from pcprint import spec
-    from pcprint.io.calibrated import _set, _yaml, load_tree
-    from pcprint.spec.overrides import _expand_shorthand
-
     if not overrides and name is None:
         return source_text
-    y = _yaml()
-    tree = load_tree(y, source_text, source_name, name=name)
+    y = calibrated._yaml()
+    tree = calibrated.load_tree(y, source_text, source_name, name=name)
     for text in overrides:
         path, _, raw = text.partition("=")
         path = path.strip()
@@ -32,16 +32,16 @@ def spec_with_overrides(source_text: str, source_name: str, overrides: Sequence[
         if path.startswith("layers.") and isinstance(tree.get("layers"), dict):
             # the shorthand as it stands now (an earlier change may have set it), expanded as
             # --set expands it
-            expanded = _expand_shorthand(tree["layers"])
+            expanded = spec_overrides._expand_shorthand(tree["layers"])
             if expanded is None:
                 expanded = spec.parse_design(source_text, source_name, mesh=False).spec["layers"]
-            seq = CommentedSeq()
+            seq = comments.CommentedSeq()
             for layer in expanded:
-                item = CommentedMap(layer)
+                item = comments.CommentedMap(layer)
                 item.fa.set_flow_style()
                 seq.append(item)
             tree["layers"] = seq
-        _set(tree, path, value)
+        calibrated._set(tree, path, value)
     buf = io.StringIO()
     y.dump(tree, buf)
     return buf.getvalue()
