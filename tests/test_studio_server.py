@@ -270,6 +270,29 @@ def test_older_build_of_a_tab_is_dropped(tmp_path):
 
 
 # ---- the command ------------------------------------------------------------------------------
+def test_the_app_leaves_no_module_half_imported(tmp_path):
+    # the handlers run in a thread pool and Python 3.11's LazyLoader is not safe when two
+    # threads use a module for the first time at once: once the app exists, every lazily
+    # imported module (the server's own and those they import lazily in turn) has run.
+    # In a fresh interpreter, so that no earlier test has loaded them already.
+    import os
+
+    import pcprint
+
+    code = ("import importlib.util, json, sys\n"
+            "from pcprint.studio.server import Studio, create_app\n"
+            "def lazy():\n"
+            "    return sorted(n for n, m in list(sys.modules.items()) if isinstance(m, importlib.util._LazyModule))\n"
+            "before = lazy()\n"
+            "create_app(Studio(designs_dir=sys.argv[1]), host='127.0.0.1', port=8765)\n"
+            "print(json.dumps({'before': before, 'after': lazy()}))\n")
+    env = {**os.environ, "PYTHONPATH": str(Path(pcprint.__file__).resolve().parents[1])}
+    proc = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True, env=env, check=True)
+    seen = json.loads(proc.stdout)
+    assert {"pcprint.api", "pcprint.io.plots", "pcprint.cli.response"} <= set(seen["before"])  # lazy until then
+    assert seen["after"] == []
+
+
 def test_without_the_extra_one_line_exit_2(monkeypatch):
     from click.testing import CliRunner
 
