@@ -15,6 +15,7 @@ import os
 from pathlib import Path
 from typing import Any, Sequence
 
+import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
 from pcprint.design import Design
 from pcprint.errors import PcprintError, SpecError
 from pcprint.lazy import lazy_module
@@ -144,6 +145,6 @@ def list_presets(preset_dirs: Sequence[str] = (), *, broken: str = "raise") -> l
 def preset_path(name: str, preset_dirs: Sequence[str] = ()) -> Path:
     """The file a preset name resolves to (exit 2 with a did-you-mean when unknown)."""
     found = presets.find_preset(name, tuple(preset_dirs))
-    if found is None:
+    if found is None:  # the loader's own did-you-mean
         raise SpecError("not a preset", file=name, expected=presets.preset_hint(name, tuple(preset_dirs)))
     return Path(found)

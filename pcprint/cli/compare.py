@@ -6,7 +6,7 @@ import click
 
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, FiniteFloat, exit_code_on_closed_pipe, guard, info, load_design, say,
                                 spec_options, summary_options)
-from pcprint.errors import DataError, EXIT_OK, EXIT_RULES
+from pcprint.errors import EXIT_OK, EXIT_RULES, DataError
 from pcprint.lazy import lazy_module
 
 api = lazy_module("pcprint.api")

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import click
 
+import pcprint.checks  # noqa: F401  (first: lazy_module below then finds the modules it loads)
+import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
 from pcprint.cli.common import OutputPath, PRESET_PATH_ENV, guard, info, preset_dir_option, preset_dirs_from, say, summary_options
 from pcprint.errors import EXIT_INPUT, SpecError
 from pcprint.lazy import lazy_module

@@ -7,6 +7,7 @@ from typing import Callable
 
 import click
 
+import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, format_g, guard, info, load_design, say, spec_options, summary_options,
                                 uncertainty_losses, uncertainty_options, uncertainty_spreads)
 from pcprint.errors import SpecError

@@ -48,6 +48,7 @@ from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
+import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
 from pcprint.errors import DataError, DataErrors, EXIT_INPUT, EXIT_INTERNAL, PcprintError, SpecError, internal_error_line
 from pcprint.lazy import lazy_module, load_now
 
