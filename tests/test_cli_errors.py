@@ -47,3 +47,24 @@ def test_bare_group_prints_help_exit_0(args, usage):
     assert res.stderr == ""
     assert res.stdout.startswith(usage + "\n")
     assert res.stdout == CliRunner().invoke(main, args + ["--help"], prog_name="pcprint").stdout
+
+
+def test_main_help_lists_the_commands_as_click_would_without_importing_them():
+    # `pcprint --help` prints each command's short line from pcprint.cli.SHORT_HELP: the same
+    # list click makes by importing every command's module, here with none of them imported
+    import subprocess
+    import sys
+
+    code = ("import sys, click\n"
+            "from pcprint.cli import COMMANDS, main\n"
+            "ctx = click.Context(main, info_name='pcprint')\n"
+            "text = main.get_help(ctx)\n"
+            "print(sorted(n for n in COMMANDS if 'pcprint.cli.' + n in sys.modules))\n"
+            "f = ctx.make_formatter()\n"
+            "click.Group.format_commands(main, ctx, f)\n"
+            "rows = [line.split()[0] for line in f.getvalue().splitlines()[1:] if line[:3].strip() and line[:2] == '  ']\n"
+            "print(f.getvalue() in text, rows)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    from pcprint.cli import COMMANDS
+
+    assert out.splitlines() == ["[]", f"True {sorted(COMMANDS)}"]
