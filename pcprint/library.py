@@ -15,7 +15,7 @@ import os
 from pathlib import Path
 from typing import Any, Sequence
 
-import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
+import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.design import Design
 from pcprint.errors import PcprintError, SpecError
 from pcprint.lazy import lazy_module

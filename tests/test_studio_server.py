@@ -271,18 +271,20 @@ def test_older_build_of_a_tab_is_dropped(tmp_path):
 
 # ---- the command ------------------------------------------------------------------------------
 def test_the_app_leaves_no_module_half_imported(tmp_path):
-    # the handlers run in a thread pool and Python 3.11's LazyLoader is not safe when two
-    # threads use a module for the first time at once: once the app exists, every lazily
-    # imported module (the server's own and those they import lazily in turn) has run.
-    # In a fresh interpreter, so that no earlier test has loaded them already.
+    # the handlers run in a thread pool: once the app exists, every lazily imported module
+    # (the server's own and those they import lazily in turn) has run, so that no request
+    # waits for a first load and no two threads race on one (importlib's own LazyLoader is
+    # not safe then). In a fresh interpreter, so that no earlier test has loaded them already.
     import os
 
     import pcprint
 
     code = ("import importlib.util, json, sys\n"
+            "from pcprint.lazy import is_loaded\n"
             "from pcprint.studio.server import Studio, create_app\n"
             "def lazy():\n"
-            "    return sorted(n for n, m in list(sys.modules.items()) if isinstance(m, importlib.util._LazyModule))\n"
+            "    return sorted(n for n, m in list(sys.modules.items())\n"
+            "                  if m is not None and (not is_loaded(m) or isinstance(m, importlib.util._LazyModule)))\n"
             "before = lazy()\n"
             "create_app(Studio(designs_dir=sys.argv[1]), host='127.0.0.1', port=8765)\n"
             "print(json.dumps({'before': before, 'after': lazy()}))\n")

@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextvars
 import errno
 import functools
-import importlib.util
 import inspect
 import math
 import os
@@ -17,7 +16,7 @@ from typing import Callable
 import click
 
 from pcprint.errors import EXIT_FAILED, EXIT_INTERNAL, PcprintError, SpecError, internal_error_line
-from pcprint.lazy import lazy_module
+from pcprint.lazy import is_loaded, lazy_module
 
 api = lazy_module("pcprint.api")
 
@@ -63,7 +62,7 @@ def _loaded(name: str) -> ModuleType | None:
     (:mod:`pcprint.lazy`) and not used yet (touching it would load it; nothing was written
     through it)."""
     module = sys.modules.get(name)
-    return None if module is None or isinstance(module, importlib.util._LazyModule) else module
+    return module if module is not None and is_loaded(module) else None
 
 
 def guard(fn: Callable) -> Callable:

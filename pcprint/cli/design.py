@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
+import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, FiniteFloat, guard, info, preset_dir_option, preset_dirs_from,
                                 say, summary_options)
 from pcprint.errors import SpecError

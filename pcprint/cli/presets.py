@@ -10,8 +10,8 @@ from pathlib import Path
 
 import click
 
-import pcprint.checks  # noqa: F401  (first: lazy_module below then finds the modules it loads)
-import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
+import pcprint.checks  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
+import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.cli.common import OutputPath, PRESET_PATH_ENV, guard, info, preset_dir_option, preset_dirs_from, say, summary_options
 from pcprint.errors import EXIT_INPUT, SpecError
 from pcprint.lazy import lazy_module

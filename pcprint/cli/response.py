@@ -7,7 +7,7 @@ from typing import Callable
 
 import click
 
-import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
+import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, format_g, guard, info, load_design, say, spec_options, summary_options,
                                 uncertainty_losses, uncertainty_options, uncertainty_spreads)
 from pcprint.errors import SpecError

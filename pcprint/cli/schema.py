@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
+import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.cli.common import OutputPath, guard, info, summary_options
 from pcprint.lazy import lazy_module
 

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import importlib.util
 import io
 import ipaddress
 import json
@@ -48,9 +47,9 @@ from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
+import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.errors import DataError, DataErrors, EXIT_INPUT, EXIT_INTERNAL, PcprintError, SpecError, internal_error_line
-from pcprint.lazy import lazy_module, load_now
+from pcprint.lazy import is_loaded, lazy_module, load_now
 
 api = lazy_module("pcprint.api")
 atomic = lazy_module("pcprint.io.atomic")
@@ -706,10 +705,14 @@ def create_app(studio: Studio, *, host: str, port: int, initial_state: dict | No
 
 def finish_loading() -> None:
     """Load now what this module imports lazily, and in turn what those modules import
-    lazily, until no module is left half-imported: the request handlers run in a thread
-    pool, and Python 3.11's LazyLoader is not safe when two threads use a module for the
-    first time at once (:mod:`pcprint.lazy`)."""
-    load_now(api, atomic, calibrated, checks, cli_compare, cli_response, drc_formats, jsonio, library, loader,
-             measurements, pcprint_spec, physics_trust, plots, spec_presets, studio_spec_text, uncertainty)
-    while pending := [m for m in list(sys.modules.values()) if isinstance(m, importlib.util._LazyModule)]:
-        load_now(*pending)
+    lazily, until no module is left to load on first use: the request handlers run in a
+    thread pool, where a first use would make a request wait for the load (and with
+    Python 3.11's own ``LazyLoader`` two threads could see a half-loaded module). Packages
+    before their modules, in the order plain imports load them."""
+    modules = [api, atomic, calibrated, checks, cli_compare, cli_response, drc_formats, jsonio, library, loader,
+               measurements, pcprint_spec, physics_trust, plots, spec_presets, studio_spec_text, uncertainty]
+    while modules:
+        names = {m.__name__ for m in modules}  # (__name__ does not load a module)
+        names |= {n.rsplit(".", k)[0] for n in names for k in range(1, n.count(".") + 1)}
+        load_now(*(sys.modules[n] for n in sorted(names, key=lambda n: n.count(".")) if n in sys.modules))
+        modules = [m for m in list(sys.modules.values()) if m is not None and not is_loaded(m)]

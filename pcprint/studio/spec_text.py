@@ -6,9 +6,9 @@ from __future__ import annotations
 import io
 from typing import Sequence
 
-import ruamel.yaml  # noqa: F401  (first: lazy_module below then finds the modules it loads)
+import ruamel.yaml  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 
-import pcprint.spec  # noqa: F401  (first: lazy_module below then finds the modules it loads)
+import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.lazy import lazy_module
 
 calibrated = lazy_module("pcprint.io.calibrated")
