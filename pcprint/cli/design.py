@@ -18,6 +18,7 @@ api = lazy_module("pcprint.api")
 atomic = lazy_module("pcprint.io.atomic")
 cli_response = lazy_module("pcprint.cli.response")
 design_plots = lazy_module("pcprint.io.design_plots")
+inverse = lazy_module("pcprint.inverse")
 jsonio = lazy_module("pcprint.io.jsonio")
 physics_trust = lazy_module("pcprint.physics.trust")
 plausibility = lazy_module("pcprint.spec.plausibility")
@@ -126,8 +127,6 @@ def command(corner_hz, tolerance_pct, match, band, printer, from_spec, free, ove
     clear of -3.01 dB. A target no printable design in the ranges reaches is exit 1,
     naming the reachable range found by optimisation (its least and greatest corner under
     the same rules and constraints), each end with its design and what bounds it."""
-    from pcprint.inverse import TargetError
-
     if Path(output).exists() and not force:
         raise SpecError("file exists", file=output, expected="pass --force to overwrite it")
     cmd = "pcprint " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["design"] else None
@@ -138,7 +137,7 @@ def command(corner_hz, tolerance_pct, match, band, printer, from_spec, free, ove
                          preset_dirs=preset_dirs_from(preset_dirs), command=cmd, stopband=stopband,
                          max_peak_db=max_peak_db, margin_pct=margin_pct, trust=trust,
                          max_spread_pct=max_spread_pct, robust=robust, as_printed_check=as_printed)
-    except TargetError as exc:
+    except inverse.TargetError as exc:
         if json_out and getattr(exc, "reach", None):  # out of reach: the ends for a script, too
             click.echo(jsonio.dumps({"error": exc.one_line(), "reach": exc.reach}), nl=False)
         raise

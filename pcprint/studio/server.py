@@ -58,6 +58,7 @@ checks = lazy_module("pcprint.checks")
 cli_compare = lazy_module("pcprint.cli.compare")
 cli_response = lazy_module("pcprint.cli.response")
 drc_formats = lazy_module("pcprint.io.drc_formats")
+inverse = lazy_module("pcprint.inverse")
 jsonio = lazy_module("pcprint.io.jsonio")
 library = lazy_module("pcprint.library")
 loader = lazy_module("pcprint.spec.loader")
@@ -521,12 +522,10 @@ def _stopbands(value) -> list[str]:
 def _design_lines(out: dict, max_peak_db: float | None) -> list[str]:
     """The summary's curve line of ``pcprint design`` (its stop bands, peak and static level
     against the constraints) from the result's JSON, worded as the CLI words it."""
-    from pcprint.inverse import DEFAULT_MAX_PEAK_DB
-
     cv = out.get("curve") or {}
     if not cv:
         return []
-    peak_max = DEFAULT_MAX_PEAK_DB if max_peak_db is None else max_peak_db
+    peak_max = inverse.DEFAULT_MAX_PEAK_DB if max_peak_db is None else max_peak_db
     stops = ", ".join(f"{sb['attenuation_db']:.1f} dB at {sb['freq_hz']:.4g} Hz (>= {sb['min_attenuation_db']:g})"
                       for sb in cv["stopbands"] if sb["attenuation_db"] is not None) or "no stop band"
     return [f"curve: {stops}; peak {cv['peak_db']:+.2f} dB (<= {peak_max:+g}); static {cv['static_db']:+.2f} dB",
@@ -709,8 +708,8 @@ def finish_loading() -> None:
     thread pool, where a first use would make a request wait for the load (and with
     Python 3.11's own ``LazyLoader`` two threads could see a half-loaded module). Packages
     before their modules, in the order plain imports load them."""
-    modules = [api, atomic, calibrated, checks, cli_compare, cli_response, drc_formats, jsonio, library, loader,
-               measurements, pcprint_spec, physics_trust, plots, spec_presets, studio_spec_text, uncertainty]
+    modules = [api, atomic, calibrated, checks, cli_compare, cli_response, drc_formats, inverse, jsonio, library,
+               loader, measurements, pcprint_spec, physics_trust, plots, spec_presets, studio_spec_text, uncertainty]
     while modules:
         names = {m.__name__ for m in modules}  # (__name__ does not load a module)
         names |= {n.rsplit(".", k)[0] for n in names for k in range(1, n.count(".") + 1)}
