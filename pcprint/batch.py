@@ -13,10 +13,11 @@ from typing import Sequence
 
 from pcprint.checks.records import SpecCheck, display_path, error_fields, worst_exit_code  # noqa: F401  (re-exported)
 from pcprint.errors import EXIT_INTERNAL, PcprintError, internal_error_line
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-checks = lazy_module("pcprint.checks")
+with lazy_imports():
+    from pcprint import api
+    from pcprint import checks
 
 
 def check_one(

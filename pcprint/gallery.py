@@ -19,14 +19,15 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from pcprint.io.atomic import atomic_write
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-atomic = lazy_module("pcprint.io.atomic")
-figure = lazy_module("matplotlib.figure")
-io_section = lazy_module("pcprint.io.section")
-library = lazy_module("pcprint.library")
-plots = lazy_module("pcprint.io.plots")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import atomic
+    from matplotlib import figure
+    from pcprint.io import section as io_section
+    from pcprint import library
+    from pcprint.io import plots
 
 REGENERATE = "pcprint presets list --gallery docs/gallery.md"
 

@@ -18,11 +18,12 @@ from typing import Any, Sequence
 import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.design import Design
 from pcprint.errors import PcprintError, SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-analytic = lazy_module("pcprint.geometry.analytic")
-api = lazy_module("pcprint.api")
-presets = lazy_module("pcprint.spec.presets")
+with lazy_imports():
+    from pcprint.geometry import analytic
+    from pcprint import api
+    from pcprint.spec import presets
 
 #: Keys of every summary row (``presets list --json``), in display order.
 SUMMARY_KEYS = (

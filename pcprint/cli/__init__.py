@@ -27,10 +27,11 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import click  # noqa: E402
 
 from pcprint.errors import EXIT_FAILED, EXIT_INPUT  # noqa: E402
-from pcprint.lazy import lazy_module  # noqa: E402
+from pcprint.lazy import lazy_imports  # noqa: E402
 
-common = lazy_module("pcprint.cli.common")
-versions = lazy_module("pcprint.versions")
+with lazy_imports():
+    from pcprint.cli import common
+    from pcprint import versions
 
 
 def _sigterm_as_interrupt():

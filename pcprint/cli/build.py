@@ -13,13 +13,14 @@ import click
 from pcprint.cli.common import (EXIT_CODES_HELP, Stages, format_g, guard, info, load_design, say, quiet_verbose_options,
                                 spec_options, uncertainty_losses, uncertainty_options, uncertainty_spreads)
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-atomic = lazy_module("pcprint.io.atomic")
-drc_formats = lazy_module("pcprint.io.drc_formats")
-geometry_build = lazy_module("pcprint.geometry.build")
-jsonio = lazy_module("pcprint.io.jsonio")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import atomic
+    from pcprint.io import drc_formats
+    from pcprint.geometry import build as geometry_build
+    from pcprint.io import jsonio
 
 
 #: a build estimated above this many triangles is announced before it starts

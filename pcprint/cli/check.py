@@ -9,13 +9,14 @@ import click
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, exit_code_on_closed_pipe, guard, info, preset_dirs_from, say,
                                 spec_options, summary_options)
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-atomic = lazy_module("pcprint.io.atomic")
-batch = lazy_module("pcprint.batch")
-drc_formats = lazy_module("pcprint.io.drc_formats")
-jsonio = lazy_module("pcprint.io.jsonio")
-printers = lazy_module("pcprint.printers")
+with lazy_imports():
+    from pcprint.io import atomic
+    from pcprint import batch
+    from pcprint.io import drc_formats
+    from pcprint.io import jsonio
+    from pcprint import printers
 
 
 @click.command("check", epilog=EXIT_CODES_HELP)

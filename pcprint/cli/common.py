@@ -16,9 +16,10 @@ from typing import Callable
 import click
 
 from pcprint.errors import EXIT_FAILED, EXIT_INTERNAL, PcprintError, SpecError, internal_error_line
-from pcprint.lazy import is_loaded, lazy_module
+from pcprint.lazy import is_loaded, lazy_imports
 
-api = lazy_module("pcprint.api")
+with lazy_imports():
+    from pcprint import api
 
 EXIT_CODES_HELP = (
     "Exit codes: 0 ok; 1 design-rule errors; 2 bad input (spec, options, impossible "

@@ -7,15 +7,16 @@ import click
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, FiniteFloat, exit_code_on_closed_pipe, guard, info, load_design, say,
                                 spec_options, summary_options)
 from pcprint.errors import EXIT_OK, EXIT_RULES, DataError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-atomic = lazy_module("pcprint.io.atomic")
-calibrate_compare = lazy_module("pcprint.calibrate.compare")
-jsonio = lazy_module("pcprint.io.jsonio")
-measured_plots = lazy_module("pcprint.io.measured_plots")
-measurements = lazy_module("pcprint.io.measurements")
-plots = lazy_module("pcprint.io.plots")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import atomic
+    from pcprint.calibrate import compare as calibrate_compare
+    from pcprint.io import jsonio
+    from pcprint.io import measured_plots
+    from pcprint.io import measurements
+    from pcprint.io import plots
 
 
 def _fmt(x, spec: str = ".4g") -> str:

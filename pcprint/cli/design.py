@@ -12,17 +12,18 @@ import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, FiniteFloat, guard, info, preset_dir_option, preset_dirs_from,
                                 say, summary_options)
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-atomic = lazy_module("pcprint.io.atomic")
-cli_response = lazy_module("pcprint.cli.response")
-design_plots = lazy_module("pcprint.io.design_plots")
-inverse = lazy_module("pcprint.inverse")
-jsonio = lazy_module("pcprint.io.jsonio")
-physics_trust = lazy_module("pcprint.physics.trust")
-plausibility = lazy_module("pcprint.spec.plausibility")
-plots = lazy_module("pcprint.io.plots")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import atomic
+    from pcprint.cli import response as cli_response
+    from pcprint.io import design_plots
+    from pcprint import inverse
+    from pcprint.io import jsonio
+    from pcprint.physics import trust as physics_trust
+    from pcprint.spec import plausibility
+    from pcprint.io import plots
 
 #: design's exit 1 is also a target out of reach (the generic footer says only rule errors)
 DESIGN_EXIT_HELP = EXIT_CODES_HELP.replace(

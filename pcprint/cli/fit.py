@@ -10,17 +10,18 @@ import click
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, FiniteFloat, exit_code_on_closed_pipe, format_g, format_pm, guard,
                                 info, load_design, say, spec_options, summary_options)
 from pcprint.errors import EXIT_RULES
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-atomic = lazy_module("pcprint.io.atomic")
-calibrate_compare = lazy_module("pcprint.calibrate.compare")
-calibrate_fit = lazy_module("pcprint.calibrate.fit")
-jsonio = lazy_module("pcprint.io.jsonio")
-measured_plots = lazy_module("pcprint.io.measured_plots")
-pcprint_versions = lazy_module("pcprint.versions")
-plots = lazy_module("pcprint.io.plots")
-spec = lazy_module("pcprint.spec")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import atomic
+    from pcprint.calibrate import compare as calibrate_compare
+    from pcprint.calibrate import fit as calibrate_fit
+    from pcprint.io import jsonio
+    from pcprint.io import measured_plots
+    from pcprint import versions as pcprint_versions
+    from pcprint.io import plots
+    from pcprint import spec
 
 FIT_EXIT_HELP = (EXIT_CODES_HELP + " For fit: 1 = the data do not fix the free values (fit.identifiable false; "
                  "nothing written).")

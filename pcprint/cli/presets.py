@@ -14,16 +14,17 @@ import pcprint.checks  # noqa: F401  (the package runs first, as a plain import 
 import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.cli.common import OutputPath, PRESET_PATH_ENV, guard, info, preset_dir_option, preset_dirs_from, say, summary_options
 from pcprint.errors import EXIT_INPUT, SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-atomic = lazy_module("pcprint.io.atomic")
-jsonio = lazy_module("pcprint.io.jsonio")
-library = lazy_module("pcprint.library")
-loader = lazy_module("pcprint.spec.loader")
-pcprint_gallery = lazy_module("pcprint.gallery")
-pcprint_versions = lazy_module("pcprint.versions")
-records = lazy_module("pcprint.checks.records")
-yamltree = lazy_module("pcprint.spec.yamltree")
+with lazy_imports():
+    from pcprint.io import atomic
+    from pcprint.io import jsonio
+    from pcprint import library
+    from pcprint.spec import loader
+    from pcprint import gallery as pcprint_gallery
+    from pcprint import versions as pcprint_versions
+    from pcprint.checks import records
+    from pcprint.spec import yamltree
 
 # the shared --preset-dir; here its help also says the folders come before the built-ins
 _PRESET_DIR_HELP = (

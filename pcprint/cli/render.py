@@ -8,10 +8,11 @@ import click
 
 from pcprint.cli.common import OutputPath, FiniteFloat, guard, info, load_design, spec_options, summary_options
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-io_section = lazy_module("pcprint.io.section")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import section as io_section
 
 IMAGE_TYPES = (".png", ".svg", ".pdf")  # as the plots (pcprint.io.plots.figure_bytes)
 

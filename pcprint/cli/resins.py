@@ -6,13 +6,14 @@ import click
 
 from pcprint.cli.common import guard
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-jsonio = lazy_module("pcprint.io.jsonio")
-pcprint_versions = lazy_module("pcprint.versions")
-printers = lazy_module("pcprint.printers")
-resins = lazy_module("pcprint.resins")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import jsonio
+    from pcprint import versions as pcprint_versions
+    from pcprint import printers
+    from pcprint import resins
 
 RESINS_EXIT_HELP = ("Exit codes: 0 ok; 2 bad input (an unknown resin or printer, options); 4 internal error "
                     "(a bug: PCPRINT_DEBUG=1 shows the traceback).")

@@ -11,18 +11,19 @@ import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of
 from pcprint.cli.common import (OutputPath, EXIT_CODES_HELP, format_g, guard, info, load_design, say, spec_options, summary_options,
                                 uncertainty_losses, uncertainty_options, uncertainty_spreads)
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-atomic = lazy_module("pcprint.io.atomic")
-calibrate_uncertainty = lazy_module("pcprint.calibrate.uncertainty")
-jsonio = lazy_module("pcprint.io.jsonio")
-physics = lazy_module("pcprint.physics")
-physics_response = lazy_module("pcprint.physics.response")
-plausibility = lazy_module("pcprint.spec.plausibility")
-plots = lazy_module("pcprint.io.plots")
-tables = lazy_module("pcprint.io.tables")
-trust = lazy_module("pcprint.physics.trust")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import atomic
+    from pcprint.calibrate import uncertainty as calibrate_uncertainty
+    from pcprint.io import jsonio
+    from pcprint import physics
+    from pcprint.physics import response as physics_response
+    from pcprint.spec import plausibility
+    from pcprint.io import plots
+    from pcprint.io import tables
+    from pcprint.physics import trust
 
 
 def grid_options(fn: Callable) -> Callable:

@@ -6,11 +6,12 @@ import click
 
 from pcprint.cli.common import EXIT_CODES_HELP, guard
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-checks = lazy_module("pcprint.checks")
-jsonio = lazy_module("pcprint.io.jsonio")
-printers = lazy_module("pcprint.printers")
+with lazy_imports():
+    from pcprint import checks
+    from pcprint.io import jsonio
+    from pcprint import printers
 
 # what the [P]/[S]/[I]/[U] tags mean (the profiles' `confidence` of each limit)
 CONFIDENCE_LEGEND = {

@@ -6,12 +6,13 @@ import click
 
 import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.cli.common import OutputPath, guard, info, summary_options
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-atomic = lazy_module("pcprint.io.atomic")
-jsonio = lazy_module("pcprint.io.jsonio")
-schema = lazy_module("pcprint.spec.schema")
-spec = lazy_module("pcprint.spec")
+with lazy_imports():
+    from pcprint.io import atomic
+    from pcprint.io import jsonio
+    from pcprint.spec import schema
+    from pcprint import spec
 
 
 @click.command("schema")

@@ -6,11 +6,12 @@ import click
 
 from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, say, spec_options, summary_options
 from pcprint.errors import require
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-jsonio = lazy_module("pcprint.io.jsonio")
-pcprint_versions = lazy_module("pcprint.versions")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import jsonio
+    from pcprint import versions as pcprint_versions
 
 INSTALL_HINT = 'pip install "pcprint[sensitivity]" (SALib)'
 

@@ -10,14 +10,15 @@ import click
 from pcprint.cli.common import (EXIT_CODES_HELP, FiniteFloat, Stages, guard, info, load_design, quiet_verbose_options,
                                 spec_options)
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-atomic = lazy_module("pcprint.io.atomic")
-drc_formats = lazy_module("pcprint.io.drc_formats")
-jsonio = lazy_module("pcprint.io.jsonio")
-printers = lazy_module("pcprint.printers")
-resins = lazy_module("pcprint.resins")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import atomic
+    from pcprint.io import drc_formats
+    from pcprint.io import jsonio
+    from pcprint import printers
+    from pcprint import resins
 
 
 @click.command("slice", epilog=EXIT_CODES_HELP)

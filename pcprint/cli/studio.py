@@ -9,11 +9,12 @@ import click
 
 from pcprint.cli.common import guard, info, preset_dir_option, preset_dirs_from
 from pcprint.errors import EXIT_INPUT
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-api = lazy_module("pcprint.api")
-studio = lazy_module("pcprint.studio")
-studio_run = lazy_module("pcprint.studio.run")
+with lazy_imports():
+    from pcprint import api
+    from pcprint import studio
+    from pcprint.studio import run as studio_run
 
 
 @click.command("studio")

@@ -6,13 +6,14 @@ import click
 
 from pcprint.cli.common import OutputPath, EXIT_CODES_HELP, guard, info, preset_dirs_from, spec_options, summary_options
 from pcprint.cli.response import _fmt, _write, grid_options, make_grid
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-jsonio = lazy_module("pcprint.io.jsonio")
-pcprint_versions = lazy_module("pcprint.versions")
-physics_sweep = lazy_module("pcprint.physics.sweep")
-plots = lazy_module("pcprint.io.plots")
-tables = lazy_module("pcprint.io.tables")
+with lazy_imports():
+    from pcprint.io import jsonio
+    from pcprint import versions as pcprint_versions
+    from pcprint.physics import sweep as physics_sweep
+    from pcprint.io import plots
+    from pcprint.io import tables
 
 
 @click.command("sweep", epilog=EXIT_CODES_HELP)

@@ -5,10 +5,11 @@ from __future__ import annotations
 import click
 
 from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, spec_options, summary_options
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-continuum = lazy_module("pcprint.continuum")
-jsonio = lazy_module("pcprint.io.jsonio")
+with lazy_imports():
+    from pcprint import continuum
+    from pcprint.io import jsonio
 
 
 def _lines(rep: dict) -> list[str]:

@@ -7,9 +7,10 @@ import webbrowser
 from typing import Callable, Sequence
 
 from pcprint.errors import SpecError, require
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-studio_server = lazy_module("pcprint.studio.server")
+with lazy_imports():
+    from pcprint.studio import server as studio_server
 
 
 def bind(host: str, port: int) -> socket.socket:

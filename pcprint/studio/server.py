@@ -49,26 +49,27 @@ from starlette.staticfiles import StaticFiles
 
 import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.errors import DataError, DataErrors, EXIT_INPUT, EXIT_INTERNAL, PcprintError, SpecError, internal_error_line
-from pcprint.lazy import is_loaded, lazy_module, load_now
+from pcprint.lazy import is_loaded, lazy_imports, load_now
 
-api = lazy_module("pcprint.api")
-atomic = lazy_module("pcprint.io.atomic")
-calibrated = lazy_module("pcprint.io.calibrated")
-checks = lazy_module("pcprint.checks")
-cli_compare = lazy_module("pcprint.cli.compare")
-cli_response = lazy_module("pcprint.cli.response")
-drc_formats = lazy_module("pcprint.io.drc_formats")
-inverse = lazy_module("pcprint.inverse")
-jsonio = lazy_module("pcprint.io.jsonio")
-library = lazy_module("pcprint.library")
-loader = lazy_module("pcprint.spec.loader")
-measurements = lazy_module("pcprint.io.measurements")
-pcprint_spec = lazy_module("pcprint.spec")
-physics_trust = lazy_module("pcprint.physics.trust")
-plots = lazy_module("pcprint.io.plots")
-spec_presets = lazy_module("pcprint.spec.presets")
-studio_spec_text = lazy_module("pcprint.studio.spec_text")
-uncertainty = lazy_module("pcprint.calibrate.uncertainty")
+with lazy_imports():
+    from pcprint import api
+    from pcprint.io import atomic
+    from pcprint.io import calibrated
+    from pcprint import checks
+    from pcprint.cli import compare as cli_compare
+    from pcprint.cli import response as cli_response
+    from pcprint.io import drc_formats
+    from pcprint import inverse
+    from pcprint.io import jsonio
+    from pcprint import library
+    from pcprint.spec import loader
+    from pcprint.io import measurements
+    from pcprint import spec as pcprint_spec
+    from pcprint.physics import trust as physics_trust
+    from pcprint.io import plots
+    from pcprint.spec import presets as spec_presets
+    from pcprint.studio import spec_text as studio_spec_text
+    from pcprint.calibrate import uncertainty
 
 #: the largest request body accepted (a spec is a few kB; the page never sends more than
 #: a spec and its changes): 1 MiB

@@ -9,12 +9,13 @@ from typing import Sequence
 import ruamel.yaml  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 
 import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-calibrated = lazy_module("pcprint.io.calibrated")
-comments = lazy_module("ruamel.yaml.comments")
-spec = lazy_module("pcprint.spec")
-spec_overrides = lazy_module("pcprint.spec.overrides")
+with lazy_imports():
+    from pcprint.io import calibrated
+    from ruamel.yaml import comments
+    from pcprint import spec
+    from pcprint.spec import overrides as spec_overrides
 
 
 def spec_with_overrides(source_text: str, source_name: str, overrides: Sequence[str], *,
