@@ -99,10 +99,41 @@ class _Loader:  # a loader by its methods (importlib.abc costs 35 ms of imports)
         module.__class__ = _LazyModule
 
 
+class _Existing:
+    """The loader of a module that a package's body imported while a finder looked for it.
+
+    The import system, seeing the module in ``sys.modules`` after the finder ran, takes the
+    module's ``__spec__`` and loads it again (Python 3.11, ``importlib._bootstrap._find_spec``):
+    the finder puts this stand-in there, which hands back the module as it is and restores
+    its real spec."""
+
+    def __init__(self, module: ModuleType):
+        self.module = module
+        self.spec = ModuleType.__getattribute__(module, "__spec__")
+
+    def create_module(self, spec):
+        return self.module
+
+    def exec_module(self, module):
+        module.__spec__ = self.spec
+        module.__loader__ = self.spec.loader
+
+
 class _Finder:  # a meta path finder by its method
-    """Inside a :func:`lazy_imports` block, the spec any other finder gives, with a lazy loader."""
+    """Keeps a plain import's order (a package's body before its modules') when the package
+    was imported lazily and not used yet; inside a :func:`lazy_imports` block, gives the spec
+    any other finder gives, with a lazy loader."""
 
     def find_spec(self, name, path, target=None):
+        parent = name.rpartition(".")[0]
+        package = sys.modules.get(parent) if parent else None
+        if package is not None and type(package) is _LazyModule and not _depth():
+            _load(package)  # (returns at once if the package's body is what imports this module)
+            if name in sys.modules:  # the package's body imported it
+                module = sys.modules[name]
+                stand_in = importlib.machinery.ModuleSpec(name, _Existing(module))
+                module.__spec__ = stand_in
+                return stand_in
         if not _depth():
             return None
         for finder in sys.meta_path:
@@ -122,11 +153,15 @@ class _Finder:  # a meta path finder by its method
 _FINDER = _Finder()
 
 
+def _install() -> None:
+    if _FINDER not in sys.meta_path:
+        sys.meta_path.insert(0, _FINDER)
+
+
 @contextmanager
 def lazy_imports():
     """Within the block, each module imported for the first time loads on first use."""
-    if _FINDER not in sys.meta_path:
-        sys.meta_path.insert(0, _FINDER)
+    _install()
     _state.depth = _depth() + 1
     try:
         yield

@@ -110,3 +110,21 @@ def test_a_package_runs_before_its_module_even_when_the_module_is_used_first(pkg
     assert leaf.NAME == "leaf"
     assert sys.modules[pkg].RUNS == ["sub", "leaf"]
     assert sys.modules[f"{pkg}.sub"].NAME == "leaf"
+
+
+def test_a_plain_import_of_a_module_of_an_unused_lazy_package_runs_the_package_first(pkg, tmp_path):
+    """A registry filled by its package's body (as pcprint.checks registers its rules) is full
+    when a plain import reaches the module through a package imported lazily and not used
+    yet, and no module runs twice."""
+    reg = tmp_path / pkg / "reg"
+    reg.mkdir()
+    (reg / "__init__.py").write_text(f"import {pkg}\n{pkg}.RUNS.append('reg')\nfrom {pkg}.reg import table, rules\n")
+    (reg / "table.py").write_text(f"import {pkg}\n{pkg}.RUNS.append('table')\nRULES = []\n")
+    (reg / "rules.py").write_text(f"import {pkg}\n{pkg}.RUNS.append('rules')\nfrom {pkg}.reg.table import RULES\n"
+                                  "RULES.append('a rule')\n")
+    package = lazy_module(f"{pkg}.reg")
+    assert not is_loaded(package)
+    table = __import__(f"{pkg}.reg.table", fromlist=["RULES"])
+    assert table.RULES == ["a rule"]
+    assert sys.modules[pkg].RUNS == ["reg", "table", "rules"]
+    assert sys.modules[f"{pkg}.reg.table"] is table and table.__spec__.origin.endswith("table.py")
