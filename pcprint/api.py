@@ -4,16 +4,49 @@ Data flows one way::
 
     spec (YAML) -> Design -> geometry (Part) -> checks (findings) -> physics (response) -> outputs
 
-Heavy modules are imported inside the functions that use them, so that a command
-pays only for what it runs (``import trimesh`` alone costs more than a build).
+Heavy modules are imported lazily (:mod:`pcprint.lazy`: bound here, loaded on first use),
+so that a command pays only for what it runs (``import trimesh`` alone costs more than a build).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import math
+import os
+import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from pcprint import checks, spec
 from pcprint.design import Design
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module, load_now
+from pcprint.spec import loader
+from pcprint.spec.yamltree import read_text
+
+calibrate_compare = lazy_module("pcprint.calibrate.compare")
+calibrate_fit = lazy_module("pcprint.calibrate.fit")
+calibrate_sensitivity = lazy_module("pcprint.calibrate.sensitivity")
+calibrate_uncertainty = lazy_module("pcprint.calibrate.uncertainty")
+continuum = lazy_module("pcprint.continuum")
+geometry = lazy_module("pcprint.geometry")  # its build and verify modules with it (pcprint.geometry binds them)
+calibrated = lazy_module("pcprint.io.calibrated")
+jsonio = lazy_module("pcprint.io.jsonio")
+layers = lazy_module("pcprint.io.layers")
+io_measurements = lazy_module("pcprint.io.measurements")
+io_report = lazy_module("pcprint.io.report")
+stl = lazy_module("pcprint.io.stl")
+target_csv = lazy_module("pcprint.io.target_csv")
+threemf = lazy_module("pcprint.io.threemf")
+physics = lazy_module("pcprint.physics")
+physics_trust = lazy_module("pcprint.physics.trust")
+printers = lazy_module("pcprint.printers")
+pcprint_resins = lazy_module("pcprint.resins")
+slicing = lazy_module("pcprint.slicing")  # its as_printed module with it (pcprint.slicing binds it)
+plausibility = lazy_module("pcprint.spec.plausibility")
+versions = lazy_module("pcprint.versions")
 
 
 def load(spec_ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[str] = (), *,
@@ -23,8 +56,6 @@ def load(spec_ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[str
     ``mesh=False`` for work that builds no mesh (the frequency model): the tessellation
     feasibility rules are skipped, so a physics-only design (0.1 um walls) loads.
     Raises :class:`pcprint.errors.SpecError` (exit 2) on bad input."""
-    from pcprint import spec
-
     return _with_fe_solver(spec.load_design(spec_ref, overrides=overrides, preset_dirs=preset_dirs, mesh=mesh))
 
 
@@ -33,10 +64,10 @@ def _with_fe_solver(design: Design, *, wanted: bool = False) -> Design:
     when imported) for a design with ``model.elasticity: fe``, or when ``wanted`` (the trust
     region's finite-element check) and the optional extra is installed."""
     if design.model.elasticity == "fe":
-        import pcprint.continuum  # noqa: F401  (without the extra: the one-line install hint)
+        load_now(continuum)  # (without the extra: the one-line install hint)
     elif wanted:
         try:
-            import pcprint.continuum  # noqa: F401
+            load_now(continuum)
         except ImportError:  # the extra is optional: the trust check then says it was not run
             pass
     return design
@@ -45,8 +76,6 @@ def _with_fe_solver(design: Design, *, wanted: bool = False) -> Design:
 def parse(text: str, filename: str, overrides: Sequence[str] = (), *, mesh: bool = True) -> Design:
     """An in-memory spec (``filename`` names it in messages and gives the default name), with
     exactly :func:`load`'s validation (the studio page sends specs this way)."""
-    from pcprint import spec
-
     return _with_fe_solver(spec.parse_design(text, filename, overrides, mesh=mesh))
 
 
@@ -58,8 +87,6 @@ def build(design: Design, *, verify: bool = True):
     ``verify=False`` the part is returned unverified: the design-rule check measures it
     itself and reports each defect as a finding (``pcprint check``), rather than stopping
     at the first one."""
-    from pcprint import geometry
-
     part = geometry.build_part(design)
     if verify:
         geometry.verify_part(design, part)
@@ -69,15 +96,11 @@ def build(design: Design, *, verify: bool = True):
 def check(design: Design, part=None, *, printer: str | None = None):
     """Design-rule check on the spec and, when ``part`` is given, on its mesh (against the
     design's printer, or ``printer``)."""
-    from pcprint import checks
-
     return checks.run_checks(design, part=part, printer=printer)
 
 
 def respond(design: Design, freq_hz=None):
     """Frequency response of the design's lumped network (docs/model.md)."""
-    from pcprint import physics
-
     return physics.respond(design, freq_hz=freq_hz)
 
 
@@ -94,33 +117,25 @@ def mesh_file(part, ext: str, *, fluid: bool = False) -> bytes:
     degenerate facets or coincident vertices, one body (none for the fluid) and one sealed
     cavity per layer, genus and volumes within the bound. Raises GeometryError (exit 3)
     when they fail: such bytes must never reach a file."""
-    from pcprint.geometry.verify import verify_written
-
     design = part.design
     vertices, faces = part.fluid_arrays() if fluid else part.mesh_arrays()
     if ext == ".stl":
-        from pcprint.io.stl import read_stl, stl_bytes
-
-        data = stl_bytes(vertices, faces)
-        read_back = read_stl(data)
+        data = stl.stl_bytes(vertices, faces)
+        read_back = stl.read_stl(data)
     elif ext == ".3mf":
-        from pcprint.io.threemf import read_mesh, threemf_bytes
-
         name = f"{design.name}-fluid" if fluid else design.name
-        data = threemf_bytes(vertices, faces, name=name, description=design.description, spec=dict(design.spec))
-        read_back = read_mesh(data)
+        data = threemf.threemf_bytes(vertices, faces, name=name, description=design.description, spec=dict(design.spec))
+        read_back = threemf.read_mesh(data)
     else:
         raise ValueError(f"unsupported mesh format {ext!r} (expected one of {', '.join(MESH_FORMATS)})")
     what = f"the {'fluid ' if fluid else ''}{MESH_FORMATS[ext]} as read back from its bytes"
-    verify_written(design, *read_back, fluid=fluid, what=what)
+    geometry.verify.verify_written(design, *read_back, fluid=fluid, what=what)
     return data
 
 
 def report(design: Design, *, part=None, response=None, check_result=None) -> dict[str, Any]:
     """The JSON report (stable keys) for whatever stages were run."""
-    from pcprint.io.report import build_report
-
-    return build_report(design, part=part, response=response, check_result=check_result)
+    return io_report.build_report(design, part=part, response=response, check_result=check_result)
 
 
 # ---- the one pipeline ------------------------------------------------------------------------
@@ -173,27 +188,16 @@ def make(design: Design, *, outputs: Sequence[tuple[str, str]] = (), force: bool
     ``uncertainty`` (``PATH=20%`` texts): a Monte Carlo run of ``samples`` draws (``seed``)
     after the response; the report's ``response`` gets ``corner_hz_ci95`` and
     ``uncertainty`` (bad texts raise SpecError before anything is built)."""
-    from pathlib import Path
-
-    from pcprint.io.jsonio import dumps
-
     if uncertainty:
-        from pcprint.calibrate.uncertainty import (MAX_SAMPLES, check_size, monte_carlo, parse_uncertainty,
-                                                   sample_designs)
-        from pcprint.physics import DEFAULT_POINTS
-
-        spreads = [parse_uncertainty(text, design) for text in uncertainty]
+        spreads = [calibrate_uncertainty.parse_uncertainty(text, design) for text in uncertainty]
         # refuse a repeated path or a bad sample count now, before anything is built
-        sample_designs(design, spreads, samples if not 1 <= samples <= MAX_SAMPLES else 1, seed)
-        check_size(samples, DEFAULT_POINTS)
+        calibrate_uncertainty.sample_designs(
+            design, spreads, samples if not 1 <= samples <= calibrate_uncertainty.MAX_SAMPLES else 1, seed)
+        calibrate_uncertainty.check_size(samples, physics.DEFAULT_POINTS)
     if response:
-        from pcprint.physics import check_work
-
-        check_work([design], stages=True)  # the report's stage corners: refused before anything runs
+        physics.check_work([design], stages=True)  # the report's stage corners: refused before anything runs
     if mesh:
-        from pcprint.geometry.build import check_triangle_budget
-
-        check_triangle_budget(design)  # a mesh too large to hold: refused before building
+        geometry.build.check_triangle_budget(design)  # a mesh too large to hold: refused before building
     stage = on_stage or (lambda _name: None)
     stage("spec rules")
     result = MakeResult(design=design, spec_check=check(design, printer=printer))
@@ -216,7 +220,7 @@ def make(design: Design, *, outputs: Sequence[tuple[str, str]] = (), force: bool
     result.report = report(design, part=result.part if mesh and verify else None, response=result.response,
                            check_result=result.findings_check)
     if uncertainty:
-        result.uncertainty = monte_carlo(design, spreads, samples=samples, seed=seed,
+        result.uncertainty = calibrate_uncertainty.monte_carlo(design, spreads, samples=samples, seed=seed,
                                          nominal_corner_hz=result.response.corner_hz)
         add_uncertainty(result.report, result.uncertainty)
     if outputs:
@@ -229,15 +233,13 @@ def make(design: Design, *, outputs: Sequence[tuple[str, str]] = (), force: bool
         elif kind != "report":
             raise ValueError(f"unknown output kind {kind!r} (one of {', '.join(OUTPUT_KINDS)})")
     if rendered and any(kind == "report" for _, kind in outputs):
-        import hashlib
-
         # which bytes belong to this report: a set of files written together can be
         # checked for a mix of runs (README, "Checking a set of outputs")
         result.report["outputs"] = [{"kind": outputs[i][1], "path": outputs[i][0],
                                      "sha256": hashlib.sha256(raw).hexdigest(), "bytes": len(raw)}
                                     for i, raw in rendered.items()]
     for i, (path, kind) in enumerate(outputs):
-        result.files.append((path, rendered[i] if i in rendered else dumps(result.report).encode("utf-8")))
+        result.files.append((path, rendered[i] if i in rendered else jsonio.dumps(result.report).encode("utf-8")))
     return result
 
 
@@ -253,15 +255,12 @@ def load_measurements(path, design: Design | None = None, *, amp_gain_v_per_c: f
     ``design``. When None: ``default_normalise``, itself ``highest`` when None
     (``pcprint compare`` passes ``model``, docs/measurements.md section 3). Raises
     DataError (exit 2) on bad data."""
-    from pcprint.calibrate.compare import model_magnitude
-    from pcprint.io.measurements import DEFAULT_MAINS_WIDTH_HZ, DEFAULT_NORMALISE, read_measurements
-
-    model = None if design is None else model_magnitude(design)
-    return read_measurements(
+    model = None if design is None else calibrate_compare.model_magnitude(design)
+    return io_measurements.read_measurements(
         path, amp_gain_v_per_c=amp_gain_v_per_c, mains_hz=mains_hz,
-        mains_width_hz=DEFAULT_MAINS_WIDTH_HZ if mains_width_hz is None else mains_width_hz,
+        mains_width_hz=io_measurements.DEFAULT_MAINS_WIDTH_HZ if mains_width_hz is None else mains_width_hz,
         normalise=normalise, model=model,
-        default_normalise=DEFAULT_NORMALISE if default_normalise is None else default_normalise)
+        default_normalise=io_measurements.DEFAULT_NORMALISE if default_normalise is None else default_normalise)
 
 
 def compare(design: Design, measurements, *, max_rms_db: float | None = None, seed: int = 0,
@@ -271,9 +270,7 @@ def compare(design: Design, measurements, *, max_rms_db: float | None = None, se
     frequency, rms and maximum over the batch and per specimen, the measured -3 dB point with
     a 95 % bootstrap interval of ``resamples``, ``seed``, ``bootstrap_over``; with
     ``max_rms_db`` a gate). Returns its :class:`CompareResult`."""
-    from pcprint.calibrate.compare import compare_measured
-
-    return compare_measured(design, measurements, max_rms_db=max_rms_db, seed=seed, resamples=resamples,
+    return calibrate_compare.compare_measured(design, measurements, max_rms_db=max_rms_db, seed=seed, resamples=resamples,
                             bootstrap_over=bootstrap_over)
 
 
@@ -281,9 +278,7 @@ def __getattr__(name: str):
     """The comparison's result type and constants, computed in :mod:`pcprint.calibrate.compare`,
     are still importable from here (``from pcprint.api import CompareResult``)."""
     if name in _FROM_COMPARE:
-        from pcprint.calibrate import compare as _compare
-
-        return getattr(_compare, name)
+        return getattr(calibrate_compare, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
@@ -302,17 +297,13 @@ def resins(printer: str | None = None, layer_height_mm: float | None = None) -> 
     ``confidence`` (value key -> P/S/I/U) and ``printers`` (profile -> layer heights, mm).
     With ``printer`` (a profile name; unknown -> SpecError at ``printer``), only the
     resins it runs, at ``layer_height_mm`` if given."""
-    from pcprint import resins as library
-
     if printer is not None:
-        from pcprint.printers import load_profile
-
-        load_profile(printer)  # an unknown printer is bad input, not an empty list
-        keep = set(library.accepted_by(printer, layer_height_mm))
+        printers.load_profile(printer)  # an unknown printer is bad input, not an empty list
+        keep = set(pcprint_resins.accepted_by(printer, layer_height_mm))
     else:
-        keep = set(library.names())
+        keep = set(pcprint_resins.names())
     rows = []
-    for r in library.all_resins():
+    for r in pcprint_resins.all_resins():
         if r.name not in keep:
             continue
         row: dict[str, Any] = {"name": r.name, "title": r.title, "code": r.code, "family": r.family}
@@ -327,9 +318,7 @@ def resins(printer: str | None = None, layer_height_mm: float | None = None) -> 
 def resin(name: str) -> dict[str, Any]:
     """One resin library entry with every value's unit, state, sources, confidence and
     note, its printers and its source list (unknown name -> SpecError at ``resin``)."""
-    from pcprint import resins as library
-
-    return library.get(name).to_dict()
+    return pcprint_resins.get(name).to_dict()
 
 
 # ---- calibration and uncertainty (docs/calibration.md) ---------------------------------------
@@ -341,10 +330,8 @@ def fit(design: Design, free: Sequence[str], freq_hz, measured_db, weights=None,
     specimen's dB level too (data of unknown absolute scale, raw channels); reported as
     ``offsets_db``. Returns :class:`pcprint.calibrate.fit.FitResult` (values, standard
     errors, correlation, ``identifiable``). Bad ``free`` texts raise SpecError (exit 2)."""
-    from pcprint.calibrate import fit as _fit
-
-    frees = [_fit.parse_free(text, design) for text in free]
-    return _fit.fit_design(design, frees, freq_hz, measured_db, weights, weights_label=weights_label,
+    frees = [calibrate_fit.parse_free(text, design) for text in free]
+    return calibrate_fit.fit_design(design, frees, freq_hz, measured_db, weights, weights_label=weights_label,
                            offsets_by=offsets_by)
 
 
@@ -354,10 +341,7 @@ def calibrated_spec(design: Design, result, *, data: str | None = None, output: 
     with its standard error, its ``expect:`` block dropped (computed for the uncalibrated
     design); with ``output`` (the file it goes to), named after that file's stem. It loads
     back (:func:`load`) to the fitted design (with that name)."""
-    from pcprint.io.calibrated import calibrated_spec_for
-    from pcprint.spec.yamltree import read_text
-
-    return calibrated_spec_for(read_text(design.source or "<spec>"), design, result, data=data, output=output)
+    return calibrated.calibrated_spec_for(read_text(design.source or "<spec>"), design, result, data=data, output=output)
 
 
 def sensitivity(design: Design, *, ranges: Sequence[str] = (), samples: int = 256, seed: int = 0):
@@ -365,12 +349,10 @@ def sensitivity(design: Design, *, ranges: Sequence[str] = (), samples: int = 25
     model reads, sorted by size (:class:`pcprint.calibrate.sensitivity.Sensitivity`). With
     ``ranges`` (``PATH=LO..HI``), also Sobol indices over them (needs SALib: the
     ``sensitivity`` extra; ImportError without it)."""
-    from pcprint.calibrate import sensitivity as _sens
-
-    parsed = [_sens.parse_range(text, design) for text in ranges]
-    result = _sens.elasticities(design)
+    parsed = [calibrate_sensitivity.parse_range(text, design) for text in ranges]
+    result = calibrate_sensitivity.elasticities(design)
     if parsed:
-        result.global_ = _sens.sobol(design, parsed, samples=samples, seed=seed)
+        result.global_ = calibrate_sensitivity.sobol(design, parsed, samples=samples, seed=seed)
     return result
 
 
@@ -379,10 +361,8 @@ def uncertainty(design: Design, spreads: Sequence[str], freq_hz=None, *, samples
     """Monte Carlo spread of the response for ``spreads`` (``PATH=20%``, ``PATH=±20%``):
     :class:`pcprint.calibrate.uncertainty.Uncertainty` (the corner's 95 % interval, the
     band of |T| in dB). Bad texts raise SpecError (exit 2)."""
-    from pcprint.calibrate import uncertainty as _unc
-
-    parsed = [_unc.parse_uncertainty(text, design) for text in spreads]
-    return _unc.monte_carlo(design, parsed, freq_hz, samples=samples, seed=seed,
+    parsed = [calibrate_uncertainty.parse_uncertainty(text, design) for text in spreads]
+    return calibrate_uncertainty.monte_carlo(design, parsed, freq_hz, samples=samples, seed=seed,
                             nominal_corner_hz=nominal_corner_hz)
 
 
@@ -448,7 +428,6 @@ class DesignResult:
         else:
             achieved["error_pct"] = 100.0 * (self.made.response.corner_hz / s.target.corner_hz - 1.0)
         from pcprint.search import OBJECTIVES
-        from pcprint.versions import versions
 
         return {
             "target": s.target.to_dict(),
@@ -475,7 +454,7 @@ class DesignResult:
             "corner_interval": self.corner_interval,
             "max_spread_pct": self.max_spread_pct,
             "robust": self.robust,
-            "tool": versions(),
+            "tool": versions.versions(),
             **({"as_printed": {k: self.as_printed[k] for k in ("cad_corner_hz", "corner_hz", "moved_pct", "fluid_ml")}}
                if self.as_printed is not None else {}),
         }
@@ -515,14 +494,7 @@ def design(*, output: str, corner_hz: float | None = None, tolerance_pct: float 
     candidates on target win; nothing is written to disk (``result.spec_text`` and
     ``result.made`` hold it). Raises SpecError (exit 2) for bad input and
     :class:`pcprint.search.TargetError` (exit 1) for a target out of reach."""
-    import dataclasses
-    import math
-    import time
-    from pathlib import Path
-
     from pcprint import search as srch
-    from pcprint.errors import SpecError
-    from pcprint.spec import loader
 
     t0 = time.perf_counter()
     stage = on_stage or (lambda _name: None)
@@ -555,11 +527,9 @@ def design(*, output: str, corner_hz: float | None = None, tolerance_pct: float 
         seen.add(f.path)
     if not frees:
         frees = srch.default_free(base, pinned)
-    from pcprint.spec.plausibility import implausible
-
     # a fixed material value far from every plausible one (a unit slip) fails material.plausible
     # for every candidate: said at its field, before a search that no range could help
-    slips = [x for x in implausible(base) if not x.intended and x.path not in {f.path for f in frees}]
+    slips = [x for x in plausibility.implausible(base) if not x.intended and x.path not in {f.path for f in frees}]
     if slips:
         raise base.spec_error(slips[0].path, slips[0].message.partition(": ")[2],
                               "a plausible value, or its path under intended: if it is meant; docs/resins.md section 5")
@@ -569,9 +539,7 @@ def design(*, output: str, corner_hz: float | None = None, tolerance_pct: float 
             raise SpecError("--match needs a band", file="--band", expected="LO..HI in Hz, e.g. --band 5..1000")
         lo_hi = srch.parse_band(band) if isinstance(band, str) else (float(band[0]), float(band[1]))
         if Path(match).suffix.lower() == ".csv":
-            from pcprint.io.target_csv import read_target_csv
-
-            f_hz, db = read_target_csv(match, lo_hi)
+            f_hz, db = target_csv.read_target_csv(match, lo_hi)
         else:
             import numpy as np
 
@@ -614,12 +582,9 @@ def design(*, output: str, corner_hz: float | None = None, tolerance_pct: float 
         made = make(written, outputs=(), on_stage=None)
         warnings = made.findings_check.warnings if made.stopped_at is None and not allow_warnings else ()
         if made.stopped_at is None and not warnings:
-            from pcprint.calibrate.uncertainty import corner_interval
-            from pcprint.physics.trust import assess
-
             stage("trust")
             # the winner's trust verdict with the finite-element core when the extra is installed
-            verdict = assess(_with_fe_solver(written, wanted=True), fe=True, corner_hz=made.response.corner_hz)
+            verdict = physics_trust.assess(_with_fe_solver(written, wanted=True), fe=True, corner_hz=made.response.corner_hz)
             if trust == "inside" and verdict["verdict"] == "outside":
                 # the search filters on the cheap checks; the finite-element one (when the
                 # extra is installed) is run on the winner only: outside, the next candidate
@@ -635,7 +600,7 @@ def design(*, output: str, corner_hz: float | None = None, tolerance_pct: float 
                 if printed["corner_hz"] is None:
                     rejected.append({"values": cand.to_dict(minimize)["values"], "rules": ["slice.cavity_open"]})
                     continue
-            interval = corner_interval(written, nominal_corner_hz=made.response.corner_hz)
+            interval = calibrate_uncertainty.corner_interval(written, nominal_corner_hz=made.response.corner_hz)
             return DesignResult(output, text, written, made, result, cand, binding, at_end, rejected,
                                 time.perf_counter() - t0, command, _top=top, binding_margins=margins,
                                 margin_pct=margin_pct, trust=verdict,
@@ -652,9 +617,9 @@ def design(*, output: str, corner_hz: float | None = None, tolerance_pct: float 
 def _printer_spread():
     """The printer's part of the corner interval, for the search's --max-spread-pct/--robust."""
     from pcprint import search as srch
-    from pcprint.calibrate.uncertainty import printed_sizes, printer_spread_pct
 
-    return srch.Spread(spread_pct=printer_spread_pct, printed_sizes=printed_sizes)
+    return srch.Spread(spread_pct=calibrate_uncertainty.printer_spread_pct,
+                       printed_sizes=calibrate_uncertainty.printed_sizes)
 
 
 # ---- the part as printed: slice and expose (docs/printing.md) ---------------------------------
@@ -677,24 +642,19 @@ class SliceRun:
         return self.made.stopped_at
 
     def to_dict(self) -> dict[str, Any]:
-        from pcprint.versions import versions
-
         check = self.made.findings_check
         out: dict[str, Any] = {"name": self.made.design.name, "printer": self.profile.name if self.profile else None}
         if self.sliced is not None:
             out.update(self.sliced.to_dict())
         out["design_rules"] = check.to_dict() if check is not None else None
-        out["tool"] = versions()
+        out["tool"] = versions.versions()
         return out
 
 
 def exposure(design: Design, *, printer: str | None = None, resin: str | None = None,
              layer_height_mm: float | None = None, pixel_mm: float | None = None):
     """The :class:`pcprint.slicing.ExposureModel` for ``design`` (on ``printer``, in ``resin``)."""
-    from pcprint.checks import resolve_profile
-    from pcprint.slicing import exposure_model
-
-    return exposure_model(design, resolve_profile(design, printer), resin=resin, layer_height_mm=layer_height_mm,
+    return slicing.exposure_model(design, checks.resolve_profile(design, printer), resin=resin, layer_height_mm=layer_height_mm,
                           pixel_mm=pixel_mm)
 
 
@@ -712,18 +672,13 @@ def refuse_unsliceable(design: Design) -> None:
 def slice_part(part, model, profile, *, keep_images: bool = False, on_layer: Callable[[int, int], None] | None = None):
     """Slice and expose a built ``part`` with ``model`` (:func:`exposure`); refuses a raster
     over :data:`MAX_SLICE_PIXELS` (SpecError at ``--pixel-mm``)."""
-    import math
-
-    from pcprint.errors import SpecError
-    from pcprint.slicing import slice_part as _slice
-
     d = part.design
     refuse_unsliceable(d)
     side = 2.0 * (d.outer_radius_mm + model.spot_fwhm_mm + 2 * model.pixel_mm) / model.pixel_mm
     if not (math.isfinite(side) and side * side <= MAX_SLICE_PIXELS):
         raise SpecError(f"a {model.pixel_mm:g} mm pixel makes a layer image of about {side:,.0f} x {side:,.0f} pixels",
                         file="--pixel-mm", expected=f"a pixel giving at most {MAX_SLICE_PIXELS:,} pixels a layer")
-    return _slice(part, model, z_overcure_allowance_mm=profile.value("z_overcure_allowance"),
+    return slicing.slice_part(part, model, z_overcure_allowance_mm=profile.value("z_overcure_allowance"),
                   keep_images=keep_images, on_layer=on_layer)
 
 
@@ -734,11 +689,9 @@ def slice_design(design: Design, *, printer: str | None = None, resin: str | Non
     """Spec rules -> build (verified) -> mesh rules -> slice and expose -> every rule again
     with the slice rules. Table-rule errors stop before slicing unless ``force`` (as
     ``build`` does: slicing a design the table refuses is how a rule is tested)."""
-    from pcprint.checks import resolve_profile
-
     stage = on_stage or (lambda _name: None)
     refuse_unsliceable(design)  # before the build: nothing to wait for
-    profile = resolve_profile(design, printer)
+    profile = checks.resolve_profile(design, printer)
     model = exposure(design, printer=printer, resin=resin, layer_height_mm=layer_height_mm, pixel_mm=pixel_mm)
     made = make(design, force=force, response=False, printer=printer, on_stage=stage)
     run = SliceRun(made=made, profile=profile)
@@ -753,19 +706,12 @@ def slice_design(design: Design, *, printer: str | None = None, resin: str | Non
 
 def check_sliced(design: Design, part, sliced, *, printer: str | None = None):
     """Every rule (spec, mesh and the slice rules on ``sliced``)."""
-    from pcprint import checks
-
     return checks.run_checks(design, part=part, printer=printer, sliced=sliced)
 
 
 def layer_files(run: SliceRun, *, zip_path: str | None = None, png_dir: str | None = None) -> list[tuple[str, bytes]]:
     """The bytes of the layer images: one zip (``config.ini``, ``slice.json``, one PNG per
     layer named by its number and z) or one PNG per layer in ``png_dir``."""
-    import os
-
-    from pcprint.io import layers
-    from pcprint.io.jsonio import dumps
-
     s = run.sliced
     names = [(layers.layer_name(j, z), layers.png_bytes(s.images[j])) for j, z in enumerate(s.z_mm)]
     if png_dir is not None:
@@ -773,7 +719,7 @@ def layer_files(run: SliceRun, *, zip_path: str | None = None, png_dir: str | No
     config = layers.config_ini(name=run.made.design.name, layer_height_mm=s.model.layer_height_mm, layers=len(s.z_mm),
                                pixel_mm=s.grid.pixel_mm, width_px=s.grid.nx, height_px=s.grid.ny,
                                printer=s.model.printer, resin=s.model.resin)
-    return [(zip_path, layers.archive_bytes(names, config, dumps(run.to_dict()).encode("utf-8")))]
+    return [(zip_path, layers.archive_bytes(names, config, jsonio.dumps(run.to_dict()).encode("utf-8")))]
 
 
 def as_printed(design: Design, *, printer: str | None = None, resin: str | None = None,
@@ -783,15 +729,12 @@ def as_printed(design: Design, *, printer: str | None = None, resin: str | None 
     given), each cavity's as-printed liquid becomes the model's gap and span, and both
     -3 dB points are returned with how far it moved. ``corner_hz`` is None, with a
     ``reason``, when a cavity cures shut."""
-    from pcprint.checks import resolve_profile
-    from pcprint.slicing.as_printed import as_printed_design
-
     if sliced is None:
         refuse_unsliceable(design)
         part = part if part is not None else build(design)
         sliced = slice_part(part, exposure(design, printer=printer, resin=resin, pixel_mm=pixel_mm),
-                            resolve_profile(design, printer))
-    printed, info = as_printed_design(design, sliced)
+                            checks.resolve_profile(design, printer))
+    printed, info = slicing.as_printed.as_printed_design(design, sliced)
     cad = respond(design, freq_hz=freq_hz).corner_hz
     out: dict[str, Any] = {"cad_corner_hz": cad, "corner_hz": None, "moved_pct": None, **info}
     if printed is not None:

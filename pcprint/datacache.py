@@ -24,6 +24,10 @@ import json
 from pathlib import Path
 from typing import Any, Callable
 
+from pcprint.lazy import lazy_module
+
+yaml = lazy_module("ruamel.yaml")
+
 SHIPPED = Path(__file__).with_name("parsed_data.json")
 
 
@@ -59,13 +63,11 @@ def package_files() -> list[Path]:
 def generate() -> dict[str, Any]:
     """What ``parsed_data.json`` holds: ``{"entries": {sha256: data}, "files": {sha256: name}}``
     for every package data file whose data JSON gives back unchanged."""
-    from ruamel.yaml import YAML
-
     here = Path(__file__).parent
     entries, names = {}, {}
     for path in package_files():
         text = path.read_text(encoding="utf-8")
-        data = YAML(typ="safe", pure=True).load(text)
+        data = yaml.YAML(typ="safe", pure=True).load(text)
         if json.loads(json.dumps(data)) != data:  # integer keys, dates: not shipped, parsed
             continue
         entries[text_key(text)] = data

@@ -24,6 +24,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from pcprint.errors import SpecError
+
 
 @dataclass(frozen=True)
 class Layer:
@@ -210,7 +212,6 @@ class Design:
     def spec_error(self, path: str, message: str, expected: str | None = None):
         """A :class:`~pcprint.errors.SpecError` at ``path``, located where its value came
         from (:meth:`origin`: the file's line, or the ``--set`` that set it)."""
-        from pcprint.errors import SpecError
 
         file, line, col = self.origin(path)
         return SpecError(message, file=file, line=line, col=col, path=path, expected=expected)

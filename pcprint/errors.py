@@ -11,7 +11,12 @@ Exit codes (a public contract, documented in ``--help`` and the README):
 
 from __future__ import annotations
 
+import importlib
 from typing import Sequence
+
+from pcprint.lazy import lazy_module
+
+versions = lazy_module("pcprint.versions")
 
 EXIT_OK = 0
 EXIT_RULES = 1
@@ -154,8 +159,6 @@ class MissingExtra(SpecError):
 
 def require(import_name: str, module: str, extra: str, what: str, **where):
     """``import import_name``, or :class:`MissingExtra` (exit 2) with the install line."""
-    import importlib
-
     try:
         return importlib.import_module(import_name)
     except ImportError:
@@ -182,9 +185,7 @@ class OutputError(PcprintError):
 def internal_error_line(exc: BaseException) -> str:
     """The one line an unexpected exception becomes (exit 4): the exception, the versions a
     bug report needs, and how to see the traceback."""
-    from pcprint.versions import versions
-
-    v = versions()
+    v = versions.versions()
     msg = " ".join(f"{type(exc).__name__}: {exc}".split())
     return (f"internal error: {msg} (pcprint {v['pcprint']}, manifold3d {v['manifold3d']}; "
             "set PCPRINT_DEBUG=1 for a traceback)")

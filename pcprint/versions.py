@@ -17,6 +17,9 @@ import re
 import sys
 
 from pcprint import __version__
+from pcprint.lazy import lazy_module
+
+metadata = lazy_module("importlib.metadata")
 
 #: the direct runtime dependencies, in the order ``--version`` prints them
 PACKAGES = ("manifold3d", "trimesh", "numpy", "scipy", "click", "ruamel.yaml", "matplotlib")
@@ -49,8 +52,6 @@ def package_version(name: str) -> str:
     version = _dist_info().get(_normalise(name))
     if version is not None:
         return version
-    from importlib import metadata
-
     try:
         return metadata.version(name)
     except metadata.PackageNotFoundError:

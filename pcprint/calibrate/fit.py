@@ -38,6 +38,13 @@ from pcprint.calibrate import params as _params
 from pcprint.calibrate.params import Free, parse_free  # noqa: F401  (parse_free: part of this module's API)
 from pcprint.design import Design
 from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+optimize = lazy_module("scipy.optimize")
+elements = lazy_module("pcprint.physics.elements")
+network = lazy_module("pcprint.physics.network")
+response = lazy_module("pcprint.physics.response")
+sensitivity = lazy_module("pcprint.calibrate.sensitivity")
 
 #: |correlation| above which two free values are said to be not separable by the data.
 #: Measured (docs/calibration.md section 3): the lamella modulus and the viscosity of the
@@ -116,11 +123,8 @@ def _at_bound(fr: Free, value: float) -> bool:
 
 def model_db(designs: Sequence[Design], freq_hz: np.ndarray) -> np.ndarray:
     """20 log10 |T| of every design at ``freq_hz`` (any order, repeats allowed): (D, n)."""
-    from pcprint.physics.elements import network_elements_batch
-    from pcprint.physics.network import transmittance
-
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-        t = transmittance(network_elements_batch(designs), np.asarray(freq_hz, float))
+        t = network.transmittance(elements.network_elements_batch(designs), np.asarray(freq_hz, float))
         return 20.0 * np.log10(np.abs(t))
 
 
@@ -187,8 +191,6 @@ def fit_design(design: Design, free: Sequence[Free], freq_hz, measured_db, weigh
     given model values is the weighted mean of measured - model over its points), so the
     residuals and the Jacobian are centred per label and the degrees of freedom drop by
     the number of labels. For data whose absolute scale is unknown (raw channels)."""
-    from scipy.optimize import least_squares
-
     freq = np.asarray(freq_hz, float).ravel()
     meas = np.asarray(measured_db, float).ravel()
     if freq.shape != meas.shape:
@@ -222,7 +224,7 @@ def fit_design(design: Design, free: Sequence[Free], freq_hz, measured_db, weigh
     hi = np.array([to_t(fr, fr.hi) for fr in free])
     x0 = np.clip(np.array([to_t(fr, fr.initial) for fr in free]), lo, hi)
     r0 = prob.residuals(x0)
-    sol = least_squares(prob.residuals, x0, jac=prob.jacobian, bounds=(lo, hi), method="trf",
+    sol = optimize.least_squares(prob.residuals, x0, jac=prob.jacobian, bounds=(lo, hi), method="trf",
                         x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
     theta = sol.x
     r = prob.residuals(theta)
@@ -287,15 +289,12 @@ def _corner_hz(initial: Design, fitted: Design, free, values, cov) -> dict[str, 
     """The -3 dB point of the start and of the fit, and the fit's standard error of it:
     ``f_c sqrt(g^T cov_theta g)`` with g = d ln f_c / d theta from the elasticities (the
     delta method; None when the fit is not identifiable or a corner is missing)."""
-    from pcprint.calibrate.sensitivity import elasticities
-    from pcprint.physics.response import respond_batch
-
     with np.errstate(all="ignore"):
-        r0, r1 = respond_batch([initial, fitted], np.array([1.0, 10.0]))
+        r0, r1 = response.respond_batch([initial, fitted], np.array([1.0, 10.0]))
     out = {"initial": r0.corner_hz, "fitted": r1.corner_hz, "stderr": None}
     if cov is None or r1.corner_hz is None:
         return out
-    e = {r["path"]: r["corner_elasticity"] for r in elasticities(fitted, paths=[fr.path for fr in free]).rows}
+    e = {r["path"]: r["corner_elasticity"] for r in sensitivity.elasticities(fitted, paths=[fr.path for fr in free]).rows}
     if any(e.get(fr.path) is None for fr in free):
         return out
     g = np.array([e[fr.path] if fr.log else e[fr.path] / values[fr.path] for fr in free])

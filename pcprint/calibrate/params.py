@@ -22,6 +22,7 @@ from typing import Mapping
 
 from pcprint.design import Design, make_layers
 from pcprint.errors import SpecError
+from pcprint.spec.fields import iter_fields
 
 #: numeric spec fields that the frequency model reads (``N`` stands for a layer index)
 MODEL_FIELDS = (
@@ -79,8 +80,6 @@ def table_path(path: str) -> str:
 
 
 def _field(path: str):
-    from pcprint.spec.fields import iter_fields
-
     want = table_path(path)
     parts = want.split(".")
     if len(parts) >= 2 and parts[0] == "layers" and parts[1] in ("gap_mm", "wall_mm"):

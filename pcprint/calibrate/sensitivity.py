@@ -24,7 +24,10 @@ import numpy as np
 
 from pcprint.calibrate import params as _params
 from pcprint.design import Design
-from pcprint.errors import SpecError
+from pcprint.errors import SpecError, require
+from pcprint.lazy import lazy_module
+
+response = lazy_module("pcprint.physics.response")
 
 #: central-difference step in ln p
 STEP = 1e-3
@@ -67,8 +70,6 @@ def _inside(path: str, v: float) -> bool:
 def elasticities(design: Design, step: float = STEP, paths: list[str] | None = None) -> Sensitivity:
     """Every model field's (or only ``paths``') elasticity of the corner and the static
     level, sorted by |corner elasticity| (largest first; fields without one last)."""
-    from pcprint.physics.response import respond_batch
-
     wanted = _params.sensitivity_paths(design) if paths is None else list(paths)
     paths, values, skipped = [], [], []
     for p in wanted:
@@ -91,7 +92,7 @@ def elasticities(design: Design, step: float = STEP, paths: list[str] | None = N
         designs.append(_params.substitute(design, {p: v * math.exp(h_up)}))
         designs.append(_params.substitute(design, {p: v * math.exp(-h_dn)}))
     with np.errstate(all="ignore"):
-        resp = respond_batch(designs, np.array([1.0, 10.0]))
+        resp = response.respond_batch(designs, np.array([1.0, 10.0]))
     base = resp[0]
     rows = []
     for k, (p, v) in enumerate(zip(paths, values)):
@@ -127,19 +128,16 @@ def sobol(design: Design, ranges: Sequence[tuple[str, float, float]], *, samples
     """First-order and total Sobol indices of the corner (and the static level) over
     ``ranges`` [(path, lo, hi)], each value uniform in its range (SALib: Saltelli
     sampling, ``samples`` base samples, ``samples * (2k + 2)`` model runs)."""
-    from pcprint.errors import require
-
     require("SALib", "SALib", "sensitivity", "Sobol indices", file="--global")
-    from SALib.analyze import sobol as sa_sobol
-    from SALib.sample import sobol as sa_sample
-    from pcprint.physics.response import respond_batch
+    sa_sobol = require("SALib.analyze.sobol", "SALib", "sensitivity", "Sobol indices", file="--global")
+    sa_sample = require("SALib.sample.sobol", "SALib", "sensitivity", "Sobol indices", file="--global")
 
     names = [p for p, _, _ in ranges]
     problem = {"num_vars": len(names), "names": names, "bounds": [[lo, hi] for _, lo, hi in ranges]}
     x = sa_sample.sample(problem, samples, calc_second_order=False, seed=seed)
     designs = [_params.substitute(design, dict(zip(names, row))) for row in x]
     with np.errstate(all="ignore"):
-        resp = respond_batch(designs, np.array([1.0, 10.0]))
+        resp = response.respond_batch(designs, np.array([1.0, 10.0]))
     corner = np.array([math.nan if r.corner_hz is None else math.log(r.corner_hz) for r in resp])
     out: dict[str, Any] = {
         "method": "Sobol (SALib: Saltelli sampling, first-order S1 and total ST of ln corner_hz)",

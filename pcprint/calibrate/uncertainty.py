@@ -19,15 +19,23 @@ grid frequency. Deterministic for a given ``seed`` (numpy's PCG64).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
 
+from pcprint import checks
 from pcprint.calibrate import params as _params
 from pcprint.design import Design
 from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+from pcprint.spec.feasibility import problems
+
+physics = lazy_module("pcprint.physics")
+response = lazy_module("pcprint.physics.response")
+resins = lazy_module("pcprint.resins")
 
 DEFAULT_SAMPLES = 1000
 MAX_SAMPLES = 100_000
@@ -120,8 +128,6 @@ class Uncertainty:
 
 def sample_designs(design: Design, spreads: Sequence[Spread], samples: int, seed: int):
     """(designs, clipped count, dropped count): the Monte Carlo draws as Designs."""
-    from pcprint.spec.feasibility import problems
-
     if not 1 <= samples <= MAX_SAMPLES:
         raise SpecError(f"{samples} samples", file="--samples", expected=f"1 to {MAX_SAMPLES}")
     paths = [s.path for s in spreads]
@@ -157,30 +163,24 @@ def sample_designs(design: Design, spreads: Sequence[Spread], samples: int, seed
 
 def check_size(samples: int, points: int) -> None:
     """Refuse (exit 2) more draws x grid points than the band can hold in memory."""
-    from pcprint.physics import MAX_BATCH_CELLS
-
-    if samples * points > MAX_BATCH_CELLS:  # the band holds every draw's curve
+    if samples * points > physics.MAX_BATCH_CELLS:  # the band holds every draw's curve
         raise SpecError(f"{samples} samples x {points} points = {samples * points:,} values", file="--samples",
-                        expected=f"at most {MAX_BATCH_CELLS:,}: fewer --samples or fewer --points")
+                        expected=f"at most {physics.MAX_BATCH_CELLS:,}: fewer --samples or fewer --points")
 
 
 def monte_carlo(design: Design, spreads: Sequence[Spread], freq_hz=None, *, samples: int = DEFAULT_SAMPLES,
                 seed: int = 0, nominal_corner_hz: float | None = None) -> Uncertainty:
     """Sample the spreads, evaluate every draw, and summarise (see the module docstring)."""
-    from pcprint.physics.response import _grid, respond_batch
-
-    from pcprint.physics import MAX_BATCH_CELLS
-
-    f = _grid(freq_hz)
+    f = response._grid(freq_hz)
     check_size(samples, f.size)
     designs, clipped, dropped = sample_designs(design, spreads, samples, seed)
-    chunk = max(1, min(CHUNK, MAX_BATCH_CELLS // (f.size * max(len(design.layers), 1))))
+    chunk = max(1, min(CHUNK, physics.MAX_BATCH_CELLS // (f.size * max(len(design.layers), 1))))
     corners = np.full(len(designs), np.nan)
     static = np.full(len(designs), np.nan)
     db = np.empty((len(designs), f.size))
     with np.errstate(all="ignore"):
         for lo in range(0, len(designs), chunk):
-            for k, r in enumerate(respond_batch(designs[lo:lo + chunk], f)):
+            for k, r in enumerate(response.respond_batch(designs[lo:lo + chunk], f)):
                 i = lo + k
                 corners[i] = np.nan if r.corner_hz is None else r.corner_hz
                 static[i] = np.nan if r.static_db is None else r.static_db
@@ -190,7 +190,7 @@ def monte_carlo(design: Design, spreads: Sequence[Spread], freq_hz=None, *, samp
         else:
             lo_db = hi_db = np.full(f.size, np.nan)
     if nominal_corner_hz is None:
-        nominal_corner_hz = respond_batch([design], f)[0].corner_hz
+        nominal_corner_hz = response.respond_batch([design], f)[0].corner_hz
     return Uncertainty(spreads=list(spreads), samples=samples, seed=seed, used=len(designs), clipped=clipped,
                        dropped=dropped, corner_hz_nominal=nominal_corner_hz, corners=corners, static_db=static,
                        freq_hz=f, db_lo=lo_db, db_hi=hi_db)
@@ -229,9 +229,6 @@ def robust_spreads(design: Design, profile=None) -> tuple[list[Spread], dict[str
       bound of max(``dimensional_tolerance_pct`` x d, ``dimensional_tolerance_floor``) from
       the printer profile, i.e. sd = bound / 1.96 (lognormal); none when the design fails
       the printer's spec rules (it cannot be printed: the biological design)."""
-    from pcprint import resins
-    from pcprint.checks import resolve_profile
-
     entry = None
     name = design.spec.get("resin")
     if name is not None:
@@ -249,13 +246,11 @@ def robust_spreads(design: Design, profile=None) -> tuple[list[Spread], dict[str
         pct = CONFIDENCE_SPREAD_PCT[conf]
         spreads.append(Spread(path=path, percent=pct, nominal=nominal, distribution="lognormal"))
         resin_rows.append({"path": path, "confidence": conf, "percent": pct})
-    prof = resolve_profile(design, profile)
+    prof = checks.resolve_profile(design, profile)
     rel = prof.value("dimensional_tolerance_pct") / 100.0
     floor = prof.value("dimensional_tolerance_floor")
-    from pcprint.checks import run_checks
-
     # a design the printer cannot make (e.g. the biological one) has no printer tolerance
-    printable = run_checks(design, printer=prof.name).passed
+    printable = checks.run_checks(design, printer=prof.name).passed
     for path, size in printed_sizes(design) if printable else ():
         bound = max(rel * size, floor)
         spreads.append(Spread(path=path, percent=100.0 * bound / 1.96 / size, nominal=size,
@@ -285,19 +280,15 @@ def corner_interval(design: Design, *, samples: int = INTERVAL_SAMPLES, seed: in
     the nominal corner, %), ``parts`` (the same for the resin alone and the printer alone),
     ``corner_hz_nominal``, ``samples``, ``seed``, ``used``,
     ``dropped`` and ``sources`` (see :func:`robust_spreads`)."""
-    import dataclasses
-
     spreads, about = robust_spreads(design, profile)
     grid = np.array([1.0, 10.0])
     scale, drawn = 1.0, design
     if design.model.elasticity == "fe":
         # a finite-element solve per draw would take minutes: the draws use the closed-form
         # elasticity, and the interval is scaled by the nominal design's FE / closed-form corner
-        from pcprint.physics.response import respond
-
         drawn = dataclasses.replace(design, model=dataclasses.replace(design.model, elasticity="lumped"))
-        fe_hz = nominal_corner_hz if nominal_corner_hz is not None else respond(design, grid).corner_hz
-        lumped_hz = respond(drawn, grid).corner_hz
+        fe_hz = nominal_corner_hz if nominal_corner_hz is not None else response.respond(design, grid).corner_hz
+        lumped_hz = response.respond(drawn, grid).corner_hz
         if fe_hz is not None and lumped_hz:
             scale = fe_hz / lumped_hz
         about["elasticity_draws"] = "lumped, scaled by the nominal design's finite-element / closed-form corner"
@@ -347,8 +338,6 @@ def printer_spread_pct(design: Design, *, samples: int = INTERVAL_SAMPLES, seed:
     printer's rules) or no draw has a corner. ``design --max-spread-pct`` holds its winner
     to it: this is the part a design's sizes change (the resin's part scales E / mu, nearly
     the same for every geometry)."""
-    import dataclasses
-
     spreads, _ = robust_spreads(design, profile)
     sub = spreads[len(RESIN_PATHS):]
     if not sub:
@@ -356,11 +345,9 @@ def printer_spread_pct(design: Design, *, samples: int = INTERVAL_SAMPLES, seed:
     grid = np.array([1.0, 10.0])
     scale, drawn = 1.0, design
     if design.model.elasticity == "fe":  # as corner_interval: closed-form draws, scaled
-        from pcprint.physics.response import respond
-
         drawn = dataclasses.replace(design, model=dataclasses.replace(design.model, elasticity="lumped"))
-        fe_hz = nominal_corner_hz if nominal_corner_hz is not None else respond(design, grid).corner_hz
-        lumped_hz = respond(drawn, grid).corner_hz
+        fe_hz = nominal_corner_hz if nominal_corner_hz is not None else response.respond(design, grid).corner_hz
+        lumped_hz = response.respond(drawn, grid).corner_hz
         if fe_hz is not None and lumped_hz:
             scale = fe_hz / lumped_hz
         nominal_corner_hz = lumped_hz

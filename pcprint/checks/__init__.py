@@ -35,6 +35,9 @@ from pcprint.checks.registry import RULES, Context, Rule, rule
 from pcprint.checks import spec_rules as _spec_rules  # noqa: F401  (registers rules)
 from pcprint.checks import mesh_rules as _mesh_rules  # noqa: F401  (registers rules)
 from pcprint.checks import slice_rules as _slice_rules  # noqa: F401  (registers rules)
+from pcprint.lazy import lazy_module
+
+printers = lazy_module("pcprint.printers")
 
 __all__ = [
     "CheckResult",
@@ -53,14 +56,12 @@ __all__ = [
 
 def resolve_profile(design, printer=None):
     """The printer profile to check ``design`` against (SpecError for an unknown name)."""
-    from pcprint.printers import PrinterProfile, load_profile
-
-    if isinstance(printer, PrinterProfile):
+    if isinstance(printer, printers.PrinterProfile):
         return printer
     if printer is not None:
-        return load_profile(printer)  # from the command line: no spec location
+        return printers.load_profile(printer)  # from the command line: no spec location
     file, line, col = design.origin("printer")  # the file's line, or the --set it came from
-    return load_profile(design.printer, file=file, line=line, col=col)
+    return printers.load_profile(design.printer, file=file, line=line, col=col)
 
 
 def rules_for(*, mesh: bool, sliced: bool = False) -> list[Rule]:

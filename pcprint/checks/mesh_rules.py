@@ -22,6 +22,10 @@ from typing import Iterator
 
 from pcprint.checks.findings import Finding, below
 from pcprint.checks.registry import Context, rule
+from pcprint.lazy import lazy_module
+
+analytic = lazy_module("pcprint.geometry.analytic")
+meshcheck = lazy_module("pcprint.geometry.meshcheck")
 
 N_ANGLES = 12  # radial rays per height (12 x 12 rays: the ray casts are most of the check's cost)
 N_HEIGHTS = 12  # candidate heights across the cavity span
@@ -40,9 +44,7 @@ def analytic_cavity_mm3(design) -> list[float]:
     """Exact cavity volume per layer (annulus x cavity span, minus the exact volume of
     each tie between the curved walls), from :mod:`pcprint.geometry.analytic` - the
     same numbers the build report states (numpy only, no mesh code)."""
-    from pcprint.geometry.analytic import cavity_analytic
-
-    return [float(c["analytic_mm3"]) for c in cavity_analytic(design)]
+    return [float(c["analytic_mm3"]) for c in analytic.cavity_analytic(design)]
 
 
 def cavity_volume_tolerance_mm3(design, layer, ties=None) -> float:
@@ -192,15 +194,13 @@ def _analysis(ctx: Context) -> Analysis:
             return a
         # the mesh's closed shells (manifold3d 4's decompose keeps a cavity with its body);
         # a built Part has analysed its mesh already (verification), a bare manifold has not
-        from pcprint.geometry.meshcheck import analyse, split_shells
-
         if hasattr(ctx.part, "facts"):
             facts = ctx.part.facts()
         else:
             mesh = man.to_mesh64()
-            facts = analyse(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
+            facts = meshcheck.analyse(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
         a.mesh_problems = facts.problems()
-        bodies, voids = split_shells(facts)
+        bodies, voids = meshcheck.split_shells(facts)
         for shell in (*bodies, *voids):
             entry = (shell.volume_mm3, shell.genus, (*shell.bbox_min, *shell.bbox_max))
             (a.bodies if shell.volume_mm3 > 0 else a.voids).append(entry)

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Sequence
 
 from pcprint.errors import PcprintError, SpecError
+from pcprint.spec.presets import builtin_preset_dir
 
 
 @dataclass(frozen=True)
@@ -39,8 +40,6 @@ def display_path(path: str | None) -> str | None:
         rel = ".."
     if not rel.startswith(".."):
         return rel
-    from pcprint.spec.presets import builtin_preset_dir
-
     p = Path(path)
     try:
         builtin = p.resolve().parent == builtin_preset_dir().resolve()

@@ -13,6 +13,10 @@ from typing import Iterator
 
 from pcprint.checks.findings import Finding, above, below
 from pcprint.checks.registry import Context, rule
+from pcprint.lazy import lazy_module
+
+plausibility = lazy_module("pcprint.spec.plausibility")
+resins = lazy_module("pcprint.resins")
 
 _HORIZONTAL = "axis-horizontal"
 
@@ -291,8 +295,6 @@ def _library_name(ctx: Context, code: str) -> str:
     name = ctx.design.spec.get("resin")
     if name is None:
         return ""
-    from pcprint import resins
-
     return f" (library resin {name})" if resins.get(name).code == code else ""
 
 
@@ -300,8 +302,6 @@ def _library_entry(ctx: Context):
     name = ctx.design.spec.get("resin")
     if name is None:
         return None
-    from pcprint import resins
-
     return resins.get(name)
 
 
@@ -339,9 +339,7 @@ def resin_library(ctx: Context) -> Iterator[Finding]:
     source="docs/resins.md section 5 (plausible ranges from the resin library and Barrett-Snyder et al. 2021, Table 1)",
 )
 def material_plausible(ctx: Context) -> Iterator[Finding]:
-    from pcprint.spec.plausibility import implausible
-
-    for x in implausible(ctx.design):
+    for x in plausibility.implausible(ctx.design):
         if x.intended:
             continue
         yield _f(x.message, x.path, x.value, None, unit=x.unit,
@@ -367,9 +365,7 @@ def resin_explicit_values(ctx: Context) -> Iterator[Finding]:
         "fluid.viscosity_pa_s": d.fluid.viscosity_pa_s,
         "fluid.density_kg_m3": d.fluid.density_kg_m3,
     }
-    from pcprint.resins import VALUES
-
-    units = {path: (None if unit == "1" else unit) for unit, path in VALUES.values()}
+    units = {path: (None if unit == "1" else unit) for unit, path in resins.VALUES.values()}
     lib = entry.spec_fields()
     for path, v in spec_values.items():
         if v != lib[path]:
@@ -394,10 +390,8 @@ def resin_placeholder_values(ctx: Context) -> Iterator[Finding]:
     entry = _library_entry(ctx)
     if entry is None:
         return
-    from pcprint.resins import VALUES
-
     filled = set(ctx.design.resin_fields)
-    for key, (unit, path) in VALUES.items():
+    for key, (unit, path) in resins.VALUES.items():
         v = entry.values[key]
         if path in filled and v.confidence == "U":
             yield _f(
@@ -425,8 +419,6 @@ def resin_known(ctx: Context) -> Iterator[Finding]:
     if resin is not None and table and resin not in table:
         known = f"known: {', '.join(sorted(table))}"
         if _library_name(ctx, resin):
-            from pcprint import resins
-
             known = f"library resins it runs: {', '.join(resins.accepted_by(ctx.profile.name)) or 'none'}"
         yield _f(
             f"unknown resin {resin!r}{_library_name(ctx, resin)} for {ctx.profile.name} ({known})",

@@ -21,25 +21,25 @@ so a convergence table can be made (``bench/bench_continuum.py``).
 
 from __future__ import annotations
 
+import logging
 import math
+import warnings
 
 import numpy as np
 
-from pcprint.errors import PcprintError
+from pcprint.errors import PcprintError, require
+from pcprint.lazy import lazy_module
+
+sparse = lazy_module("scipy.sparse")
+sparse_linalg = lazy_module("scipy.sparse.linalg")
 
 
 from pcprint.errors import MissingExtra  # noqa: E402,F401  (re-exported: callers catch it)
 
 
 def _skfem(what: str = "the continuum check", **where):
-    from pcprint.errors import require
-
     where = where or {"file": "pcprint validate"}
     skfem = require("skfem", "scikit-fem", "fe", what, **where)
-    import logging
-
-    import warnings
-
     logging.getLogger("skfem").setLevel(logging.ERROR)  # its info lines are not ours to print
     # `field.value` reads the same on every scikit-fem version; newer ones call it redundant
     warnings.filterwarnings("ignore", message="Writing 'u.value' is unnecessary", category=DeprecationWarning)
@@ -89,7 +89,7 @@ def core_stiffness(outer_m: float, bore_m: float, modulus_pa: float, poisson_rat
     Rigid-body modes are removed with constraints the exact (symmetric) solution already
     satisfies: u_y = 0 at (b, 0) and (-b, 0), u_x = 0 at (0, b)."""
     skfem = _skfem()
-    from skfem.models.elasticity import lame_parameters, linear_elasticity
+    elasticity = require("skfem.models.elasticity", "scikit-fem", "fe", "the continuum check")
 
     n_theta = 32 * 2**refine
     wall = (outer_m - bore_m) / outer_m
@@ -99,8 +99,8 @@ def core_stiffness(outer_m: float, bore_m: float, modulus_pa: float, poisson_rat
     mesh = polar_mesh(outer_m, bore_m, n_theta, n_r)
     e = skfem.ElementVector(skfem.ElementTriP2())
     basis = skfem.Basis(mesh, e)
-    lam, mu = lame_parameters(modulus_pa, poisson_ratio)  # plane strain
-    K = skfem.asm(linear_elasticity(lam, mu), basis)
+    lam, mu = elasticity.lame_parameters(modulus_pa, poisson_ratio)  # plane strain
+    K = skfem.asm(elasticity.linear_elasticity(lam, mu), basis)
     chord = math.cos(math.pi / n_theta)  # facet midpoints of the polygonal boundary
     outer = mesh.facets_satisfying(lambda x: np.hypot(x[0], x[1]) > outer_m * chord * (1 - 1e-9), boundaries_only=True)
     fb = skfem.FacetBasis(mesh, e, facets=outer)
@@ -139,7 +139,7 @@ def squeeze_film_factor(radius_m: float, length_m: float, z0_m: float, z1_m: flo
     blind to it). B is the projection of the pressure on the mode, over the open-ends
     value ``(pi R/2)(L/2)/(2 (k^2 + m^2))``."""
     skfem = _skfem()
-    from skfem.helpers import dot, grad
+    helpers = require("skfem.helpers", "scikit-fem", "fe", "the continuum check")
 
     wx = 0.5 * math.pi * radius_m
     lz = z1_m - z0_m
@@ -153,7 +153,7 @@ def squeeze_film_factor(radius_m: float, length_m: float, z0_m: float, z1_m: flo
 
     @skfem.BilinearForm
     def lap(u, v, w):
-        return dot(grad(u), grad(v))
+        return helpers.dot(helpers.grad(u), helpers.grad(v))
 
     @skfem.LinearForm
     def src(v, w):
@@ -265,7 +265,7 @@ def squeeze_film_factor_with_ties(radius_m: float, length_m: float, z0_m: float,
     the sealed cavity's volume, another mode), then projected as in
     :func:`squeeze_film_factor`. Returns (factor, mesh info)."""
     skfem = _skfem()
-    from skfem.helpers import dot, grad
+    helpers = require("skfem.helpers", "scikit-fem", "fe", "the continuum check")
 
     wx = 2 * math.pi * radius_m
     lz = z1_m - z0_m
@@ -285,7 +285,7 @@ def squeeze_film_factor_with_ties(radius_m: float, length_m: float, z0_m: float,
 
     @skfem.BilinearForm
     def lap(u, v, w):
-        return dot(grad(u), grad(v))
+        return helpers.dot(helpers.grad(u), helpers.grad(v))
 
     @skfem.Functional
     def area(w):
@@ -301,9 +301,6 @@ def squeeze_film_factor_with_ties(radius_m: float, length_m: float, z0_m: float,
     def src(v, w):
         return (np.cos(k * w.x[0]) * np.sin(m * w.x[1]) - mean) * v
 
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.linalg import spsolve
-
     A = skfem.asm(lap, basis)
     b = skfem.asm(src, basis)
     # periodic in x: every node on x = 2 pi R is the node on x = 0 at the same z
@@ -318,13 +315,13 @@ def squeeze_film_factor_with_ties(radius_m: float, length_m: float, z0_m: float,
         # a hole on the seam can leave a node on one side only: it stays its own node
         target[i] = by_z.get(round((float(pts[1, i]) - z0_m) / dz), i)
     keep, inverse = np.unique(target, return_inverse=True)
-    P = csr_matrix((np.ones(n), (np.arange(n), inverse)), shape=(n, keep.size))
+    P = sparse.csr_matrix((np.ones(n), (np.arange(n), inverse)), shape=(n, keep.size))
     Ar = (P.T @ A @ P).tocsr()
     br = P.T @ b
     # pure Neumann: fix the constant at one node (the projection on the mode is blind to it)
     free = np.arange(1, keep.size)
     qr = np.zeros(keep.size)
-    qr[free] = spsolve(Ar[free][:, free].tocsc(), br[free])
+    qr[free] = sparse_linalg.spsolve(Ar[free][:, free].tocsc(), br[free])
     q = P @ qr
 
     @skfem.Functional

@@ -14,7 +14,10 @@ import dataclasses
 import math
 from typing import Any
 
+from pcprint import physics
+from pcprint.continuum import fe
 from pcprint.design import Design
+from pcprint.physics.elements import network_elements, sealed_ends_factor
 
 NOT_CHECKED = (
     "K_L, core 3D: the ties do not join the lamellae in the FE (each wall alone)",
@@ -26,9 +29,6 @@ def validate(design: Design, refine: int = 1, ties: bool = False) -> dict[str, A
 
     ``ties``: also solve each gap's film with the ties as no-flow holes at their real
     positions (a fine P1 mesh: seconds per layer)."""
-    from pcprint.continuum import fe
-    from pcprint.physics.elements import network_elements, sealed_ends_factor
-
     net = network_elements(design)
     opts = net.options()
     L = opts["mechanical_length_m"]
@@ -135,13 +135,11 @@ def corner_effect(design: Design) -> list[dict[str, Any]]:
     """What each difference the check finds does to the -3 dB point: the design's corner
     under each combination of ``model.squeeze_film`` and ``model.elasticity`` (the FE
     values are the ones this check computes), with its change against the spec as given."""
-    from pcprint.physics import respond
-
-    given = respond(design).corner_hz
+    given = physics.respond(design).corner_hz
     rows = []
     for label, options in CHOICES:
         variant = dataclasses.replace(design, model=dataclasses.replace(design.model, **options))
-        f = respond(variant).corner_hz
+        f = physics.respond(variant).corner_hz
         rows.append({
             "model": label,
             "set": [f"model.{k}={v}" for k, v in options.items()],

@@ -5,16 +5,17 @@ manifold3d is imported lazily here, so importing this package stays cheap."""
 
 from __future__ import annotations
 
+from pcprint.lazy import lazy_module
+
+build = lazy_module("pcprint.geometry.build")
+verify = lazy_module("pcprint.geometry.verify")
+
 __all__ = ["Part", "build_part", "verify_part"]
 
 
 def __getattr__(name: str):
     if name in ("Part", "build_part"):
-        from pcprint.geometry import build
-
         return getattr(build, name)
     if name == "verify_part":
-        from pcprint.geometry.verify import verify_part
-
-        return verify_part
+        return verify.verify_part
     raise AttributeError(f"module 'pcprint.geometry' has no attribute {name!r}")

@@ -32,6 +32,9 @@ import numpy as np
 
 from pcprint.design import Design
 from pcprint.errors import GeometryError
+from pcprint.lazy import lazy_module
+from pcprint.spec.feasibility import check_feasible  # designs made in Python get it too
+from pcprint.spec.fields import MAX_TRIANGLES
 from pcprint.tessellation import (  # noqa: F401  (re-exported)
     _has_ties,
     buildable_problems,
@@ -40,6 +43,10 @@ from pcprint.tessellation import (  # noqa: F401  (re-exported)
     tie_sinks_mm,
     tie_surface_radii,
 )
+
+m3d = lazy_module("manifold3d")
+meshcheck = lazy_module("pcprint.geometry.meshcheck")
+verify = lazy_module("pcprint.geometry.verify")
 
 # Triangle-count estimate (see estimate_triangles): every circular surface of n segments
 # costs 2n side triangles plus its share of the two annular caps (n each); a tie of n
@@ -102,8 +109,6 @@ def check_triangle_budget(design: Design, segments: dict[float, int] | None = No
     ``mesh.max_triangles`` or the hard ceiling ``MAX_TRIANGLES`` (a design made in Python
     is not held to the spec field's range); returns the estimate. Counted from the
     segment counts alone, before anything is built."""
-    from pcprint.spec.fields import MAX_TRIANGLES
-
     segs = segments if segments is not None else segment_table(design)
     estimate = estimate_triangles(design, segs)
     budget = min(int(design.mesh.max_triangles), MAX_TRIANGLES)
@@ -129,8 +134,6 @@ def check_buildable(design: Design, segments: dict[float, int] | None = None) ->
 
 
 def _feasibility(design: Design) -> None:
-    from pcprint.spec.feasibility import check_feasible  # designs made in Python get it too
-
     check_feasible(design)
 
 
@@ -168,16 +171,12 @@ class Part:
         """:class:`pcprint.geometry.meshcheck.MeshFacts` of the kernel's mesh (computed once,
         shared by verification, the mesh rules and the fluid output)."""
         if self._facts is None:
-            from pcprint.geometry.meshcheck import analyse
-
-            self._facts = analyse(*self.mesh_arrays())
+            self._facts = meshcheck.analyse(*self.mesh_arrays())
         return self._facts
 
     def components(self):
         """(positive-volume bodies, negative-volume sealed cavities): the mesh's shells."""
-        from pcprint.geometry.meshcheck import split_shells
-
-        return split_shells(self.facts())
+        return meshcheck.split_shells(self.facts())
 
     def fluid_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """The trapped fluid as a mesh: the part's sealed cavities turned outward.
@@ -192,8 +191,6 @@ class Part:
 
     def fluid_manifold(self):
         """:meth:`fluid_arrays` as a manifold3d solid (one component per cavity)."""
-        import manifold3d as m3d
-
         v, f = self.fluid_arrays()
         solid = m3d.Manifold(m3d.Mesh64(np.ascontiguousarray(v), np.ascontiguousarray(f, dtype=np.uint64)))
         if solid.status() != m3d.Error.NoError or not solid.volume() > 0:
@@ -202,9 +199,7 @@ class Part:
 
     def report_sections(self) -> dict[str, Any]:
         if not self.verified:
-            from pcprint.geometry.verify import verify_part
-
-            verify_part(self.design, self)
+            verify.verify_part(self.design, self)
         return {"geometry": dict(self.geometry), "cavities": [dict(c) for c in self.cavities]}
 
 
@@ -224,8 +219,6 @@ def canonical_mesh(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray,
 
 # ---- building --------------------------------------------------------------------------------
 def _check_status(solid, stage: str):
-    import manifold3d as m3d
-
     status = solid.status()
     if status != m3d.Error.NoError:
         raise GeometryError(stage, f"manifold status {status.name}")
@@ -241,8 +234,6 @@ def build_part(design: Design) -> Part:
     segments = segment_table(design)
     estimate = check_triangle_budget(design, segments)
     # (what cannot be tessellated was refused by _feasibility: tessellation.buildable_problems)
-
-    import manifold3d as m3d
 
     Manifold, Op = m3d.Manifold, m3d.OpType
     L = design.length_mm

@@ -24,7 +24,11 @@ import numpy as np
 from pcprint.design import Design
 from pcprint.errors import GeometryError
 from pcprint.geometry.analytic import cavity_analytic, polygon_factor, sagitta_mm
+from pcprint.lazy import lazy_module
 from pcprint.tessellation import segment_table
+
+m3d = lazy_module("manifold3d")
+meshcheck = lazy_module("pcprint.geometry.meshcheck")
 
 #: manifold3d's CrossSection (Clipper2) rounds coordinates to 8 decimals: a vertex moves
 #: by up to sqrt(2)/2 * 1e-8 mm.
@@ -98,14 +102,12 @@ def _verify_shells(design: Design, facts, segs: dict[float, int], kernel_tol: fl
     2-manifold; one body (or, for the fluid file, no body); one sealed cavity per layer
     identified by its radii; genus; cavity volumes within the bound. Returns the cavity
     shell per layer number and the report's ``cavities`` rows."""
-    from pcprint.geometry.meshcheck import split_shells
-
     problems = facts.problems()
     if problems:
         raise GeometryError("mesh", f"{where}not a clean closed 2-manifold: " + ", ".join(problems))
 
     # ---- bodies ------------------------------------------------------------------------------
-    bodies, holes = split_shells(facts)
+    bodies, holes = meshcheck.split_shells(facts)
     if fluid:  # the fluid file: the cavities turned outward, so every shell is a body
         bodies, holes = [], bodies + holes
         if any(not h.volume_mm3 > 0 for h in holes):
@@ -215,8 +217,6 @@ def _verify_shells(design: Design, facts, segs: dict[float, int], kernel_tol: fl
 
 def verify_part(design: Design, part) -> None:
     """Check the part from its mesh; fill ``part.geometry`` and ``part.cavities``."""
-    import manifold3d as m3d
-
     solid = part.manifold
     status = solid.status()
     if status != m3d.Error.NoError:
@@ -274,14 +274,12 @@ def verify_written(design: Design, vertices: np.ndarray, faces: np.ndarray, *, f
     with the volume bound widened by the float32 rounding of every coordinate.
 
     Raises GeometryError (exit 3) naming ``what`` on the first failure."""
-    from pcprint.geometry.meshcheck import analyse, weld
-
     segs = segment_table(design)
-    v, f = weld(vertices, faces)
+    v, f = meshcheck.weld(vertices, faces)
     scale = float(np.abs(v).max()) if len(v) else 0.0
     # the kernel's rounding, plus float32 rounding (one ulp per coordinate, 3 coordinates)
     tol = max(KERNEL_RELATIVE_PRECISION * scale, CROSS_SECTION_GRID_MM) + math.sqrt(3.0) * FLOAT32_RELATIVE * scale
-    _verify_shells(design, analyse(v, f), segs, tol, fluid=fluid, where=f"{what}: ")
+    _verify_shells(design, meshcheck.analyse(v, f), segs, tol, fluid=fluid, where=f"{what}: ")
 
 
 def _bbox(solid) -> tuple[list[float], list[float]]:

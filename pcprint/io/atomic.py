@@ -47,12 +47,18 @@ import re
 import secrets
 import signal
 import stat
+import struct
+import sys
 import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
 from pcprint.errors import OutputError, SpecError
+from pcprint.lazy import lazy_module
+
+ctypes = lazy_module("ctypes")
+fcntl = lazy_module("fcntl")
 
 _TEMP_PREFIX = ".pcp-"
 _TEMP_NAME = re.compile(r"\.pcp-([0-9a-f]{1,8})-([0-9a-f]{8})-([0-9a-f]{8})\Z")
@@ -212,9 +218,6 @@ def _mount_points() -> set[str]:
 
 
 def _inode_flags(path: Path) -> int:
-    import fcntl
-    import struct
-
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0))
     except OSError:
@@ -262,8 +265,6 @@ def _open_stream(t: _Target) -> None:
     """Open a stream target now, so that one that cannot be written is found before any
     file is replaced; a FIFO without a reader is refused rather than waited for."""
     if t.kind == "stdout":
-        import sys
-
         if sys.stdout is None or getattr(sys.stdout, "pcprint_closed", False):
             raise SpecError("standard output is closed", file="-", expected="stdout open, or a file name")
         return
@@ -284,8 +285,6 @@ def _open_stream(t: _Target) -> None:
 
 
 def _write_stream(t: _Target, raw: bytes) -> None:
-    import sys
-
     if t.kind == "stdout" or t.fd in (1, 2):
         stream = sys.stdout if t.fd == 1 else sys.stderr
         if stream is None or getattr(stream, "pcprint_closed", False):
@@ -393,8 +392,6 @@ def _named_copy(folder: Path, raw: bytes, mode: int) -> str:
 def _linkat_empty_path(fd: int, name: str) -> bool:
     """linkat(fd, "", AT_FDCWD, name, AT_EMPTY_PATH): name an O_TMPFILE file (Linux; the
     standard library has no call for it)."""
-    import ctypes
-
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         return libc.linkat(fd, b"", -100, os.fsencode(name), 0x1000) == 0  # AT_FDCWD, AT_EMPTY_PATH

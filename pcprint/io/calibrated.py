@@ -7,10 +7,17 @@ the same bytes; it loads back with ``api.load`` to the fitted design."""
 from __future__ import annotations
 
 import io
+from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from pcprint.calibrate.params import tidy
+from pcprint.calibrate.params import unit as field_unit  # `unit` is a variable here
 from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+from pcprint.spec.loader import default_name
+from pcprint.spec.yamltree import comment_text
+
+yaml = lazy_module("ruamel.yaml")  # its comments module with it (ruamel.yaml imports it)
 
 
 def _g(x: float) -> str:
@@ -18,17 +25,13 @@ def _g(x: float) -> str:
 
 
 def _yaml():
-    from ruamel.yaml import YAML
-
-    y = YAML(typ="rt")
+    y = yaml.YAML(typ="rt")
     y.preserve_quotes = True
     y.width = 4096
     return y
 
 
 def _set(tree, path: str, value: Any, *, comment: str | None = None) -> None:
-    from ruamel.yaml.comments import CommentedMap
-
     parts = path.split(".")
     node = tree
     for i, part in enumerate(parts):
@@ -36,16 +39,14 @@ def _set(tree, path: str, value: Any, *, comment: str | None = None) -> None:
         key: Any = int(part) if isinstance(node, list) else part
         if last:
             node[key] = value
-            if comment and isinstance(node, CommentedMap):
-                from pcprint.spec.yamltree import comment_text
-
+            if comment and isinstance(node, yaml.comments.CommentedMap):
                 node.yaml_add_eol_comment(comment_text(comment), key)
             return
         if isinstance(node, dict) and (key not in node or not isinstance(node[key], (dict, list))):
             if i == 0 and key not in node and hasattr(node, "insert"):
-                node.insert(_top_position(node, key), key, CommentedMap())
+                node.insert(_top_position(node, key), key, yaml.comments.CommentedMap())
             else:
-                node[key] = CommentedMap()
+                node[key] = yaml.comments.CommentedMap()
         node = node[key]
 
 
@@ -93,8 +94,6 @@ def calibrated_spec_text(source_text: str, source_name: str, *, overrides: Seque
     layers as the ``{count, ...}`` shorthand (written out as the explicit list then).
     ``name``: the calibrated design's ``name:`` (so it does not build over the original's
     outputs). An ``expect:`` block is dropped: its numbers were for the uncalibrated design."""
-    from ruamel.yaml.comments import CommentedMap, CommentedSeq
-
     y = _yaml()
     tree = load_tree(y, source_text, source_name, name=name)
     tree.pop("expect", None)
@@ -103,9 +102,9 @@ def calibrated_spec_text(source_text: str, source_name: str, *, overrides: Seque
         value = y.load(io.StringIO(raw)) if raw.strip() else None
         _set(tree, path.strip(), value, comment=f"--set {text.strip()} (pcprint fit)")
     if layers is not None and any(p.startswith("layers.") for p in fitted) and isinstance(tree.get("layers"), dict):
-        seq = CommentedSeq()
+        seq = yaml.comments.CommentedSeq()
         for i, (gap, wall) in enumerate(layers):
-            item = CommentedMap([("gap_mm", tidy(gap)), ("wall_mm", tidy(wall))])  # no last-bit noise
+            item = yaml.comments.CommentedMap([("gap_mm", tidy(gap)), ("wall_mm", tidy(wall))])  # no last-bit noise
             if not any(p.startswith(f"layers.{i}.") for p in fitted):
                 item.fa.set_flow_style()  # a commented (fitted) item stays in block style
             seq.append(item)
@@ -117,8 +116,6 @@ def calibrated_spec_text(source_text: str, source_name: str, *, overrides: Seque
              comment=f"fitted: {_g(value)}{err}{u} (was {_g(initial)}), pcprint fit")
     buf = io.StringIO()
     y.dump(tree, buf)
-    from pcprint.spec.yamltree import comment_text
-
     head = "".join(f"# {comment_text(line)}\n" if line else "#\n" for line in header)
     return head + buf.getvalue()
 
@@ -129,18 +126,13 @@ def calibrated_spec_for(source_text: str, design, result, *, data: str | None = 
     ``source_text``), with the header recording the data, the rms and each free value.
     ``output``: the file it is written to; the design is named after its stem (as
     ``pcprint presets copy`` names a copy), so ``pcprint build`` of it writes its own files."""
-    from pathlib import Path
-
-    from pcprint.calibrate.params import unit
-    from pcprint.spec.loader import default_name
-
     source = design.source or "<spec>"
     rms = f"{result.rms_db:.3g} dB rms over {result.points} points (start: {result.initial_rms_db:.3g} dB)"
     header = [f"Calibrated by pcprint fit from {data or 'measured data'}: {rms}.",
               "Free values (value ± standard error, start value):"]
     for fr in result.free:
         se = result.stderr[fr.path]
-        u = unit(fr.path)
+        u = field_unit(fr.path)
         header.append(f"  {fr.path} = {result.values[fr.path]:.6g}" + (f" ± {se:.3g}" if se is not None else "")
                       + (f" {u}" if u else "") + f" (start {fr.initial:.6g})")
     if result.correlation is not None and len(result.free) > 1:
@@ -158,7 +150,7 @@ def calibrated_spec_for(source_text: str, design, result, *, data: str | None = 
     if "expect" in _top_keys(source_text):
         header.append("The spec's expect: block was dropped: its numbers were computed for the uncalibrated design.")
     header.append("")
-    fitted = {fr.path: (result.values[fr.path], result.stderr[fr.path], fr.initial, unit(fr.path))
+    fitted = {fr.path: (result.values[fr.path], result.stderr[fr.path], fr.initial, field_unit(fr.path))
               for fr in result.free}
     layers = [(la.gap_mm, la.wall_mm) for la in result.design.layers]
     return calibrated_spec_text(source_text, source, overrides=design.overrides, fitted=fitted, header=header,

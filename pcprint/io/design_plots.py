@@ -9,6 +9,10 @@ from typing import Any
 import numpy as np
 
 from pcprint.io.tables import _num
+from pcprint.lazy import lazy_module
+
+params = lazy_module("pcprint.calibrate.params")
+plots = lazy_module("pcprint.io.plots")
 
 
 def _measure_name(res) -> tuple[str, str]:
@@ -32,9 +36,7 @@ def pareto_rows(res) -> list[dict[str, Any]]:
 
 def _tidy(x):
     """A number to 12 significant digits (grid arithmetic leaves 18.240000000000002)."""
-    from pcprint.calibrate.params import tidy
-
-    return tidy(x) if isinstance(x, float) else x
+    return params.tidy(x) if isinstance(x, float) else x
 
 
 def pareto_csv(res) -> str:
@@ -76,13 +78,11 @@ def pareto_figure(res):
 
 def match_figure(res):
     """Bode plot of the design (and, for --match, the target curve over the band)."""
-    from pcprint.io.plots import bode
-
     s = res.search
     t = s.target
     what = (f"match {t.source}, {t.band_hz[0]:g}..{t.band_hz[1]:g} Hz" if t.kind == "match"
             else f"-3 dB at {t.corner_hz:g} Hz ± {t.tolerance_pct:g} %")
-    h = bode([res.made.response], labels=[res.design.name], title=f"pcprint design {res.design.name}: {what}")
+    h = plots.bode([res.made.response], labels=[res.design.name], title=f"pcprint design {res.design.name}: {what}")
     ax = h["axes"][0]
     if s.target.kind == "match":
         ax.semilogx(s.target.freq_hz, s.target.match_db, "k--", lw=1.4, label=f"target: {s.target.source}")

@@ -8,9 +8,15 @@ deterministic.
 
 from __future__ import annotations
 
+import re
 from typing import Any, Sequence
 
-from pcprint.checks.records import SpecCheck, error_fields
+from pcprint.checks.records import SpecCheck, display_path, error_fields
+from pcprint.lazy import lazy_module
+from pcprint.spec.yamltree import comment_text
+
+ET = lazy_module("xml.etree.ElementTree")
+versions = lazy_module("pcprint.versions")
 
 _GH_LEVEL = {"error": "error", "warning": "warning", "info": "notice"}
 
@@ -46,8 +52,6 @@ def _name(c: SpecCheck) -> str:
     """The spec's file name (or preset name) for one line of output: a line break or other
     control character in it is shown escaped, so it cannot start a line of its own (a
     GitHub workflow command, say) on stdout or stderr."""
-    from pcprint.spec.yamltree import comment_text
-
     return comment_text(c.file or c.spec)
 
 
@@ -88,8 +92,6 @@ def text_lines(checks: Sequence[SpecCheck], per_rule: int | None = TEXT_PER_RULE
 
 def finding_lines(result, file: str | None = None, per_rule: int | None = TEXT_PER_RULE) -> list[str]:
     """:func:`text_lines` for one CheckResult (e.g. ``pcprint build`` explaining a refusal)."""
-    from pcprint.checks.records import display_path
-
     shown = display_path(file or result.source) or result.design_name
     return text_lines([SpecCheck(shown, shown, result.design_name, result, None, result.exit_code)], per_rule)
 
@@ -156,9 +158,7 @@ def json_results(checks: Sequence[SpecCheck]) -> list[dict[str, Any]]:
     """One object per SPEC argument: ``spec``, ``file``, ``name``, ``exit_code``, and
     ``drc`` (the report's drc block) or ``error``, and ``tool`` (the versions it ran with;
     per entry, so the output stays a list)."""
-    from pcprint.versions import versions
-
-    tool = versions()
+    tool = versions.versions()
     out = []
     for c in checks:
         out.append(
@@ -184,8 +184,6 @@ _NOT_XML = None
 def _xml_text(text: str | None) -> str | None:
     """``text`` with every character XML 1.0 cannot hold (C0 controls but tab, LF and CR;
     surrogates; U+FFFE/U+FFFF) shown as ``\\xNN``/``\\uNNNN``."""
-    import re
-
     global _NOT_XML
     if text is None:
         return None
@@ -199,8 +197,6 @@ def junit_xml(checks: Sequence[SpecCheck]) -> str:
     """A JUnit report: one testsuite per spec, one testcase per rule run; error findings
     are failures, warnings and info go to the testcase's system-out; a spec that could
     not be checked is one testcase with an <error>."""
-    import xml.etree.ElementTree as ET
-
     root = ET.Element("testsuites", name="pcprint check")
     total = fails = errs = 0
     for c in checks:

@@ -32,7 +32,11 @@ import numpy as np
 from pcprint.calibrate import compare as _compare
 from pcprint.calibrate.compare import DEFAULT_MAINS_WIDTH_HZ, MAINS_HZ, mains_mask, per_frequency_db
 from pcprint.errors import DataError, data_errors
+from pcprint.lazy import lazy_module
 from pcprint.physics import GRID_FMAX_LIMIT_HZ, GRID_FMIN_LIMIT_HZ
+
+difflib = lazy_module("difflib")
+inputs = lazy_module("pcprint.io.inputs")
 
 #: the frequencies a point may have: the range the model is trusted in (as pcprint response's
 #: --fmin/--fmax, pcprint/physics/__init__.py)
@@ -286,8 +290,6 @@ def _header_hint(header_fields: list[str]) -> str:
     """What a header that lacks a column probably meant: a known name in another case or
     with a typo (``; did you mean 'freq_hz' for 'Freq_Hz'?``), or a file separated by ``;``
     or tabs, which reads as one field (``; the header is one field: ...``). "" otherwise."""
-    import difflib
-
     names = [h.strip() for h in header_fields]
     if len(names) == 1:
         for sep, what in ((";", "semicolon"), ("\t", "tab")):
@@ -345,9 +347,7 @@ def read_csv_text(path: str) -> str:
     """A CSV file's text (UTF-8, a BOM dropped), or a DataError (exit 2): only a regular
     file of at most ``MAX_CSV_BYTES`` is read (a FIFO would block, /dev/zero never ends),
     as the spec reader does (:func:`pcprint.io.inputs.read_regular`)."""
-    from pcprint.io.inputs import read_regular
-
-    raw = read_regular(path, MAX_CSV_BYTES, lambda what, exp: DataError(what, file=path, expected=exp),
+    raw = inputs.read_regular(path, MAX_CSV_BYTES, lambda what, exp: DataError(what, file=path, expected=exp),
                        kind="a CSV file of measured points", limit_text="a CSV file of at most 64 MiB")
     try:
         text = raw.decode("utf-8")

@@ -9,10 +9,19 @@ changes state for anyone else in the process.
 
 from __future__ import annotations
 
+import io
 import math
+import warnings
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+params = lazy_module("pcprint.calibrate.params")
+atomic = lazy_module("pcprint.io.atomic")
 
 #: the paper's band of Pacinian sensitivity, shaded on every Bode plot
 PC_BAND_HZ = (5.0, 1000.0)
@@ -195,10 +204,8 @@ def sweep_plot(sweep, *, axes=None, band_hz: tuple[float, float] | None = PC_BAN
 
 def field_label(path: str) -> str:
     """An axis label for a spec path: the path and its unit, ``fluid.viscosity_pa_s [Pa*s]``."""
-    from pcprint.calibrate.params import unit
-
     try:
-        u = unit(path)
+        u = params.unit(path)
     except (KeyError, ValueError, IndexError):
         u = None
     return f"{path} [{u}]" if u else path
@@ -208,12 +215,7 @@ def figure_bytes(fig, path: str, *, dpi: int = 150, **savefig) -> bytes:
     """A figure rendered in the format of ``path``'s extension (.png, .svg, .pdf), at
     ``dpi`` (and any further ``savefig`` keywords, e.g. ``facecolor``). Metadata that would
     change between runs (software version, dates) is left out."""
-    import io
-    from pathlib import Path
-
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    from pcprint.errors import SpecError
 
     ext = Path(path).suffix.lower()
     if ext not in _SAVE_META:
@@ -222,8 +224,6 @@ def figure_bytes(fig, path: str, *, dpi: int = 150, **savefig) -> bytes:
         )
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
-    import warnings
-
     import matplotlib
     from matplotlib.text import Text
 
@@ -252,6 +252,4 @@ def figure_bytes(fig, path: str, *, dpi: int = 150, **savefig) -> bytes:
 
 def save_figure(fig, path: str) -> None:
     """Write a figure atomically (:func:`figure_bytes`)."""
-    from pcprint.io.atomic import atomic_write
-
-    atomic_write(path, figure_bytes(fig, path))
+    atomic.atomic_write(path, figure_bytes(fig, path))

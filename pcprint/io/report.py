@@ -29,12 +29,16 @@ from typing import Any
 
 from pcprint import __version__
 from pcprint.design import Design
+from pcprint.lazy import lazy_module
 from pcprint.versions import versions
+
+analytic = lazy_module("pcprint.geometry.analytic")
+plausibility = lazy_module("pcprint.spec.plausibility")
+trust = lazy_module("pcprint.physics.trust")
+resins = lazy_module("pcprint.resins")
 
 
 def build_report(design: Design, *, part=None, response=None, check_result=None) -> dict[str, Any]:
-    from pcprint.geometry.analytic import fluid_summary
-
     out: dict[str, Any] = {
         "name": design.name,
         "description": design.description,
@@ -44,19 +48,15 @@ def build_report(design: Design, *, part=None, response=None, check_result=None)
         "overrides": list(design.overrides),
         "resin": resin_section(design),
     }
-    from pcprint.spec.plausibility import implausible
-
     # material values far from every plausible one (the likely unit slip), [] if none
-    out["implausible"] = [x.to_dict() for x in implausible(design)]
+    out["implausible"] = [x.to_dict() for x in plausibility.implausible(design)]
     if part is not None:
         out.update(part.report_sections())
-    out["fluid"] = fluid_summary(design, part)
+    out["fluid"] = analytic.fluid_summary(design, part)
     if response is not None:
         out.update(response.report_sections())
-        from pcprint.physics.trust import assess
-
         # is the design inside the lumped model's validity domain (docs/model-notes.md)?
-        out["trust"] = assess(design, corner_hz=response.corner_hz)
+        out["trust"] = trust.assess(design, corner_hz=response.corner_hz)
     if check_result is not None:
         out["drc"] = check_result.to_dict()
     out["tool"] = versions()
@@ -69,8 +69,6 @@ def resin_section(design: Design) -> dict[str, Any] | None:
     name = design.spec.get("resin")
     if name is None:
         return None
-    from pcprint import resins
-
     entry = resins.get(name)
     return {
         "name": entry.name,

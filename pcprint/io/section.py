@@ -13,8 +13,8 @@ Z up, the bore as the open channel in the middle. By default the plane runs thro
 the first tie of layer 1 (angle 0, since ``Design.tie_positions`` starts every ring
 there) so the ties show as resin bridges across the gaps.
 
-matplotlib is imported inside :func:`render_section` (Agg backend): importing this
-module costs nothing.
+matplotlib draws (Agg backend); its figure, patches and path modules load when a section is
+drawn (:mod:`pcprint.lazy`).
 """
 
 from __future__ import annotations
@@ -28,6 +28,13 @@ import numpy as np
 
 from pcprint.design import Design
 from pcprint.io.atomic import atomic_write
+from pcprint.lazy import lazy_module
+
+matplotlib = lazy_module("matplotlib")
+figure = lazy_module("matplotlib.figure")
+patches = lazy_module("matplotlib.patches")
+matplotlib_path = lazy_module("matplotlib.path")
+plots = lazy_module("pcprint.io.plots")
 
 # Fill colours, also used by the tests to find resin and fluid pixels in the PNG.
 #: width of the magnified detail view of densely layered designs [in]
@@ -161,8 +168,6 @@ def _units(design: Design) -> tuple[float, str]:
 
 
 def _path(polys: Sequence[np.ndarray], scale: float):
-    from matplotlib.path import Path as MPath
-
     verts, codes = [], []
     for p in polys:
         if len(p) < 3:
@@ -170,8 +175,9 @@ def _path(polys: Sequence[np.ndarray], scale: float):
         q = np.asarray(p, dtype=float) * scale
         verts.extend(q.tolist())
         verts.append(q[0].tolist())
-        codes.extend([MPath.MOVETO] + [MPath.LINETO] * (len(q) - 1) + [MPath.CLOSEPOLY])
-    return MPath(verts, codes) if verts else None
+        codes.extend([matplotlib_path.Path.MOVETO] + [matplotlib_path.Path.LINETO] * (len(q) - 1)
+                     + [matplotlib_path.Path.CLOSEPOLY])
+    return matplotlib_path.Path(verts, codes) if verts else None
 
 
 def _hdim(ax, x0, x1, y, text, *, color=_DIM, fs=8, above=True, scale=None, clear_x=None):
@@ -250,11 +256,7 @@ def section_bytes(
     fills a fixed box; labels live in margins sized in inches, so they never crowd the
     part whatever its proportions. ``thumbnail`` drops the dimension labels and the
     legend (gallery use)."""
-    import matplotlib
-
     matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
-    from matplotlib.patches import Patch, PathPatch
 
     k, u = _units(design)
     R = design.outer_radius_mm * k
@@ -284,7 +286,7 @@ def section_bytes(
     left, right = left + extra, right + extra
     fh = L * s + bottom + top
 
-    fig = Figure(figsize=(fw, fh), dpi=dpi)
+    fig = figure.Figure(figsize=(fw, fh), dpi=dpi)
     ax = fig.add_axes([0.0, 0.0, 1.0, 1.0])
     ax.set_xlim(-R - left / s, R + right / s)
     ax.set_ylim(-bottom / s, L + top / s)
@@ -294,11 +296,11 @@ def section_bytes(
     # thinner than a line (the biological preset's 0.1 um walls) still shows as one line.
     fluid_path = _path(section.fluid, k)
     if fluid_path is not None:
-        ax.add_patch(PathPatch(fluid_path, facecolor=FLUID_COLOR, edgecolor="none", lw=0))
+        ax.add_patch(patches.PathPatch(fluid_path, facecolor=FLUID_COLOR, edgecolor="none", lw=0))
     resin_path = _path(section.resin, k)
     if resin_path is not None:
         thin = bool(layers) and min(x.wall_mm for x in layers) * k * s * 72 < 1.0  # under a point wide
-        ax.add_patch(PathPatch(resin_path, facecolor=RESIN_COLOR, edgecolor=RESIN_COLOR if thin else "none",
+        ax.add_patch(patches.PathPatch(resin_path, facecolor=RESIN_COLOR, edgecolor=RESIN_COLOR if thin else "none",
                                lw=0.5 if thin else 0))
     solid_word, fluid_word, solid_noun = _material_words(design)
     if detail_w:
@@ -313,7 +315,7 @@ def section_bytes(
         dthin = min(x.wall_mm for x in layers) * k * ds * 72 < 1.0
         for path_, colour, edge in ((fluid_path, FLUID_COLOR, False), (resin_path, RESIN_COLOR, dthin)):
             if path_ is not None:
-                dax.add_patch(PathPatch(path_, facecolor=colour, edgecolor=colour if edge else "none",
+                dax.add_patch(patches.PathPatch(path_, facecolor=colour, edgecolor=colour if edge else "none",
                                         lw=0.5 if edge else 0))
         dax.set_xlim(0, R * 1.02)  # the outermost lamella clear of the frame
         dax.set_title(f"detail: one side, ×{ds / s:.0f}", fontsize=8, color=_INK)
@@ -399,13 +401,11 @@ def section_bytes(
             ax.text(xlab, L - 0.1 / s, f"no ties{what}", fontsize=8, color=_INK, va="top")
         ax.legend(
             handles=[
-                Patch(facecolor=RESIN_COLOR, label=solid_word),
-                Patch(facecolor=FLUID_COLOR, label=fluid_word),
+                patches.Patch(facecolor=RESIN_COLOR, label=solid_word),
+                patches.Patch(facecolor=FLUID_COLOR, label=fluid_word),
             ],
             loc="lower left", fontsize=8, frameon=False, bbox_to_anchor=(0.0, 0.0),
         )
 
-    from pcprint.io.plots import figure_bytes
-
     # the format from the extension (.png, .svg, .pdf), as the plots
-    return figure_bytes(fig, str(path), dpi=dpi, facecolor="white")
+    return plots.figure_bytes(fig, str(path), dpi=dpi, facecolor="white")

@@ -7,6 +7,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from pcprint.io.atomic import atomic_write
+
 SWEEP_COLUMNS = ("value", "corner_hz", "upper_corner_hz", "static_db", "peak_db", "peak_hz")
 
 
@@ -64,6 +66,4 @@ def sweep_csv(sweep) -> str:
 
 
 def write_csv(path: str, text: str) -> None:
-    from pcprint.io.atomic import atomic_write
-
     atomic_write(path, text)

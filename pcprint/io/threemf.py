@@ -38,6 +38,9 @@ import numpy as np
 
 from pcprint import __version__
 from pcprint.io.atomic import atomic_write
+from pcprint.lazy import lazy_module
+
+ET = lazy_module("xml.etree.ElementTree")
 
 NAMESPACE = "https://pcprint.invalid/3mf/2026"  # an identifier, not a URL that is fetched
 CORE_NAMESPACE = "http://schemas.microsoft.com/3dmanufacturing/core/2015/02"
@@ -154,8 +157,6 @@ def write_part_3mf(path: str | os.PathLike, part) -> Path:
 
 def read_spec(path: str | os.PathLike) -> dict[str, Any] | None:
     """The normalised spec embedded by :func:`write_3mf` (None if absent)."""
-    import xml.etree.ElementTree as ET
-
     with zipfile.ZipFile(path) as z:
         root = ET.fromstring(z.read(MODEL_PART))
     for el in root:

@@ -20,6 +20,10 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+yaml = lazy_module("ruamel.yaml")  # its error module with it (ruamel.yaml imports it)
+datacache = lazy_module("pcprint.datacache")
 
 PROFILE_DIR = Path(__file__).resolve().parent
 PROFILE_FORMAT = 1
@@ -196,18 +200,13 @@ def check_provenance(where: str, entry: dict, sources: Mapping[str, Any], bad, *
 
 
 def _parse(path: str) -> PrinterProfile:
-    from ruamel.yaml import YAML
-    from ruamel.yaml.error import YAMLError
-
-    from pcprint import datacache
-
     shown = Path(path).name if Path(path).parent == PROFILE_DIR else path
     try:
         text = Path(path).read_text(encoding="utf-8")
-        data = datacache.load(text, YAML(typ="safe", pure=True).load)
+        data = datacache.load(text, yaml.YAML(typ="safe", pure=True).load)
     except OSError as exc:
         raise SpecError(f"cannot read printer profile: {exc.strerror or exc}", file=shown) from exc
-    except YAMLError as exc:
+    except yaml.error.YAMLError as exc:
         raise SpecError(f"invalid YAML in printer profile: {' '.join(str(exc).split())}", file=shown) from exc
 
     def bad(where: str, msg: str, expected: str | None = None):

@@ -38,6 +38,12 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+difflib = lazy_module("difflib")
+yaml = lazy_module("ruamel.yaml")  # its error module with it (ruamel.yaml imports it)
+datacache = lazy_module("pcprint.datacache")
+pcprint_printers = lazy_module("pcprint.printers")  # `printers` is a variable here
 
 RESIN_DIR = Path(__file__).resolve().parent
 RESIN_FORMAT = 1
@@ -189,8 +195,6 @@ def names() -> list[str]:
 
 def unknown_hint(name) -> str:
     """What an unknown resin name should have been: the close names, then every name."""
-    import difflib
-
     known = names()
     close = difflib.get_close_matches(str(name).lower(), known, n=2, cutoff=0.6)
     listing = "one of: " + ", ".join(known)
@@ -247,8 +251,6 @@ def _load_cached(path: str) -> Resin:
 def _read(path: str, shown: str) -> Any:
     """The parsed YAML of a resin file (cached by content like the printer profiles:
     :mod:`pcprint.datacache`; ruamel's pure-Python safe loader takes ~25 ms a file)."""
-    from pcprint import datacache
-
     try:
         raw = Path(path).read_bytes()
     except OSError as exc:
@@ -261,12 +263,9 @@ def _read(path: str, shown: str) -> Any:
 
 
 def _parse_yaml(text: str, shown: str) -> Any:
-    from ruamel.yaml import YAML
-    from ruamel.yaml.error import YAMLError
-
     try:
-        return YAML(typ="safe", pure=True).load(text)
-    except YAMLError as exc:
+        return yaml.YAML(typ="safe", pure=True).load(text)
+    except yaml.error.YAMLError as exc:
         raise SpecError(f"invalid YAML in resin entry: {' '.join(str(exc).split())}", file=shown) from exc
 
 
@@ -300,9 +299,7 @@ def _build(data: Any, shown: str, stem: str) -> Resin:
             bad(f"sources.{skey}", "incomplete source", "a mapping with kind, title and where")
 
     def check_meta(where: str, entry: dict) -> None:
-        from pcprint.printers import check_provenance
-
-        check_provenance(where, entry, sources, bad, need_unit=False)
+        pcprint_printers.check_provenance(where, entry, sources, bad, need_unit=False)
 
     raw = data.get("values")
     if not isinstance(raw, dict):

@@ -7,8 +7,13 @@
 
 from __future__ import annotations
 
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
 from pcprint.slicing.exposure import ExposureModel
 from pcprint.slicing.slicer import SliceResult, slice_part
+
+as_printed = lazy_module("pcprint.slicing.as_printed")
+resins = lazy_module("pcprint.resins")
 
 __all__ = ["ExposureModel", "SliceResult", "exposure_model", "slice_part", "resin_for"]
 
@@ -16,8 +21,6 @@ __all__ = ["ExposureModel", "SliceResult", "exposure_model", "slice_part", "resi
 def resin_for(design, resin: str | None = None):
     """The resin library entry the design prints in: ``resin`` (a library name) if given,
     else the entry with the design's ``print.resin`` material code. None when neither is known."""
-    from pcprint import resins
-
     if resin is not None:
         return resins.get(resin)
     if design.print.resin is None:
@@ -32,8 +35,6 @@ def exposure_model(design, profile, *, resin: str | None = None, layer_height_mm
     (:func:`resin_for`; SpecError at ``print.resin`` when there is none), the layer
     height from the design unless given, the pixel from the profile's ``slice_pixel``
     unless given."""
-    from pcprint.errors import SpecError
-
     entry = resin_for(design, resin)
     if entry is None:
         code = design.print.resin

@@ -15,12 +15,12 @@ import dataclasses
 import math
 from typing import Any
 
+from pcprint.design import make_layers
+
 
 def as_printed_design(design, sliced) -> tuple[Any, dict[str, Any]]:
     """(the as-printed Design or None, what changed: per layer the designed and as-printed
     gap and wall, the cap height, and ``reason`` when there is no as-printed design)."""
-    from pcprint.design import make_layers
-
     cavities = sliced.cavities
     shut = [c.layer for c in cavities if c.cured_shut or c.as_printed_volume_mm3 <= 0.0]
     info: dict[str, Any] = {"method": "equal-volume annulus per cavity over its as-printed span (docs/printing.md section 7)"}

@@ -35,8 +35,11 @@ from typing import Any, Callable
 
 import numpy as np
 
+from pcprint.lazy import lazy_module
 from pcprint.slicing.exposure import ExposureModel
 from pcprint.slicing.raster import Grid, rasterise
+
+ndimage = lazy_module("scipy.ndimage")
 
 #: a sector is left out of the open-width minimum when its designed width is below this
 #: fraction of the gap (a tie crosses it)
@@ -218,8 +221,6 @@ def slice_part(part, model: ExposureModel, *, z_overcure_allowance_mm: float = 0
     ``z_overcure_allowance_mm``: the top of each cavity left out of its dose maximum (the
     ceiling growth the table allows). ``keep_images``: keep every layer's exposure mask
     (for PNGs). ``on_layer(done, total)`` after each layer (progress)."""
-    from scipy.ndimage import gaussian_filter
-
     design = part.design
     manifold = part.manifold
     h = model.layer_height_mm
@@ -352,7 +353,7 @@ def slice_part(part, model: ExposureModel, *, z_overcure_allowance_mm: float = 0
             if cache_size is not None and len(cache) >= cache_size:
                 cache.pop(next(iter(cache)))
             mask = rasterise(polys, grid)
-            expo = (e0 * gaussian_filter(mask.astype(np.float64), sigma_px, mode="constant", truncate=4.0)
+            expo = (e0 * ndimage.gaussian_filter(mask.astype(np.float64), sigma_px, mode="constant", truncate=4.0)
                     ).astype(np.float32).ravel()[order]
             cache[key] = (mask, expo, mask_parts(mask.ravel()[order]))
             if cache_size is None:

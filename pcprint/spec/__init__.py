@@ -16,13 +16,14 @@ and the feasibility of the geometry.
 from __future__ import annotations
 
 from pcprint.spec.feasibility import check_feasible
+from pcprint.lazy import lazy_module
 from pcprint.spec.loader import load_design, load_designs, parse_design
+
+schema = lazy_module("pcprint.spec.schema")
 
 
 def json_schema() -> dict:
-    from pcprint.spec.schema import json_schema as _schema
-
-    return _schema()
+    return schema.json_schema()
 
 
 __all__ = ["check_feasible", "json_schema", "load_design", "load_designs", "parse_design"]

@@ -27,7 +27,11 @@ from typing import Any, Sequence
 
 from pcprint.design import CoreModel, MeshSettings, ModelOptions, PrintSettings
 from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
 from pcprint.spec.yamltree import Tree, error, join
+
+difflib = lazy_module("difflib")
+resins = lazy_module("pcprint.resins")
 
 FORMAT_VERSION = 1
 MAX_LAYERS = 1000  # a guard against `count: 1e9`; the biological corpuscle has 20-60
@@ -290,13 +294,9 @@ class ResinName(Type):
     __slots__ = ()
 
     def expected(self, unit):
-        from pcprint import resins
-
         return "one of: " + ", ".join(resins.names())
 
     def check(self, v, path, ctx, unit):
-        from pcprint import resins
-
         if not isinstance(v, str):
             raise ctx.fail(path, got(v), self.expected(unit))
         if v not in resins.names():
@@ -304,8 +304,6 @@ class ResinName(Type):
         return v
 
     def schema(self, unit):
-        from pcprint import resins
-
         return {"type": "string", "enum": resins.names()}
 
 
@@ -497,8 +495,6 @@ class Block(Type):
 
 
 def suggest(key: str, names: Sequence[str], path: str) -> str:
-    import difflib
-
     close = difflib.get_close_matches(key, list(names), n=1, cutoff=0.6)
     if close:
         return f"did you mean {close[0]!r}?"

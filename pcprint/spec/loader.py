@@ -26,11 +26,14 @@ from pcprint.design import (
     make_layers,
 )
 from pcprint.errors import SpecError, spec_errors
+from pcprint.lazy import lazy_module
 from pcprint.spec import feasibility
 from pcprint.spec.fields import BY_RESIN, SPEC, Ctx, Invalid, ResinName, Version
 from pcprint.spec.overrides import apply_overrides
 from pcprint.spec.presets import find_preset, looks_like_file, preset_hint
 from pcprint.spec.yamltree import Tree, error, join, parse_tree, read_text
+
+resins = lazy_module("pcprint.resins")
 
 
 def load_design(ref: str, overrides: Sequence[str] = (), preset_dirs: Sequence[str] = (), *,
@@ -49,8 +52,6 @@ def load_designs(ref: str, override_sets: Sequence[Sequence[str]], preset_dirs: 
                  mesh: bool = True) -> list[Design]:
     """One Design per set of overrides, from one spec read and parsed once (a sweep:
     YAML parsing is most of a load). Each equals ``load_design(ref, overrides)``."""
-    import copy
-
     path, text = _resolve(str(ref), preset_dirs)
     tree = parse_tree(text, path)
     # overrides mutate the tree they are applied to: each set gets its own copy
@@ -141,8 +142,6 @@ def _drop_materials(tree: Tree) -> None:
 def _resin_values_given(data: dict) -> bool:
     """Whether the later ``--set`` values that replaced every field of the resin are the
     resin's own (``Resin.overrides()``): then the resin applies, redundantly."""
-    from pcprint import resins
-
     entry = resins.get(data["resin"])
     for path, value in entry.spec_fields().items():
         block, _, name = path.partition(".")
@@ -215,8 +214,6 @@ def _apply_resin(data: dict, ctx: Ctx) -> tuple[str, ...]:
     except SpecError:  # reported once, by the validator; the fields it would fill are not missing
         ctx.bad_resin = True
         return ()
-    from pcprint import resins
-
     entry = resins.get(data["resin"])
     origin = ctx.tree.where("resin")
     filled: list[str] = []

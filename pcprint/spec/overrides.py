@@ -10,7 +10,10 @@ from __future__ import annotations
 
 from typing import Any, Sequence
 
+from pcprint.lazy import lazy_module
 from pcprint.spec.yamltree import Tree, Where, compose_value, error, join
+
+fields = lazy_module("pcprint.spec.fields")
 
 
 def apply_overrides(tree: Tree, overrides: Sequence[str]) -> None:
@@ -128,8 +131,6 @@ def _set_layer_count(tree: Tree, layers: list, value: Any, origin: Where, text: 
 def _expand_shorthand(node: dict) -> list | None:
     """The explicit layer list of a well-formed shorthand; None if it is not one (the
     validator then reports what is wrong with it)."""
-    from pcprint.spec.fields import MAX_LAYERS, profile_value
-
     def number(v: Any) -> bool:
         return isinstance(v, (int, float)) and not isinstance(v, bool)
 
@@ -141,9 +142,9 @@ def _expand_shorthand(node: dict) -> list | None:
     n = node.get("count")
     if set(node) != {"count", "gap_mm", "wall_mm"} or not (isinstance(n, int) and not isinstance(n, bool)):
         return None
-    if not (1 <= n <= MAX_LAYERS and profile(node["gap_mm"]) and profile(node["wall_mm"])):
+    if not (1 <= n <= fields.MAX_LAYERS and profile(node["gap_mm"]) and profile(node["wall_mm"])):
         return None
-    return [{k: profile_value(node[k], i, n) for k in ("gap_mm", "wall_mm")} for i in range(n)]
+    return [{k: fields.profile_value(node[k], i, n) for k in ("gap_mm", "wall_mm")} for i in range(n)]
 
 
 def _kind(v: Any) -> str:

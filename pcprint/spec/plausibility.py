@@ -26,6 +26,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from pcprint.design import Design
+from pcprint.lazy import lazy_module
+
+resins = lazy_module("pcprint.resins")
 
 #: spec path -> (unit shown, [(prefix unit, factor to the field's unit), ...])
 FIELDS: dict[str, tuple[str, tuple[tuple[str, float], ...]]] = {
@@ -88,8 +91,6 @@ def _e(x: float) -> str:
 @functools.lru_cache(maxsize=1)
 def sourced_values() -> dict[str, tuple[float, ...]]:
     """Per field, the values the project has sources for (resin library + biological)."""
-    from pcprint import resins
-
     out: dict[str, list[float]] = {p: [v] for p, v in BIOLOGICAL.items()}
     for entry in resins.all_resins():
         fields = entry.spec_fields()

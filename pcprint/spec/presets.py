@@ -6,16 +6,20 @@ force-include); a source or editable checkout uses ``<repo>/presets/`` directly.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Sequence
+
+import pcprint
+from pcprint.lazy import lazy_module
+
+difflib = lazy_module("difflib")
 
 PRESET_SUFFIX = ".yaml"
 
 
 def builtin_preset_dir() -> Path:
     """The built-in preset folder (may not exist in a bare checkout)."""
-    import pcprint
-
     pkg = Path(pcprint.__file__).resolve().parent
     shipped = pkg / "_presets"
     if shipped.is_dir():
@@ -56,8 +60,6 @@ def preset_names(preset_dirs: Sequence[str | Path] = ()) -> list[str]:
 
 def preset_hint(ref: str, preset_dirs: Sequence[str | Path] = ()) -> str:
     """The '(expected ...)' text for an unknown preset: close names, then every name."""
-    import difflib
-
     names = preset_names(preset_dirs)
     if not names:
         return "a spec file path or a preset name; no presets found"
@@ -70,8 +72,6 @@ def preset_hint(ref: str, preset_dirs: Sequence[str | Path] = ()) -> str:
 
 def _bare(ref: str) -> bool:
     """No path separator and no YAML suffix: a ref that could only be a preset name."""
-    import os
-
     return not (
         ref.lower().endswith((".yaml", ".yml"))
         or "/" in ref
@@ -86,8 +86,6 @@ def looks_like_file(ref: str, preset_dirs: Sequence[str | Path] = ()) -> bool:
     Except a bare name (no separator, no YAML suffix) that is a folder in the working
     directory while a preset of that name exists: ``mkdir minimal; pcprint build minimal``
     builds the preset (``./minimal`` still means the folder)."""
-    import os
-
     if _bare(ref):
         if os.path.isdir(ref) and find_preset(ref, preset_dirs) is not None:
             return False

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from pcprint.spec.fields import FORMAT_VERSION, SPEC
+from pcprint.spec.fields import BY_RESIN, FILL, FORMAT_VERSION, OMIT, REQUIRED, SPEC, STEM, Block, iter_fields
 
 
 def json_schema() -> dict[str, Any]:
@@ -32,8 +32,6 @@ def json_schema() -> dict[str, Any]:
 
 def _by_resin_required() -> dict[str, Any]:
     """The fields (``BY_RESIN``) a spec must give when it names no resin, as a schema."""
-    from pcprint.spec.fields import BY_RESIN, Block
-
     top = [f for f in SPEC.fields if f.default is BY_RESIN]
     props = {}
     for f in top:
@@ -43,8 +41,6 @@ def _by_resin_required() -> dict[str, Any]:
 
 
 def _default_text(field) -> str:
-    from pcprint.spec.fields import BY_RESIN, FILL, OMIT, REQUIRED, STEM
-
     d = field.default
     if d is REQUIRED:
         return "required"
@@ -67,8 +63,6 @@ def _default_text(field) -> str:
 
 def field_rows() -> list[dict[str, str]]:
     """One row per field of the table (``layers.N.*`` for list items), for references."""
-    from pcprint.spec.fields import iter_fields
-
     return [
         {
             "path": path,

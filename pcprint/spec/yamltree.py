@@ -14,11 +14,17 @@ from __future__ import annotations
 
 import math
 import os
+import re
+import stat
 import warnings
 from dataclasses import dataclass
 from typing import Any
 
 from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+# its error, reader and nodes modules come with it (ruamel.yaml imports them)
+ruamel_yaml = lazy_module("ruamel.yaml")
 
 # A spec is a few dozen values; this bounds alias expansion ("billion laughs") and junk.
 MAX_NODES = 200_000
@@ -80,8 +86,6 @@ def read_text(path: str) -> str:
     """The file's text, or a clean SpecError (missing, directory, not a regular file, too
     large, unreadable, not UTF-8). Only a regular file is opened: a FIFO would block and
     /dev/zero never ends."""
-    import stat
-
     where = Where(path)
     if os.path.isdir(path):
         raise error(where, None, "is a directory", "a spec file (.yaml) or a preset name")
@@ -186,10 +190,6 @@ def compose_value(text: str, label: str, fallback: Where, *, fixed: Where | None
     """Compose ``text`` -> (plain value, value origins, key origins).
 
     ``fixed``: give every path this origin instead of file positions (for ``--set`` values)."""
-    from ruamel.yaml import YAML
-    from ruamel.yaml.error import MarkedYAMLError, YAMLError
-    from ruamel.yaml.reader import ReaderError
-
     _refuse_deep_flow(text, label, fixed)
     _refuse_many_items(text, label, fixed)
     if "\t" in text:
@@ -199,19 +199,19 @@ def compose_value(text: str, label: str, fallback: Where, *, fixed: Where | None
         if ln.startswith("%YAML") and ln.split()[1:2] != ["1.2"]:
             where = fixed or Where(label, i + 1, 1)
             raise error(where, None, f"unsupported directive {ln.strip()!r}", "YAML 1.2 (no directive, or %YAML 1.2)")
-    yaml = YAML(typ="rt", pure=True)
+    yaml = ruamel_yaml.YAML(typ="rt", pure=True)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             node = yaml.compose(text)
-    except MarkedYAMLError as exc:
+    except ruamel_yaml.error.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = " ".join(str(exc.problem or exc.context or "invalid YAML").split())
         if exc.context and exc.problem:
             problem = f"{' '.join(str(exc.context).split())}, {problem}"
         where = fixed or (Where(label, mark.line + 1, mark.column + 1) if mark else fallback)
         raise error(where, None, f"YAML syntax error: {problem}", "valid YAML 1.2") from None
-    except ReaderError as exc:
+    except ruamel_yaml.reader.ReaderError as exc:
         pos = getattr(exc, "position", 0) or 0
         before = text[:pos]
         line = before.count("\n") + 1
@@ -220,7 +220,7 @@ def compose_value(text: str, label: str, fallback: Where, *, fixed: Where | None
         code = f"#x{ord(ch):02x}" if isinstance(ch, str) and ch else (f"#x{ch:02x}" if isinstance(ch, int) else "?")
         where = fixed or Where(label, line, col)
         raise error(where, None, f"YAML syntax error: unacceptable character {code}", "printable text") from None
-    except YAMLError as exc:
+    except ruamel_yaml.error.YAMLError as exc:
         where = fixed or fallback
         raise error(where, None, f"YAML syntax error: {' '.join(str(exc).split())}", "valid YAML 1.2") from None
     except RecursionError:
@@ -250,8 +250,6 @@ class _Converter:
         return Where(self.label, m.line + 1, m.column + 1)
 
     def convert(self, node, path: str, depth: int) -> Any:
-        from ruamel.yaml.nodes import MappingNode, ScalarNode, SequenceNode
-
         self.count += 1
         where = self.at(node)
         if self.count > MAX_NODES:
@@ -260,23 +258,23 @@ class _Converter:
             raise error(where, path, "nesting is too deep", f"at most {MAX_DEPTH} levels")
         self.values[path] = where
         tag = str(node.tag) if node.tag is not None else ""
-        if isinstance(node, ScalarNode):
+        if isinstance(node, ruamel_yaml.nodes.ScalarNode):
             return scalar(node.value, _core_tag(node, tag), where, path)
         if id(node) in self.stack:
             raise error(where, path, "recursive YAML alias", "a finite tree of values")
         self.stack.add(id(node))
         try:
-            if isinstance(node, SequenceNode):
+            if isinstance(node, ruamel_yaml.nodes.SequenceNode):
                 if tag != _CORE + "seq":
                     raise error(where, path, f"unsupported YAML tag {_short(tag)}", "a plain YAML list")
                 return [self.convert(item, join(path, i), depth + 1) for i, item in enumerate(node.value)]
-            if isinstance(node, MappingNode):
+            if isinstance(node, ruamel_yaml.nodes.MappingNode):
                 if tag != _CORE + "map":
                     raise error(where, path, f"unsupported YAML tag {_short(tag)}", "a plain YAML mapping")
                 out: dict[str, Any] = {}
                 for knode, vnode in node.value:
                     kwhere = self.at(knode)
-                    if not isinstance(knode, ScalarNode):
+                    if not isinstance(knode, ruamel_yaml.nodes.ScalarNode):
                         raise error(kwhere, path, "a field name must be a plain word, not a list or mapping", "field: value")
                     if str(knode.tag) == _CORE + "merge":
                         raise error(kwhere, path, "YAML merge keys (<<) are not supported", "the fields written out")
@@ -291,7 +289,7 @@ class _Converter:
                         raise error(kwhere, kpath, f"duplicate key, first given at {line}", "each field once")
                     self.keys[kpath] = kwhere
                     out[key] = self.convert(vnode, kpath, depth + 1)
-                    if out[key] is None and isinstance(vnode, ScalarNode) and not vnode.value:
+                    if out[key] is None and isinstance(vnode, ruamel_yaml.nodes.ScalarNode) and not vnode.value:
                         # `key:` with nothing after it: ruamel marks the next line; the key is clearer
                         self.values[kpath] = kwhere
                 return out
@@ -389,8 +387,6 @@ def comment_text(text: str) -> str:
     """``text`` safe as (part of) one YAML comment line: a line break (CR, LF, NEL, LS, PS)
     or another control character is shown as an escape (``\\r``, ``\\n``, ``\\x85``), so a
     file name can never end the comment and start a YAML line of its own."""
-    import re
-
     global _NOT_IN_A_COMMENT
     if _NOT_IN_A_COMMENT is None:
         _NOT_IN_A_COMMENT = re.compile("[\x00-\x08\x0a-\x1f\x7f-\x9f\u2028\u2029\ufeff]")
