@@ -13,7 +13,8 @@ in particular never imports the continuum check above it: the FE values for
 
 The comparison keeps three rooms: io reads and writes (from the computing rooms, physics
 and calibrate, it imports only the names listed in ``IO_MAY_IMPORT`` and uses each one
-itself), the calibration room computes (``pcprint.calibrate.compare`` beside fit,
+itself; a module bound lazily, ``compare = lazy_module("pcprint.calibrate.compare")``,
+imports each name used on it, ``compare.mains_mask``), the calibration room computes (``pcprint.calibrate.compare`` beside fit,
 sensitivity and uncertainty; no import of io, the API or a CLI), and the API calls kernels
 (its source calls no numpy statistic, reduction or random generator, and no comparison
 kernel but through the kernel's entry)."""
@@ -55,11 +56,25 @@ def floor(name: str) -> str | None:
     return None
 
 
+def _lazy_call(node: ast.AST) -> str | None:
+    """The module of a ``lazy_module("x")`` call, None for any other node."""
+    if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "lazy_module"
+            and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)):
+        return node.args[0].value
+    return None
+
+
 def lazy_imports(tree: ast.AST) -> set[str]:
     """The modules a source imports lazily: ``lazy_module("pcprint.x")`` (:mod:`pcprint.lazy`)."""
-    return {node.args[0].value for node in ast.walk(tree)
-            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "lazy_module"
-            and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)}
+    return {m for m in map(_lazy_call, ast.walk(tree)) if m is not None}
+
+
+def lazy_bindings(tree: ast.AST) -> dict[str, str]:
+    """Each name a source binds to a lazy module -> the module (``compare = lazy_module("pcprint.calibrate.compare")``
+    -> {"compare": "pcprint.calibrate.compare"})."""
+    return {node.targets[0].id: _lazy_call(node.value) for node in ast.walk(tree)
+            if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name)
+            and _lazy_call(node.value) is not None}
 
 
 def imports(path: Path) -> set[str]:
@@ -257,24 +272,50 @@ IO_MAY_IMPORT = {
 COMPUTING_ROOMS = ("pcprint.physics", "pcprint.calibrate")
 
 
+def _used(tree: ast.AST) -> tuple[set[str], set[str]]:
+    """The names a source reads, and its ``name.attr`` reads (a lazy module's names)."""
+    names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
+    attrs = {f"{n.value.id}.{n.attr}" for n in ast.walk(tree)
+             if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)}
+    return names, attrs
+
+
 def computing_imports(source: str) -> dict[str, str]:
     """Each name a source imports from the computing rooms -> the name it is bound to
-    (``from pcprint.calibrate import compare as _c`` -> {"pcprint.calibrate.compare": "_c"})."""
+    (``from pcprint.calibrate import compare as _c`` -> {"pcprint.calibrate.compare": "_c"}).
+    A lazily bound module imports each name used on it: ``c = lazy_module("pcprint.calibrate.compare")``
+    and ``c.mains_mask`` -> {"pcprint.calibrate.compare.mains_mask": "c.mains_mask"}; the module
+    itself when it is used bare (``getattr(c, name)``) or not at all."""
+    tree = ast.parse(source)
     out: dict[str, str] = {}
-    for node in ast.walk(ast.parse(source)):
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for a in node.names:
                 out[a.name] = a.asname or a.name.split(".")[0]
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             for a in node.names:
                 out[f"{node.module}.{a.name}"] = a.asname or a.name
+    bases = {n.value for n in ast.walk(tree) if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)}
+    bare = _bare_names(tree, bases)
+    _, attrs = _used(tree)
+    for alias, module in lazy_bindings(tree).items():
+        on_it = sorted(a for a in attrs if a.split(".", 1)[0] == alias)
+        for a in on_it:
+            out[f"{module}.{a.split('.', 1)[1]}"] = a
+        if alias in bare or not on_it:
+            out[module] = alias
     return {k: v for k, v in out.items() if any(k == r or k.startswith(r + ".") for r in COMPUTING_ROOMS)}
+
+
+def _bare_names(tree: ast.AST, bases: set[ast.AST]) -> set[str]:
+    """The names a source reads other than as the object of an attribute (``f(c)``, not ``c.x``)."""
+    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load) and n not in bases}
 
 
 def unused(source: str, bound: dict[str, str]) -> list[str]:
     """The imported names the source never uses (a bare re-export)."""
-    used = {n.id for n in ast.walk(ast.parse(source)) if isinstance(n, ast.Name)}
-    return sorted(k for k, v in bound.items() if v not in used)
+    names, attrs = _used(ast.parse(source))
+    return sorted(k for k, v in bound.items() if v not in names | attrs)
 
 
 IO_MODULES = [p for p in MODULES if module_name(p).startswith("pcprint.io.")]
@@ -298,6 +339,35 @@ def test_the_io_rule_would_catch_a_kernel_in_io():
     assert unused(bad, got) == ["pcprint.calibrate.compare.bootstrap_corner"]
 
 
+def test_the_io_rule_would_catch_a_kernel_in_io_through_a_lazy_module():
+    """``c = lazy_module(...)`` imports each name used on it (``c.bootstrap_corner``); a lazy
+    module never used is an unused import, one passed on bare (``getattr(c, name)``) the module."""
+    bad = ('from pcprint.lazy import lazy_module\n\ncompare = lazy_module("pcprint.calibrate.compare")\n'
+           'trust = lazy_module("pcprint.physics.trust")\n\n\ndef f(f_hz, m):\n'
+           '    return compare.mains_mask(f_hz, 50.0, 1.0), compare.bootstrap_corner(m, -3.0)\n')
+    got = computing_imports(bad)
+    assert got == {"pcprint.calibrate.compare.mains_mask": "compare.mains_mask",
+                   "pcprint.calibrate.compare.bootstrap_corner": "compare.bootstrap_corner",
+                   "pcprint.physics.trust": "trust"}
+    assert set(got) - IO_MAY_IMPORT["pcprint.io.measurements"] == {"pcprint.calibrate.compare.bootstrap_corner",
+                                                                   "pcprint.physics.trust"}
+    assert unused(bad, got) == ["pcprint.physics.trust"]
+    passed_on = ('from pcprint.lazy import lazy_module\n\n_c = lazy_module("pcprint.calibrate.compare")\n\n\n'
+                 'def __getattr__(name):\n    return getattr(_c, name)\n')
+    got = computing_imports(passed_on)
+    assert got == {"pcprint.calibrate.compare": "_c"} and unused(passed_on, got) == []
+    assert set(got) <= IO_MAY_IMPORT["pcprint.io.measurements"]
+
+
+def test_the_io_rule_sees_the_lazy_modules_io_holds():
+    """io's lazily bound computing modules are checked, not skipped: the report's trust verdict
+    and the plots' units are seen as the names they are."""
+    report = computing_imports((PKG / "io" / "report.py").read_text(encoding="utf-8"))
+    assert report == {"pcprint.physics.trust.assess": "trust.assess"}
+    plots = computing_imports((PKG / "io" / "plots.py").read_text(encoding="utf-8"))
+    assert plots == {"pcprint.calibrate.params.unit": "params.unit"}
+
+
 #: numerical work the orchestration layer must leave to a kernel: numpy's statistics and
 #: reductions, its random generators, and the comparison's own kernels by name
 NUMPY_KERNELS = {"mean", "median", "std", "var", "percentile", "quantile", "average", "sqrt", "argmax", "argmin",
@@ -307,10 +377,16 @@ KERNEL_CALLS = {"bootstrap_corner", "measured_corner", "mains_spikes", "per_freq
 
 
 def numerical_calls(source: str) -> list[str]:
-    """Calls of :data:`NUMPY_KERNELS` on ``np``/``numpy`` (``np.median``, ``np.random.x``) and
-    of :data:`KERNEL_CALLS` directly by name, in a source."""
+    """Calls of :data:`NUMPY_KERNELS` on numpy (``np.median``, ``np.random.x``; numpy as
+    ``np``, ``numpy``, or any name it is imported or lazily bound as) and of
+    :data:`KERNEL_CALLS` by name, directly or on a module (``compare.bootstrap_corner``), in
+    a source."""
+    tree = ast.parse(source)
+    numpy_names = {"np", "numpy"} | {a for a, m in lazy_bindings(tree).items() if m == "numpy"} | {
+        a.asname for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names
+        if a.name == "numpy" and a.asname}
     out = []
-    for node in ast.walk(ast.parse(source)):
+    for node in ast.walk(tree):
         if not isinstance(node, ast.Call):
             continue
         f = node.func
@@ -319,9 +395,11 @@ def numerical_calls(source: str) -> list[str]:
             while isinstance(base, ast.Attribute):
                 chain.append(base.attr)
                 base = base.value
-            if isinstance(base, ast.Name) and base.id in ("np", "numpy"):
+            if isinstance(base, ast.Name) and base.id in numpy_names:
                 if f.attr in NUMPY_KERNELS or "random" in chain[1:]:
                     out.append(f"{base.id}.{'.'.join(reversed(chain))}")
+            elif f.attr in KERNEL_CALLS:
+                out.append(f.attr)
         elif isinstance(f, ast.Name) and f.id in KERNEL_CALLS:
             out.append(f.id)
     return out
@@ -330,7 +408,7 @@ def numerical_calls(source: str) -> list[str]:
 def test_the_api_holds_no_numerical_kernel():
     """pcprint/api.py orchestrates: it calls kernels and returns their results, and computes
     no statistics itself (the comparison is :mod:`pcprint.calibrate.compare`); its one call
-    of the comparison goes through that module (``compare_measured`` imported by name)."""
+    of the comparison goes through that module's entry (``compare_measured``)."""
     source = (PKG / "api.py").read_text(encoding="utf-8")
     assert [c for c in numerical_calls(source) if c != "compare_measured"] == []
 
@@ -340,6 +418,15 @@ def test_the_api_rule_would_catch_statistics_in_the_api():
            "    rng = np.random.default_rng(0)\n    return bootstrap_corner(m, -3.0), np.median(dev)\n")
     assert sorted(numerical_calls(old)) == ["bootstrap_corner", "np.argmax", "np.mean", "np.median",
                                             "np.random.default_rng", "np.sqrt"]
+
+
+def test_the_api_rule_would_catch_statistics_through_a_lazy_module():
+    lazy = ('from pcprint.lazy import lazy_module\n\nnumber = lazy_module("numpy")\n'
+            'calibrate_compare = lazy_module("pcprint.calibrate.compare")\n\n\ndef f(dev, m):\n'
+            '    rng = number.random.default_rng(0)\n'
+            '    return calibrate_compare.bootstrap_corner(m, -3.0), number.median(dev), rng\n')
+    assert sorted(numerical_calls(lazy)) == ["bootstrap_corner", "number.median", "number.random.default_rng"]
+    assert numerical_calls("import numpy as xp\nxp.percentile([1], 50)\n") == ["xp.percentile"]
 
 
 def test_the_comparison_is_in_the_calibration_room():
