@@ -19,10 +19,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+# imported, not bound lazily: their __init__ imports their modules, and an import of one of
+# those (pcprint.checks.registry) while the package is still lazy would load it a second time
 from pcprint import checks, spec
 from pcprint.design import Design
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module, load_now
+from pcprint.lazy import lazy_module
 from pcprint.spec import loader
 from pcprint.spec.yamltree import read_text
 
@@ -30,7 +32,6 @@ calibrate_compare = lazy_module("pcprint.calibrate.compare")
 calibrate_fit = lazy_module("pcprint.calibrate.fit")
 calibrate_sensitivity = lazy_module("pcprint.calibrate.sensitivity")
 calibrate_uncertainty = lazy_module("pcprint.calibrate.uncertainty")
-continuum = lazy_module("pcprint.continuum")
 geometry = lazy_module("pcprint.geometry")  # its build and verify modules with it (pcprint.geometry binds them)
 calibrated = lazy_module("pcprint.io.calibrated")
 jsonio = lazy_module("pcprint.io.jsonio")
@@ -44,7 +45,6 @@ physics = lazy_module("pcprint.physics")
 physics_trust = lazy_module("pcprint.physics.trust")
 printers = lazy_module("pcprint.printers")
 pcprint_resins = lazy_module("pcprint.resins")
-slicing = lazy_module("pcprint.slicing")  # its as_printed module with it (pcprint.slicing binds it)
 plausibility = lazy_module("pcprint.spec.plausibility")
 versions = lazy_module("pcprint.versions")
 
@@ -64,10 +64,10 @@ def _with_fe_solver(design: Design, *, wanted: bool = False) -> Design:
     when imported) for a design with ``model.elasticity: fe``, or when ``wanted`` (the trust
     region's finite-element check) and the optional extra is installed."""
     if design.model.elasticity == "fe":
-        load_now(continuum)  # (without the extra: the one-line install hint)
+        import pcprint.continuum  # noqa: F401  (without the extra: the one-line install hint)
     elif wanted:
         try:
-            load_now(continuum)
+            import pcprint.continuum  # noqa: F401
         except ImportError:  # the extra is optional: the trust check then says it was not run
             pass
     return design
@@ -654,7 +654,9 @@ class SliceRun:
 def exposure(design: Design, *, printer: str | None = None, resin: str | None = None,
              layer_height_mm: float | None = None, pixel_mm: float | None = None):
     """The :class:`pcprint.slicing.ExposureModel` for ``design`` (on ``printer``, in ``resin``)."""
-    return slicing.exposure_model(design, checks.resolve_profile(design, printer), resin=resin, layer_height_mm=layer_height_mm,
+    from pcprint.slicing import exposure_model
+
+    return exposure_model(design, checks.resolve_profile(design, printer), resin=resin, layer_height_mm=layer_height_mm,
                           pixel_mm=pixel_mm)
 
 
@@ -672,13 +674,15 @@ def refuse_unsliceable(design: Design) -> None:
 def slice_part(part, model, profile, *, keep_images: bool = False, on_layer: Callable[[int, int], None] | None = None):
     """Slice and expose a built ``part`` with ``model`` (:func:`exposure`); refuses a raster
     over :data:`MAX_SLICE_PIXELS` (SpecError at ``--pixel-mm``)."""
+    from pcprint.slicing import slice_part as _slice
+
     d = part.design
     refuse_unsliceable(d)
     side = 2.0 * (d.outer_radius_mm + model.spot_fwhm_mm + 2 * model.pixel_mm) / model.pixel_mm
     if not (math.isfinite(side) and side * side <= MAX_SLICE_PIXELS):
         raise SpecError(f"a {model.pixel_mm:g} mm pixel makes a layer image of about {side:,.0f} x {side:,.0f} pixels",
                         file="--pixel-mm", expected=f"a pixel giving at most {MAX_SLICE_PIXELS:,} pixels a layer")
-    return slicing.slice_part(part, model, z_overcure_allowance_mm=profile.value("z_overcure_allowance"),
+    return _slice(part, model, z_overcure_allowance_mm=profile.value("z_overcure_allowance"),
                   keep_images=keep_images, on_layer=on_layer)
 
 
@@ -729,12 +733,14 @@ def as_printed(design: Design, *, printer: str | None = None, resin: str | None 
     given), each cavity's as-printed liquid becomes the model's gap and span, and both
     -3 dB points are returned with how far it moved. ``corner_hz`` is None, with a
     ``reason``, when a cavity cures shut."""
+    from pcprint.slicing.as_printed import as_printed_design
+
     if sliced is None:
         refuse_unsliceable(design)
         part = part if part is not None else build(design)
         sliced = slice_part(part, exposure(design, printer=printer, resin=resin, pixel_mm=pixel_mm),
                             checks.resolve_profile(design, printer))
-    printed, info = slicing.as_printed.as_printed_design(design, sliced)
+    printed, info = as_printed_design(design, sliced)
     cad = respond(design, freq_hz=freq_hz).corner_hz
     out: dict[str, Any] = {"cad_corner_hz": cad, "corner_hz": None, "moved_pct": None, **info}
     if printed is not None:

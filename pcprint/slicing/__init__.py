@@ -12,7 +12,6 @@ from pcprint.lazy import lazy_module
 from pcprint.slicing.exposure import ExposureModel
 from pcprint.slicing.slicer import SliceResult, slice_part
 
-as_printed = lazy_module("pcprint.slicing.as_printed")
 resins = lazy_module("pcprint.resins")
 
 __all__ = ["ExposureModel", "SliceResult", "exposure_model", "slice_part", "resin_for"]
