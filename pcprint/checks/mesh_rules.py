@@ -22,6 +22,13 @@ from typing import Iterator
 
 from pcprint.checks.findings import Finding, below
 from pcprint.checks.registry import Context, rule
+from pcprint.lazy import lazy_imports
+
+with lazy_imports():
+    import numpy as np  # (pcprint check --no-mesh registers these rules and runs none of them)
+
+    from pcprint.geometry import analytic
+    from pcprint.geometry import meshcheck
 
 N_ANGLES = 12  # radial rays per height (12 x 12 rays: the ray casts are most of the check's cost)
 N_HEIGHTS = 12  # candidate heights across the cavity span
@@ -40,9 +47,7 @@ def analytic_cavity_mm3(design) -> list[float]:
     """Exact cavity volume per layer (annulus x cavity span, minus the exact volume of
     each tie between the curved walls), from :mod:`pcprint.geometry.analytic` - the
     same numbers the build report states (numpy only, no mesh code)."""
-    from pcprint.geometry.analytic import cavity_analytic
-
-    return [float(c["analytic_mm3"]) for c in cavity_analytic(design)]
+    return [float(c["analytic_mm3"]) for c in analytic.cavity_analytic(design)]
 
 
 def cavity_volume_tolerance_mm3(design, layer, ties=None) -> float:
@@ -141,8 +146,6 @@ def _tie_clear_mask(ties, angles_deg, heights_mm, margin: float):
     A ray at angle a and height z passes a tie (axis at angle t, height z_t, radius
     rho, starting at the gap's inner wall r_i) at distance hypot(z - z_t, r_i sin|a - t|)
     at best (for |a - t| < 90 deg); the ray is clear when that exceeds rho + margin."""
-    import numpy as np
-
     ang = np.radians(np.asarray(angles_deg, float))
     z = np.asarray(heights_mm, float)
     clear = np.ones((len(z), len(ang)), bool)
@@ -180,8 +183,6 @@ def _bbox_radius(bb) -> float:
 
 def _analysis(ctx: Context) -> Analysis:
     def compute():
-        import numpy as np
-
         man = ctx.manifold
         d = ctx.design
         status = man.status()
@@ -192,15 +193,13 @@ def _analysis(ctx: Context) -> Analysis:
             return a
         # the mesh's closed shells (manifold3d 4's decompose keeps a cavity with its body);
         # a built Part has analysed its mesh already (verification), a bare manifold has not
-        from pcprint.geometry.meshcheck import analyse, split_shells
-
         if hasattr(ctx.part, "facts"):
             facts = ctx.part.facts()
         else:
             mesh = man.to_mesh64()
-            facts = analyse(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
+            facts = meshcheck.analyse(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
         a.mesh_problems = facts.problems()
-        bodies, voids = split_shells(facts)
+        bodies, voids = meshcheck.split_shells(facts)
         for shell in (*bodies, *voids):
             entry = (shell.volume_mm3, shell.genus, (*shell.bbox_min, *shell.bbox_max))
             (a.bodies if shell.volume_mm3 > 0 else a.voids).append(entry)

@@ -9,6 +9,14 @@ from typing import Any
 import numpy as np
 
 from pcprint.io.tables import _num
+from pcprint.lazy import lazy_imports
+
+with lazy_imports():
+    from matplotlib import figure as mpl_figure
+
+    from pcprint import inverse
+    from pcprint.calibrate import params
+    from pcprint.io import plots
 
 
 def _measure_name(res) -> tuple[str, str]:
@@ -32,9 +40,7 @@ def pareto_rows(res) -> list[dict[str, Any]]:
 
 def _tidy(x):
     """A number to 12 significant digits (grid arithmetic leaves 18.240000000000002)."""
-    from pcprint.calibrate.params import tidy
-
-    return tidy(x) if isinstance(x, float) else x
+    return params.tidy(x) if isinstance(x, float) else x
 
 
 def pareto_csv(res) -> str:
@@ -47,13 +53,9 @@ def pareto_csv(res) -> str:
 
 def pareto_figure(res):
     """Objective against target measure: the front, the tolerance and the chosen design."""
-    from matplotlib.figure import Figure
-
-    from pcprint.inverse import OBJECTIVES
-
     key, label = _measure_name(res)
     s = res.search
-    fig = Figure(figsize=(7.0, 4.2), layout="constrained")
+    fig = mpl_figure.Figure(figsize=(7.0, 4.2), layout="constrained")
     ax = fig.subplots()
     rows = pareto_rows(res)
     x = np.array([r[key] for r in rows], float)
@@ -67,7 +69,7 @@ def pareto_figure(res):
     ax.plot([max(w.measure, 1e-3)], [w.objective], "*", color="C3", ms=14, label=f"chosen: {res.design.name}")
     ax.set_xscale("log")
     ax.set_xlabel(label)
-    ax.set_ylabel(f"{s.objective} [{OBJECTIVES[s.objective]}]")
+    ax.set_ylabel(f"{s.objective} [{inverse.OBJECTIVES[s.objective]}]")
     ax.grid(True, which="both", lw=0.3, alpha=0.6)
     ax.set_title(f"pcprint design: {s.target.describe()} on {res.design.printer}", fontsize="medium")
     ax.legend(fontsize="small")
@@ -76,13 +78,11 @@ def pareto_figure(res):
 
 def match_figure(res):
     """Bode plot of the design (and, for --match, the target curve over the band)."""
-    from pcprint.io.plots import bode
-
     s = res.search
     t = s.target
     what = (f"match {t.source}, {t.band_hz[0]:g}..{t.band_hz[1]:g} Hz" if t.kind == "match"
             else f"-3 dB at {t.corner_hz:g} Hz ± {t.tolerance_pct:g} %")
-    h = bode([res.made.response], labels=[res.design.name], title=f"pcprint design {res.design.name}: {what}")
+    h = plots.bode([res.made.response], labels=[res.design.name], title=f"pcprint design {res.design.name}: {what}")
     ax = h["axes"][0]
     if s.target.kind == "match":
         ax.semilogx(s.target.freq_hz, s.target.match_db, "k--", lw=1.4, label=f"target: {s.target.source}")

@@ -9,10 +9,26 @@ changes state for anyone else in the process.
 
 from __future__ import annotations
 
+import io
 import math
+import warnings
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_imports
+
+with lazy_imports():
+    import matplotlib
+    from matplotlib import figure as mpl_figure
+    from matplotlib import text as mpl_text
+    from matplotlib import ticker
+    from matplotlib.backends import backend_agg
+
+    from pcprint.calibrate import params
+    from pcprint.io import atomic
 
 #: the paper's band of Pacinian sensitivity, shaded on every Bode plot
 PC_BAND_HZ = (5.0, 1000.0)
@@ -26,9 +42,7 @@ _SAVE_META = {
 
 
 def _figure(rows: int = 1, *, height: float = 4.0, width: float = 7.0):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width, height * rows), layout="constrained")
+    fig = mpl_figure.Figure(figsize=(width, height * rows), layout="constrained")
     axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
     return fig, list(axes)
 
@@ -142,11 +156,9 @@ def sweep_plot(sweep, *, axes=None, band_hz: tuple[float, float] | None = PC_BAN
     against the varied value. For a grid over several paths: against the first path's
     values, one line per combination of the others."""
     if axes is None:
-        from matplotlib.figure import Figure
-
         # room for the legend under the curves (one entry per design, + the band and the -3 dB line)
         _ncols, rows = _legend_grid([f"{label} (-3 dB at 1234 Hz)" for label in _sweep_labels(sweep)] + ["", ""])
-        fig = Figure(figsize=(7.0, 6.8 + 0.22 * rows), layout="constrained")
+        fig = mpl_figure.Figure(figsize=(7.0, 6.8 + 0.22 * rows), layout="constrained")
         axes = list(fig.subplots(2, 1, squeeze=False)[:, 0])
     else:
         fig = axes[0].figure
@@ -172,15 +184,13 @@ def sweep_plot(sweep, *, axes=None, band_hz: tuple[float, float] | None = PC_BAN
         ax.set_xticks(list(range(len(xs))), [str(v) for v in xs])
     finite_corner = np.asarray(corner, dtype=float)[np.isfinite(corner)]
     if finite_corner.size and finite_corner.max() / finite_corner.min() > 10:  # a log axis only across decades
-        from matplotlib.ticker import FuncFormatter
-
         ax.set_yscale("log")
         def plain(v, _pos):  # 2000 and 500 Hz, not 2x10^3 and 5x10^2; minor ticks at 2, 3 and 5 only
             lead = round(v / 10.0 ** np.floor(np.log10(v))) if v > 0 else 0
             return f"{v:g}" if lead in (1, 2, 3, 5) else ""
 
-        ax.yaxis.set_major_formatter(FuncFormatter(plain))
-        ax.yaxis.set_minor_formatter(FuncFormatter(plain))
+        ax.yaxis.set_major_formatter(ticker.FuncFormatter(plain))
+        ax.yaxis.set_minor_formatter(ticker.FuncFormatter(plain))
     if len(paths) > 1:
         ax.legend(fontsize="small", framealpha=0.85)
     ax.set_xlabel(field_label(paths[0]))
@@ -195,10 +205,8 @@ def sweep_plot(sweep, *, axes=None, band_hz: tuple[float, float] | None = PC_BAN
 
 def field_label(path: str) -> str:
     """An axis label for a spec path: the path and its unit, ``fluid.viscosity_pa_s [Pa*s]``."""
-    from pcprint.calibrate.params import unit
-
     try:
-        u = unit(path)
+        u = params.unit(path)
     except (KeyError, ValueError, IndexError):
         u = None
     return f"{path} [{u}]" if u else path
@@ -208,37 +216,23 @@ def figure_bytes(fig, path: str, *, dpi: int = 150, **savefig) -> bytes:
     """A figure rendered in the format of ``path``'s extension (.png, .svg, .pdf), at
     ``dpi`` (and any further ``savefig`` keywords, e.g. ``facecolor``). Metadata that would
     change between runs (software version, dates) is left out."""
-    import io
-    from pathlib import Path
-
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    from pcprint.errors import SpecError
-
     ext = Path(path).suffix.lower()
     if ext not in _SAVE_META:
         raise SpecError(
             f"unsupported plot type '{ext or '(none)'}'", file=str(path), expected="a file name ending in .png, .svg or .pdf"
         )
-    FigureCanvasAgg(fig)
+    backend_agg.FigureCanvasAgg(fig)
     buf = io.BytesIO()
-    import warnings
-
-    import matplotlib
-    from matplotlib.text import Text
-
     # every text is drawn as it is: a label or file name with "$...$" in it is not
     # mathtext (which a user's "$\frac{$" would make fail to parse)
     # (but not the tick labels of matplotlib's own number formatters: a log axis writes its
     # "10^3" as mathtext itself; tick labels a plot sets from user text are plain)
-    from matplotlib import ticker
-
     ticks: set = set()
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
             if isinstance(axis.get_major_formatter(), (ticker.ScalarFormatter, ticker.LogFormatter)):
-                ticks.update(t for t in axis.findobj(Text) if t is not axis.label)
-    for text in fig.findobj(Text):
+                ticks.update(t for t in axis.findobj(mpl_text.Text) if t is not axis.label)
+    for text in fig.findobj(mpl_text.Text):
         if text not in ticks:
             text.set_parse_math(False)
     # a fixed salt: the SVG's clip-path and glyph ids are then the same in every run
@@ -252,6 +246,4 @@ def figure_bytes(fig, path: str, *, dpi: int = 150, **savefig) -> bytes:
 
 def save_figure(fig, path: str) -> None:
     """Write a figure atomically (:func:`figure_bytes`)."""
-    from pcprint.io.atomic import atomic_write
-
-    atomic_write(path, figure_bytes(fig, path))
+    atomic.atomic_write(path, figure_bytes(fig, path))

@@ -6,9 +6,7 @@ from __future__ import annotations
 import io
 from typing import Sequence
 
-import ruamel.yaml  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 
-import pcprint.spec  # noqa: F401  (the package runs first, as a plain import of its modules below would make it)
 from pcprint.lazy import lazy_imports
 
 with lazy_imports():
