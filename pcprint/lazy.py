@@ -22,9 +22,14 @@ ordinary one.
 Why not ``importlib.util.LazyLoader`` as it is (or scientific-python's ``lazy_loader``, which
 is built on it): its module loads on *any* attribute access, including the import system's
 own look at ``__spec__``, so a second ``import scipy.optimize`` anywhere loads the module,
-and its load is not safe when two threads touch a module for the first time at once
-(Python 3.11). Here the import metadata (``__spec__``, ``__path__``, ...) never loads a module,
-and a load holds a lock, so another thread waits for the finished module.
+its ``from scipy import ndimage`` runs scipy's package body (and scipy's own lazy
+``__getattr__`` then imports ndimage at once), and its load is not safe when two threads
+touch a module for the first time at once (Python 3.11). Here the import metadata
+(``__spec__``, ``__path__``, ...) never loads a module, a block binds a package's module
+without running the package, and a load holds a lock, so another thread waits for the
+finished module. (A package that binds a name of one of its modules to something else,
+as ``pcprint.continuum`` binds ``validate`` to a function, gives the module in a block:
+``tests/test_import_contract.py`` checks that no block imports such a name.)
 
 Only modules loaded from source or bytecode files are made lazy; an extension module, a
 namespace package or a module from a zip loads at once. A module that is not installed
@@ -55,16 +60,37 @@ def _depth() -> int:
 
 
 class _LazyModule(ModuleType):
-    """A module whose body runs on the first access to an attribute that is not import metadata."""
+    """A module whose body runs on the first access to an attribute that is not import metadata.
+
+    Within a block, binding a package's module does not run the package's body (``from
+    scipy import ndimage``, ``import scipy.optimize as optimize``): the import system's look
+    for the name (``hasattr``) finds no attribute when the package has such a module, and
+    then gets the lazy module it bound on the package."""
 
     def __getattribute__(self, attr):
         if attr not in _METADATA:
+            if _depth():
+                bound = ModuleType.__getattribute__(self, "__dict__")
+                if attr in bound:
+                    if isinstance(bound[attr], ModuleType):
+                        return bound[attr]
+                elif _has_module(self, attr):
+                    raise AttributeError(attr)
             _load(self)
         return ModuleType.__getattribute__(self, attr)
 
     def __delattr__(self, attr):
         _load(self)
         ModuleType.__delattr__(self, attr)
+
+
+def _has_module(package: ModuleType, name: str) -> bool:
+    """Whether ``package`` (not loaded yet) has a module ``name`` in its folder."""
+    path = ModuleType.__getattribute__(package, "__dict__").get("__path__")
+    if path is None:
+        return False
+    full = f"{ModuleType.__getattribute__(package, '__name__')}.{name}"
+    return importlib.machinery.PathFinder.find_spec(full, list(path)) is not None
 
 
 def _load(module: ModuleType) -> None:

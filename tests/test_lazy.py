@@ -128,3 +128,29 @@ def test_a_plain_import_of_a_module_of_an_unused_lazy_package_runs_the_package_f
     assert table.RULES == ["a rule"]
     assert sys.modules[pkg].RUNS == ["reg", "table", "rules"]
     assert sys.modules[f"{pkg}.reg.table"] is table and table.__spec__.origin.endswith("table.py")
+
+
+def test_a_block_binds_a_packages_module_without_running_the_package(pkg, tmp_path):
+    """``from pkg import mod`` and ``import pkg.mod as m`` in a block run neither body, even
+    for a package whose ``__getattr__`` imports its modules (as scipy's does)."""
+    eager = tmp_path / pkg / "eager"
+    eager.mkdir()
+    (eager / "__init__.py").write_text(
+        f"import importlib\nimport {pkg}\n{pkg}.RUNS.append('eager')\n"
+        "def __getattr__(name):\n    return importlib.import_module(__name__ + '.' + name)\n")
+    (eager / "child.py").write_text(f"import {pkg}\n{pkg}.RUNS.append('child')\nX = 1\n")
+    (eager / "other.py").write_text(f"import {pkg}\n{pkg}.RUNS.append('other')\nY = 2\n")
+    code = textwrap.dedent(f"""
+        import sys
+        from pcprint.lazy import lazy_imports, is_loaded
+        with lazy_imports():
+            from {pkg}.eager import child
+            import {pkg}.eager.other as other
+        runs = sys.modules["{pkg}"].RUNS
+        print(list(runs), is_loaded(child), is_loaded(other))
+        print(child.X, other.Y, list(runs))
+    """)
+    res = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)})
+    assert res.stderr == ""
+    assert res.stdout.splitlines() == ["[] False False", "1 2 ['eager', 'child', 'other']"]
