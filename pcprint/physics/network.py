@@ -282,31 +282,29 @@ def poles(net: NetworkBatch) -> np.ndarray:
     return out
 
 
-def inner_poles(net: NetworkBatch) -> list[np.ndarray]:
-    """Poles of every inner network of one design (``net`` holds one): entry i (0-based)
-    is ``poles(truncate(net, i + 1))[0]``, the network of layers 1..i+1 held at lamella
-    i+1, with the same values.
-
-    The chain is assembled once: the held matrices of layers 1..i+1 are the rows and
-    columns of nodes 0..i (and the core's inner node) of the whole chain's held
-    matrices - entry for entry the same sums, since node i's only other branch is the
-    held lamella's. What remains is one eigenvalue problem per inner network, of its own
-    size (the cost grows as the fourth power of the layer count:
-    :func:`pcprint.physics.response.check_work` bounds it)."""
-    flag = bool(np.isfinite(net.K_sc[0]))
-    m, b, k = (x[0] for x in held_matrices(net.take([0]), flag))
-    n = net.n_layers
+def element_rates(net: NetworkBatch) -> np.ndarray:
+    """The rates (rad/s) the elements set pairwise, (D, R), NaN where absent: K/B and
+    sqrt(K/M) of every layer's springs (K_L, K_M and both) against its damper, its series
+    inertance and its node mass, and of the core's springs against its damper and mass.
+    They place the search for the stage corners
+    (:func:`pcprint.physics.response._stage_corners`), which spans them, and the poles and
+    zeros of the whole chain, with two decades of margin: not a bound on the poles of the
+    inner networks, a scale they keep to in every network tested against the dense
+    reference (tests/test_stage_corners.py)."""
+    k_sc = np.where(np.isfinite(net.K_sc), net.K_sc, np.nan)[:, None]
+    k_pc = net.K_pc[:, None]
+    k_lm = net.K_L + net.K_M
+    dampers = [(k, net.B) for k in (net.K_L, net.K_M, k_lm)] + [(k, net.B_sc[:, None]) for k in (k_pc, k_sc)]
+    masses = [(k, m) for m in (net.Ms, net.Mn) for k in (net.K_L, net.K_M, k_lm)]
+    masses += [(k, net.M_c[:, None]) for k in (k_pc, k_sc)]
     out = []
-    for i in range(n):
-        keep = list(range(i + 1)) + ([n] if flag else [])  # nodes 0..i, then the core's inner node
-        ix = np.ix_(keep, keep)
-        width = 2 * (i + 1 + (1 if flag else 0))
-        row = np.full(width, np.nan + 0j)
-        ok, s = _pencil_poles(m[ix][None], b[ix][None], k[ix][None])
-        if ok[0]:
-            row[: s.shape[1]] = s[0]
-        out.append(row)
-    return out
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for k, b in dampers:
+            out.append(k / b)
+        for k, m in masses:
+            out.append(np.sqrt(k / m))
+    r = np.concatenate(out, axis=1)
+    return np.where(np.isfinite(r) & (r > 0), r, np.nan)
 
 
 def _pencil_poles(m: np.ndarray, b: np.ndarray, k: np.ndarray):

@@ -191,7 +191,7 @@ class Response:
         """``response``, ``layers``, ``core``, ``model`` sections of the JSON report."""
         net = self.network
         resp = self.summary()
-        resp["stage_corner_hz"] = [_none_if_nan(x) for x in _stage_corners(net.batch)]
+        resp["stage_corner_hz"] = [_none_if_nan(x) for x in _stage_corners(net.batch, self._poles)]
         return {
             "response": resp,
             "layers": net.layers(),
@@ -205,32 +205,118 @@ def _db_or_none(mag: float) -> float | None:
     return 20.0 * math.log10(mag) if math.isfinite(mag) and mag > 0 else None
 
 
-def _stage_corners(net: NetworkBatch) -> np.ndarray:
+def _stage_corners(net: NetworkBatch, pole_arr: np.ndarray | None = None) -> np.ndarray:
     """Each stage's own -3 dB point: the lowest crossing of |X_{i-1}/X_i| (one design,
-    shape (N,), NaN = none), found like the corner of T.
+    shape (N,), NaN = none), the same crossing as the corner of T: the first frequency
+    where the stage's |t_i| reaches ``LEVEL`` when its static value is below it.
 
-    Stage i is ``Z_s,i Q_{i-1} / Q_i`` where ``Q_i`` is the denominator of the impedance
-    of layers 1..i: its poles are those of the network of layers 1..i held at lamella i,
-    its zeros those of ``Z_s,i`` and the poles of layers 1..i-1."""
-    from pcprint.physics import MAX_EIGEN_WORK
+    No eigenvalue problem per stage. One recursion over the chain
+    (:func:`pcprint.physics.network.transmittance` with ``stages``) gives every stage's
+    t_i at a frequency in O(N), so all stages share one set of samples:
 
+    1. a log grid at ``SEARCH_POINTS_PER_DECADE`` spanning the whole chain's poles and
+       zeros (``pole_arr``, computed if not given) and the element rates
+       (:func:`pcprint.physics.network.element_rates`) two decades beyond, two far end
+       points where every |t_i| is at its f -> 0 and f -> inf limits, and +-8 zeta windows
+       around every lightly damped pole or zero of the whole chain (as ``_search_samples``);
+    2. refined where a stage could hide a crossing below its first sample at the level: an
+       interval is split (at its log midpoint, every stage evaluated there) while some
+       stage's phase turns by more than ``STAGE_PHASE_STEP`` across it before that stage's
+       first sample at the level (a lightly damped pole of t_i turns its phase by ~pi
+       within +-zeta of its frequency, and so is sampled at least as densely as the
+       per-pole windows of ``_search_samples``), or while it borders a local maximum of
+       some stage's samples above ``STAGE_PEAK_FRACTION`` of the level (so the peak of a
+       resonance that might reach the level is sampled to ``PEAK_RTOL``), down to
+       ``PEAK_RTOL`` in width, at most ``STAGE_MAX_SAMPLES`` samples;
+    3. per stage, the first sample at or above the level and the one before bracket the
+       crossing, refined by bisection in log f to ``CORNER_RTOL`` (``_bisect``, each stage
+       evaluated only as far as it reaches: O(N^2) per step for all stages).
+
+    Stage i is ``Z_s,i Q_{i-1} / Q_i`` (``Q_i`` the denominator of the impedance of layers
+    1..i), so its poles are those of the inner network of layers 1..i held at lamella i;
+    the earlier per-stage eigenvalue search placed its samples from them, at a cost of
+    sum (2i)^3 ~ 2 N^4. The two agree to ``CORNER_RTOL`` (tests/test_stage_corners.py)."""
     one = net.take([0])
     n = one.n_layers
-    extra = 2 if np.isfinite(one.K_sc[0]) else 0
-    if sum((2 * i + extra) ** 3 for i in range(1, n + 1)) > MAX_EIGEN_WORK:
-        # callers check first (pcprint.physics.check_work); never start hours of work
-        raise ValueError(f"stage corners of {n} layers exceed MAX_EIGEN_WORK")
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        inner = _net.inner_poles(one)
-        zer = _net.zeros(one)[0]
-        rows = [np.concatenate([inner[i], inner[i - 1] if i else [], zer]) for i in range(n)]
-        width = max(r.size for r in rows)
-        roots = np.full((n, width), np.nan + 0j)
-        for i, r in enumerate(rows):
-            roots[i, : r.size] = r
+        if pole_arr is None:
+            pole_arr = _net.poles(one)[0]
+        rates = _net.element_rates(one)[0]
+        roots = np.concatenate([np.asarray(pole_arr).ravel(), _net.zeros(one)[0]])
+        f = _stage_samples(np.concatenate([roots[np.isfinite(roots)], -rates[np.isfinite(rates)]]))
         static = _net.static_stages(one)[0]
-        corner, _, _, _ = _search(_StageMag(one.take([0] * n), np.arange(n)), static, roots)
+        want = static < LEVEL
+        st = _net.transmittance(one, f, stages=True)[1][0] if want.any() else np.empty((n, f.size), complex)
+        while want.any():
+            split = _stage_splits(f, st, want)
+            if not split.any() or f.size + int(split.sum()) > STAGE_MAX_SAMPLES:
+                break
+            mid = np.sqrt(f[:-1][split]) * np.sqrt(f[1:][split])
+            f = np.concatenate([f, mid])
+            st = np.concatenate([st, _net.transmittance(one, mid, stages=True)[1][0]], axis=1)
+            order = np.argsort(f, kind="stable")
+            f, st = f[order], st[:, order]
+        mag = np.abs(st)
+        above = np.isfinite(mag) & (mag >= LEVEL)
+        has = want & above.any(axis=1)
+        corner = np.full(n, np.nan)
+        idx = np.nonzero(has)[0]
+        if idx.size:
+            k = np.argmax(above[idx], axis=1)
+            hi = f[k]
+            lo = np.where(k > 0, f[np.maximum(k - 1, 0)], hi * 1e-6)
+            corner[idx] = _bisect(_StageMag(one.take(np.zeros(idx.size, int)), idx), lo, hi)
     return corner
+
+
+#: the stage corners' shared search (:func:`_stage_corners`)
+STAGE_PHASE_STEP = math.pi / 8  # rad: an interval where a stage's phase turns more is split
+STAGE_PEAK_FRACTION = 0.8  # local maxima of a stage above this fraction of LEVEL are refined
+STAGE_PEAK_RISE = 1e-8  # ... when above both neighbours by more than this (relative; not rounding)
+STAGE_MAX_SAMPLES = 20_000  # shared samples at most (each costs O(N) for all stages)
+
+
+def _stage_samples(roots: np.ndarray) -> np.ndarray:
+    """The first shared samples of the stage corners' search, (S,) Hz sorted: a log grid at
+    ``SEARCH_POINTS_PER_DECADE`` from two decades below the lowest of ``roots`` (rad/s) to
+    two decades above the highest, and two end points far outside (as ``_search_samples``:
+    there every |t_i| is within 0.1 % of its f -> 0 and f -> inf limits)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fn = np.abs(roots) / (2.0 * math.pi)
+    fn = fn[np.isfinite(fn) & (fn > 0)]
+    lo = float(np.clip(fn.min(), SEARCH_FMIN_HZ, SEARCH_FMAX_HZ)) if fn.size else DEFAULT_FMIN_HZ
+    hi = float(np.clip(fn.max(), lo, SEARCH_FMAX_HZ)) if fn.size else DEFAULT_FMAX_HZ
+    g_lo, g_hi = math.log10(lo) - 2.0, math.log10(hi) + 2.0
+    count = int(min(max(math.ceil((g_hi - g_lo) * SEARCH_POINTS_PER_DECADE), 2), SEARCH_MAX_POINTS)) + 1
+    eps = 1e-3 / max(fn.size, 1)
+    ends = [max(lo * eps, SEARCH_FMIN_HZ), min(hi / eps, SEARCH_FMAX_HZ)]
+    return np.unique(np.concatenate([np.logspace(g_lo, g_hi, count), ends]))
+
+
+def _stage_splits(f: np.ndarray, st: np.ndarray, want: np.ndarray) -> np.ndarray:
+    """Which intervals of the shared samples ``f`` (S,) to split, (S-1,) bool: see
+    :func:`_stage_corners` step 2. ``st`` (N, S) every stage's t_i at ``f``."""
+    n, s = st.shape
+    if s < 2:
+        return np.zeros(max(s - 1, 0), bool)
+    mag = np.abs(st)
+    finite = np.isfinite(mag)
+    above = finite & (mag >= LEVEL)
+    first = np.where(above.any(axis=1), np.argmax(above, axis=1), s)
+    cols = np.arange(s - 1)[None, :]
+    before = want[:, None] & (cols < first[:, None])  # intervals up to the first sample at the level
+    both = finite[:, 1:] & finite[:, :-1]
+    turn = np.abs(np.angle(st[:, 1:] * np.conj(st[:, :-1])))
+    split = (before & both & (turn > STAGE_PHASE_STEP)).any(axis=0)
+    if s >= 3:
+        m = np.where(finite, mag, -np.inf)
+        rise = m[:, 1:-1] / (1.0 + STAGE_PEAK_RISE)  # above both neighbours by more than rounding
+        peak = (rise > m[:, :-2]) & (rise >= m[:, 2:]) & (m[:, 1:-1] >= STAGE_PEAK_FRACTION * LEVEL)
+        peak &= before[:, 1:]  # the peak sample lies before the first sample at the level
+        near = peak.any(axis=0)  # interior sample k + 1 is a peak: split intervals k and k + 1
+        split[:-1] |= near
+        split[1:] |= near
+    return split & (np.log(f[1:] / f[:-1]) > PEAK_RTOL)
 
 
 # --------------------------------------------------------------------------------------
