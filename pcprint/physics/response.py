@@ -242,8 +242,9 @@ def _stage_corners(net: NetworkBatch, pole_arr: np.ndarray | None = None) -> np.
         if pole_arr is None:
             pole_arr = _net.poles(one)[0]
         rates = _net.element_rates(one)[0]
-        roots = np.concatenate([np.asarray(pole_arr).ravel(), _net.zeros(one)[0]])
-        f = _stage_samples(np.concatenate([roots[np.isfinite(roots)], -rates[np.isfinite(rates)]]))
+        zer = _net.zeros(one)[0]
+        roots = np.concatenate([np.asarray(pole_arr).ravel(), zer])
+        f = _stage_samples(np.concatenate([roots[np.isfinite(roots)], -rates[np.isfinite(rates)]]), zer)
         static = _net.static_stages(one)[0]
         want = static < LEVEL
         st = _net.transmittance(one, f, stages=True)[1][0] if want.any() else np.empty((n, f.size), complex)
@@ -276,11 +277,14 @@ STAGE_PEAK_RISE = 1e-8  # ... when above both neighbours by more than this (rela
 STAGE_MAX_SAMPLES = 20_000  # shared samples at most (each costs O(N) for all stages)
 
 
-def _stage_samples(roots: np.ndarray) -> np.ndarray:
+def _stage_samples(roots: np.ndarray, zeros: np.ndarray) -> np.ndarray:
     """The first shared samples of the stage corners' search, (S,) Hz sorted: a log grid at
     ``SEARCH_POINTS_PER_DECADE`` from two decades below the lowest of ``roots`` (rad/s) to
-    two decades above the highest, and two end points far outside (as ``_search_samples``:
-    there every |t_i| is within 0.1 % of its f -> 0 and f -> inf limits)."""
+    two decades above the highest, two end points far outside (as ``_search_samples``:
+    there every |t_i| is within 0.1 % of its f -> 0 and f -> inf limits), and every lightly
+    damped zero (a root of a series branch: a zero of its stage only) at its frequency and
+    +-2 zeta from it. A notch and a resonance of the same stage in one interval turn its
+    phase back and forth (no net turn to refine on); the samples at the zero part them."""
     with np.errstate(divide="ignore", invalid="ignore"):
         fn = np.abs(roots) / (2.0 * math.pi)
     fn = fn[np.isfinite(fn) & (fn > 0)]
@@ -290,7 +294,11 @@ def _stage_samples(roots: np.ndarray) -> np.ndarray:
     count = int(min(max(math.ceil((g_hi - g_lo) * SEARCH_POINTS_PER_DECADE), 2), SEARCH_MAX_POINTS)) + 1
     eps = 1e-3 / max(fn.size, 1)
     ends = [max(lo * eps, SEARCH_FMIN_HZ), min(hi / eps, SEARCH_FMAX_HZ)]
-    return np.unique(np.concatenate([np.logspace(g_lo, g_hi, count), ends]))
+    zf, zz = _natural(zeros[None, :])
+    light = np.isfinite(zf) & np.isfinite(zz) & (zz < _net.RESONANCE_ZETA_MAX) & (zz >= 0)
+    zf, zz = zf[light], np.maximum(zz[light], 1e-12)
+    notch = np.concatenate([zf, zf * np.exp(-2.0 * zz), zf * np.exp(2.0 * zz)])
+    return np.unique(np.concatenate([np.logspace(g_lo, g_hi, count), ends, notch]))
 
 
 def _stage_splits(f: np.ndarray, st: np.ndarray, want: np.ndarray) -> np.ndarray:
@@ -304,10 +312,14 @@ def _stage_splits(f: np.ndarray, st: np.ndarray, want: np.ndarray) -> np.ndarray
     above = finite & (mag >= LEVEL)
     first = np.where(above.any(axis=1), np.argmax(above, axis=1), s)
     cols = np.arange(s - 1)[None, :]
-    before = want[:, None] & (cols < first[:, None])  # intervals up to the first sample at the level
+    first = np.where(want, first, -1)
+    before = cols < first[:, None]  # intervals up to the stage's first sample at the level
+    # a resonance of stage i is a notch of stage i + 1 (t_{i+1} = Z_s Q_i / Q_{i+1}), so
+    # stage i is resolved as far as any stage outside it needs
+    reach = np.maximum.accumulate(first[::-1])[::-1]
     both = finite[:, 1:] & finite[:, :-1]
     turn = np.abs(np.angle(st[:, 1:] * np.conj(st[:, :-1])))
-    split = (before & both & (turn > STAGE_PHASE_STEP)).any(axis=0)
+    split = ((cols < reach[:, None]) & both & (turn > STAGE_PHASE_STEP)).any(axis=0)
     if s >= 3:
         m = np.where(finite, mag, -np.inf)
         rise = m[:, 1:-1] / (1.0 + STAGE_PEAK_RISE)  # above both neighbours by more than rounding
