@@ -112,16 +112,21 @@ def test_the_ceiling_holds_for_a_design_made_in_python(tmp_path):
 def test_stage_corners_equal_the_dense_reference(ref, overrides):
     d = api.load(ref, overrides=overrides)
     got = api.respond(d).report_sections()["response"]["stage_corner_hz"]
-    assert got == dense_stage_corners(d)  # the same floats: the same matrices, the same samples
+    ref_corners = dense_stage_corners(d)
+    assert [c is None for c in got] == [c is None for c in ref_corners]
+    # the same first crossings, each bisected to CORNER_RTOL (1e-9) from its own samples
+    assert [c for c in got if c is not None] == pytest.approx([c for c in ref_corners if c is not None], rel=1e-9)
 
 
 def test_inner_poles_are_the_poles_of_each_truncated_network():
+    from dense_reference import inner_poles
+
     from pcprint.physics import network as net_mod
     from pcprint.physics.elements import network_elements_batch
 
     one = network_elements_batch([api.load("3layer", overrides=["model.core.series_stiffness_n_per_m=1e5",
                                                                  "layers.count=6"])])
-    got = net_mod.inner_poles(one)
+    got = inner_poles(one)
     for i, row in enumerate(got):
         np.testing.assert_array_equal(row, net_mod.poles(net_mod.truncate(one, i + 1))[0])
 
@@ -139,12 +144,13 @@ def test_stage_transmittance_is_each_stage_of_the_chain():
 
 
 @pytest.mark.parametrize("args, first", [
-    (["response", "3layer", "--set", "layers.count=1000"],
-     "layers: 1000 layers: their poles and per-stage -3 dB points need ~2e+12 units of eigenvalue work "
-     "(at most 1e+10, ~265 layers with the report's stage corners; see docs/model-notes.md, Work bounds)"),
-    (["response", "3layer", "--set", "layers.count=300", "--json"],
-     "layers: 300 layers: their poles and per-stage -3 dB points need ~1.7e+10 units of eigenvalue work "
-     "(at most 1e+10, ~265 layers with the report's stage corners; see docs/model-notes.md, Work bounds)"),
+    # one design has at most 1000 layers (the spec's bound): 8e9, within the bound; two are not
+    (["response", "3layer", "5layer", "--set", "layers.count=1000"],
+     "layers: 2 designs of up to 1000 layers: their poles need ~1.6e+10 units of eigenvalue work "
+     "(at most 1e+10, ~1000 layers per design; see docs/model-notes.md, Work bounds)"),
+    (["response", "3layer", "5layer", "--set", "layers.count=1000", "--json"],
+     "layers: 2 designs of up to 1000 layers: their poles need ~1.6e+10 units of eigenvalue work "
+     "(at most 1e+10, ~1000 layers per design; see docs/model-notes.md, Work bounds)"),
     (["sweep", "3layer", "--vary", "layers.count=999,1000", "--csv", "s.csv"],
      "layers: 2 designs of up to 1000 layers: their poles need ~1.6e+10 units of eigenvalue work "
      "(at most 1e+10, ~1000 layers per design; see docs/model-notes.md, Work bounds)"),
@@ -163,9 +169,9 @@ def test_the_work_estimate_counts_what_the_report_computes():
 
     d = api.load("3layer", overrides=["layers.count=10"])
     assert eigen_work(d) == 20**3
-    assert eigen_work(d, stages=True) == 20**3 + sum((2 * i) ** 3 for i in range(1, 11))
+    assert eigen_work(d, stages=True) == 20**3  # the stage corners solve no eigenvalue problem of their own
     k = api.load("3layer", overrides=["layers.count=10", "model.core.series_stiffness_n_per_m=1e5"])
-    assert eigen_work(k, stages=True) == 22**3 + sum((2 * i + 2) ** 3 for i in range(1, 11))
+    assert eigen_work(k, stages=True) == 22**3
 
 
 # ---- counted before loading ------------------------------------------------------------------

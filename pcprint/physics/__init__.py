@@ -6,6 +6,13 @@ are imported when first used.
 
 from __future__ import annotations
 
+from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+
+elements = lazy_module("pcprint.physics.elements")
+response = lazy_module("pcprint.physics.response")
+sweep = lazy_module("pcprint.physics.sweep")
+
 # The default frequency grid, here (not in response.py) so the CLI can show it in --help
 # without importing numpy.
 DEFAULT_FMIN_HZ = 0.1
@@ -23,11 +30,15 @@ MAX_BATCH_CELLS = 20_000_000
 
 #: The eigenvalue work one command may spend, in units of (problem size)^3 summed over its
 #: eigenvalue problems (dense QR costs ~25 n^3 flops for an n x n problem). The poles of a
-#: design of N layers are one problem of size 2N (2N + 2 with a series core spring); the
-#: per-stage -3 dB points of a report (``stage_corner_hz``) need one per stage, sizes 2, 4,
-#: ..., 2N: about 2 N^4 in all. 1e10 admits the poles of a 1000-layer design (8e9, ~3 s)
-#: and the stage corners of up to 265 layers (~20 s on one core); beyond it a command is
-#: refused before any of it is computed. (The biological corpuscle has 20-60 layers.)
+#: design of N layers are one problem of size 2N (2N + 2 with a series core spring): a
+#: command's only eigenvalue work. A report's per-stage -3 dB points (``stage_corner_hz``)
+#: need none: every stage is evaluated from the one recursion over the chain
+#: (docs/model-notes.md, Work bounds), O(N) per frequency for all stages and O(N^2) per
+#: refinement step, under a tenth of the poles' time at every N (bench/bench_layers.py).
+#: 1e10 admits the poles of up to 1077 layers (1000: 8e9, ~4 s on one core, the report ~5 s)
+#: and sweeps and design batches summed over their designs (1000 designs of 100 layers);
+#: beyond it a command is refused before any of it is computed. (The biological corpuscle
+#: has 20-60 layers.)
 MAX_EIGEN_WORK = 10_000_000_000
 
 
@@ -38,14 +49,11 @@ def _eigen_size(design) -> int:
 
 
 def eigen_work(design, *, stages: bool = False) -> int:
-    """The eigenvalue work (see ``MAX_EIGEN_WORK``) of one design's response, and with
-    ``stages`` of its report's per-stage -3 dB points too."""
+    """The eigenvalue work (see ``MAX_EIGEN_WORK``) of one design's response. ``stages``
+    (a report's per-stage -3 dB points too) adds nothing: they need no eigenvalue problem
+    of their own (kept so callers state what they compute)."""
     n = _eigen_size(design)
-    work = n**3
-    if stages:
-        extra = n - 2 * len(design.layers)
-        work += sum((2 * i + extra) ** 3 for i in range(1, len(design.layers) + 1))
-    return work
+    return n**3
 
 
 def check_work(designs, *, stages: bool = False, spent: int = 0, what: str = "") -> int:
@@ -57,18 +65,12 @@ def check_work(designs, *, stages: bool = False, spent: int = 0, what: str = "")
     if total > MAX_EIGEN_WORK:
         biggest = max(designs, key=lambda d: len(d.layers))
         n_layers = len(biggest.layers)
-        part = "poles and per-stage -3 dB points" if stages else "poles"
         many = f"{len(designs)} designs of up to " if len(designs) > 1 else ""
-        limit = "~265 layers with the report's stage corners" if stages else "~1000 layers per design"
-        message = f"{what}{many}{n_layers} layers: their {part} need ~{total:.2g} units of eigenvalue work"
-        expected = f"at most {MAX_EIGEN_WORK:.0e}, {limit}; see docs/model-notes.md, Work bounds"
+        message = f"{what}{many}{n_layers} layers: their poles need ~{total:.2g} units of eigenvalue work"
+        expected = f"at most {MAX_EIGEN_WORK:.0e}, ~1000 layers per design; see docs/model-notes.md, Work bounds"
         if hasattr(biggest, "origin"):  # located where the layer count came from (file line or --set)
-            from pcprint.errors import SpecError
-
             file, line, col = biggest.origin("layers.count")
             raise SpecError(message, file=file, line=line, col=col, path="layers", expected=expected)
-        from pcprint.errors import SpecError
-
         raise SpecError(message, path="layers", expected=expected)
     return total
 
@@ -81,8 +83,6 @@ def check_batch(designs, freq_hz, *, stages: bool = False) -> None:
     n_layers = max((len(d.layers) for d in designs), default=0)
     cells = len(designs) * n_points * max(n_layers, 1)
     if cells > MAX_BATCH_CELLS:
-        from pcprint.errors import SpecError
-
         raise SpecError(
             f"{len(designs)} design(s) x {n_points} points x {n_layers} layers = {cells:,} network cells",
             file="--points",
@@ -92,25 +92,19 @@ def check_batch(designs, freq_hz, *, stages: bool = False) -> None:
 
 def respond(design, freq_hz=None):
     """Frequency response of one design: see :func:`pcprint.physics.response.respond`."""
-    from pcprint.physics.response import respond as _respond
-
     check_batch([design], freq_hz)
-    return _respond(design, freq_hz=freq_hz)
+    return response.respond(design, freq_hz=freq_hz)
 
 
 def respond_many(designs, freq_hz=None):
     """Responses of many designs, vectorised: see :func:`pcprint.physics.sweep.respond_many`."""
-    from pcprint.physics.sweep import respond_many as _respond_many
-
     check_batch(designs, freq_hz)
-    return _respond_many(designs, freq_hz=freq_hz)
+    return sweep.respond_many(designs, freq_hz=freq_hz)
 
 
 def network_elements(design):
     """Per-layer elements and core terms: see :func:`pcprint.physics.elements.network_elements`."""
-    from pcprint.physics.elements import network_elements as _ne
-
-    return _ne(design)
+    return elements.network_elements(design)
 
 
 __all__ = ["respond", "respond_many", "network_elements"]

@@ -227,7 +227,7 @@ def _stage_corners(net: NetworkBatch, pole_arr: np.ndarray | None = None) -> np.
        per-pole windows of ``_search_samples``), or while it borders a local maximum of
        some stage's samples above ``STAGE_PEAK_FRACTION`` of the level (so the peak of a
        resonance that might reach the level is sampled to ``PEAK_RTOL``), down to
-       ``PEAK_RTOL`` in width, at most ``STAGE_MAX_SAMPLES`` samples;
+       ``PEAK_RTOL`` in width, at most ``STAGE_MAX_CELLS`` samples x stages;
     3. per stage, the first sample at or above the level and the one before bracket the
        crossing, refined by bisection in log f to ``CORNER_RTOL`` (``_bisect``, each stage
        evaluated only as far as it reaches: O(N^2) per step for all stages).
@@ -250,7 +250,7 @@ def _stage_corners(net: NetworkBatch, pole_arr: np.ndarray | None = None) -> np.
         st = _net.transmittance(one, f, stages=True)[1][0] if want.any() else np.empty((n, f.size), complex)
         while want.any():
             split = _stage_splits(f, st, want)
-            if not split.any() or f.size + int(split.sum()) > STAGE_MAX_SAMPLES:
+            if not split.any() or (f.size + int(split.sum())) * max(n, 1) > STAGE_MAX_CELLS:
                 break
             mid = np.sqrt(f[:-1][split]) * np.sqrt(f[1:][split])
             f = np.concatenate([f, mid])
@@ -274,7 +274,7 @@ def _stage_corners(net: NetworkBatch, pole_arr: np.ndarray | None = None) -> np.
 STAGE_PHASE_STEP = math.pi / 8  # rad: an interval where a stage's phase turns more is split
 STAGE_PEAK_FRACTION = 0.8  # local maxima of a stage above this fraction of LEVEL are refined
 STAGE_PEAK_RISE = 1e-8  # ... when above both neighbours by more than this (relative; not rounding)
-STAGE_MAX_SAMPLES = 20_000  # shared samples at most (each costs O(N) for all stages)
+STAGE_MAX_CELLS = 5_000_000  # shared samples x stages at most (80 MB; 5000 samples at 1000 layers)
 
 
 def _stage_samples(roots: np.ndarray, zeros: np.ndarray) -> np.ndarray:
@@ -282,9 +282,10 @@ def _stage_samples(roots: np.ndarray, zeros: np.ndarray) -> np.ndarray:
     ``SEARCH_POINTS_PER_DECADE`` from two decades below the lowest of ``roots`` (rad/s) to
     two decades above the highest, two end points far outside (as ``_search_samples``:
     there every |t_i| is within 0.1 % of its f -> 0 and f -> inf limits), and every lightly
-    damped zero (a root of a series branch: a zero of its stage only) at its frequency and
-    +-2 zeta from it. A notch and a resonance of the same stage in one interval turn its
-    phase back and forth (no net turn to refine on); the samples at the zero part them."""
+    damped zero (a root of a series branch: a zero of its stage only) at its frequency. A
+    notch and a resonance of the same stage in one interval turn its phase back and forth
+    (no net turn to refine on); the sample at the zero parts them, and the notch's own
+    half turn on either side of it is then refined like a resonance's."""
     with np.errstate(divide="ignore", invalid="ignore"):
         fn = np.abs(roots) / (2.0 * math.pi)
     fn = fn[np.isfinite(fn) & (fn > 0)]
@@ -296,9 +297,7 @@ def _stage_samples(roots: np.ndarray, zeros: np.ndarray) -> np.ndarray:
     ends = [max(lo * eps, SEARCH_FMIN_HZ), min(hi / eps, SEARCH_FMAX_HZ)]
     zf, zz = _natural(zeros[None, :])
     light = np.isfinite(zf) & np.isfinite(zz) & (zz < _net.RESONANCE_ZETA_MAX) & (zz >= 0)
-    zf, zz = zf[light], np.maximum(zz[light], 1e-12)
-    notch = np.concatenate([zf, zf * np.exp(-2.0 * zz), zf * np.exp(2.0 * zz)])
-    return np.unique(np.concatenate([np.logspace(g_lo, g_hi, count), ends, notch]))
+    return np.unique(np.concatenate([np.logspace(g_lo, g_hi, count), ends, zf[light]]))
 
 
 def _stage_splits(f: np.ndarray, st: np.ndarray, want: np.ndarray) -> np.ndarray:

@@ -15,6 +15,8 @@ full grid, every combination of their values (the last path varying fastest), at
 
 from __future__ import annotations
 
+import dataclasses
+import difflib
 import itertools
 import math
 from dataclasses import dataclass, field
@@ -22,7 +24,12 @@ from typing import Any, Sequence
 
 from pcprint.design import Design
 from pcprint.errors import SpecError
+from pcprint.lazy import lazy_module
+from pcprint.physics import check_batch
 from pcprint.physics.response import Response, respond_batch
+
+spec_fields = lazy_module("pcprint.spec.fields")
+pcprint_spec = lazy_module("pcprint.spec")
 
 
 #: the most designs one sweep builds (a grid multiplies the value counts)
@@ -32,8 +39,6 @@ METRICS = ("corner_hz", "upper_corner_hz", "static_db", "peak_db", "peak_hz")
 
 def respond_many(designs: Sequence[Design], freq_hz=None) -> list[Response]:
     """Responses of many designs on one grid, vectorised over designs."""
-    from pcprint.physics import check_batch
-
     check_batch(designs, freq_hz)
     return respond_batch(designs, freq_hz)
 
@@ -70,11 +75,7 @@ def _is_range(text: str) -> bool:
 def _field_hint(path: str) -> str | None:
     """A did-you-mean for an unknown ``--vary`` path among every spec field path (the
     loader's own hint names only the fields at the level where the path went wrong)."""
-    import difflib
-
-    from pcprint.spec.fields import iter_fields
-
-    paths = [p.replace(".N.", ".0.") for p, _ in iter_fields()]
+    paths = [p.replace(".N.", ".0.") for p, _ in spec_fields.iter_fields()]
     close = difflib.get_close_matches(path, paths, n=1, cutoff=0.6)
     if not close:  # a bare or misplaced field name: match it against the last part of each path
         leaves = {}
@@ -125,8 +126,6 @@ def vary_designs(
     """One design per value: the spec plus ``overrides`` plus ``path=value`` (last wins).
 
     With several paths (a sequence), each value is a tuple with one value per path."""
-    from pcprint.spec import load_designs
-
     paths = [path] if isinstance(path, str) else list(path)
     sets = []
     for v in values:
@@ -134,7 +133,7 @@ def vary_designs(
         sets.append([f"{p}={x}" for p, x in zip(paths, combo)])
     try:
         # parsed once, validated per value: the same designs as one `api.load` per value
-        out = load_designs(spec_ref, [[*overrides, *items] for items in sets], preset_dirs=preset_dirs, mesh=False)
+        out = pcprint_spec.load_designs(spec_ref, [[*overrides, *items] for items in sets], preset_dirs=preset_dirs, mesh=False)
     except SpecError as exc:
         named = [it for items in sets for it in items if exc.file == f"--set {it}"]
         if not named:
@@ -229,12 +228,7 @@ def _precheck(spec_ref, axes, freq_hz, overrides, preset_dirs) -> None:
     """Refuse a sweep too large to evaluate (cells, eigenvalue work: :func:`pcprint.physics.check_batch`)
     from the counts alone, before its designs are loaded: the base design stands for
     every one, with the largest varied ``layers.count`` when that is varied."""
-    import dataclasses
-
-    from pcprint.physics import check_batch
-    from pcprint.spec import load_designs
-
-    base = load_designs(spec_ref, [list(overrides)], preset_dirs=preset_dirs, mesh=False)[0]
+    base = pcprint_spec.load_designs(spec_ref, [list(overrides)], preset_dirs=preset_dirs, mesh=False)[0]
     n = math.prod(len(items) for _, items in axes)
     layers = base.layers
     for path, items in axes:

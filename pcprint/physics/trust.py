@@ -30,11 +30,18 @@ where the model's conventions alone move the corner by a factor of two or more.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from dataclasses import replace
 from typing import Any
 
+import numpy as np
+
 from pcprint.design import Design
+from pcprint.lazy import lazy_module
+
+elements = lazy_module("pcprint.physics.elements")
+response = lazy_module("pcprint.physics.response")
 
 #: check -> (how the number is compared, threshold)
 THRESHOLDS: dict[str, tuple[str, float]] = {
@@ -67,8 +74,6 @@ def _passes(key: str, value: float) -> bool:
 
 def ratios(design: Design) -> dict[str, float]:
     """The numbers of the geometric checks and of the sealed-ends check (cheap: no response)."""
-    from pcprint.physics.elements import sealed_ends_factor
-
     layers = design.layers
     out = {
         "thin_film": max(la.gap_mm / la.gap_mid_radius_mm for la in layers),
@@ -84,7 +89,7 @@ def ratios(design: Design) -> dict[str, float]:
         length_mm, z0_mm = design.cavity_span_mm, 0.0
     else:
         length_mm, z0_mm = design.length_mm, design.end_cap_mm
-    out["sealed_ends"] = float(sealed_ends_factor(radius_mm * 1e-3, length_mm * 1e-3, z0_mm * 1e-3,
+    out["sealed_ends"] = float(elements.sealed_ends_factor(radius_mm * 1e-3, length_mm * 1e-3, z0_mm * 1e-3,
                                                   (z0_mm + design.cavity_span_mm) * 1e-3))
     return out
 
@@ -101,21 +106,15 @@ def _with(design: Design, **model) -> Design:
 
 
 def _corner(design: Design) -> float | None:
-    from pcprint.physics.response import respond
-
     with _quiet():
-        return respond(design).corner_hz
+        return response.respond(design).corner_hz
 
 
 class _quiet:
     def __enter__(self):
-        import numpy as np
-
         self._old = np.seterr(all="ignore")
 
     def __exit__(self, *exc):
-        import numpy as np
-
         np.seterr(**self._old)
         return False
 
@@ -128,19 +127,15 @@ def _shift(alt: float | None, base: float | None) -> float | None:
 
 def _fe_ratio(design: Design) -> tuple[float | None, str | None]:
     """K_pc(fe)/K_pc(lumped), or (None, why not)."""
-    try:
-        import skfem  # noqa: F401
-    except ImportError:
+    if importlib.util.find_spec("skfem") is None:
         return None, 'needs the finite-element extra (pip install "pcprint[fe]")'
     if not design.has_bore:
         return None, "a solid core keeps its closed form under elasticity: fe"
-    from pcprint.physics.elements import has_fe_stiffness, network_elements
-
-    if not has_fe_stiffness():  # the room above hands the solver down (pcprint.api does)
+    if not elements.has_fe_stiffness():  # the room above hands the solver down (pcprint.api does)
         return None, "the finite-element solver was not handed down (import pcprint.continuum)"
 
-    lumped = float(network_elements(_with(design, elasticity="lumped")).batch.K_pc[0])
-    fe = float(network_elements(_with(design, elasticity="fe")).batch.K_pc[0])
+    lumped = float(elements.network_elements(_with(design, elasticity="lumped")).batch.K_pc[0])
+    fe = float(elements.network_elements(_with(design, elasticity="fe")).batch.K_pc[0])
     return fe / lumped, None
 
 
@@ -160,12 +155,10 @@ def assess(design: Design, *, fe: bool = False, effects: bool = True, corner_hz:
     shifts: dict[tuple, float | None] = {}
     if effects and base is not None:
         # the alternatives' corners in one vectorised batch (the page updates on every change)
-        from pcprint.physics.response import respond_batch
-
         kws = [(("radius", other_radius),), (("lamella_bending", not m.lamella_bending),),
                (("mechanical_length", other_len),), (("squeeze_film", other_sq),)]
         with _quiet():
-            got = respond_batch([_with(design, **dict(kw)) for kw in kws])
+            got = response.respond_batch([_with(design, **dict(kw)) for kw in kws])
         shifts = {kw: _shift(g.corner_hz, base) for kw, g in zip(kws, got)}
 
     def alt(**kw):
