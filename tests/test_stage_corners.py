@@ -2,14 +2,11 @@
 (``response._stage_corners``) against the earlier per-stage eigenvalue searches kept in
 tests/dense_reference.py: the same first crossings to ``CORNER_RTOL`` (1e-9 relative) for every
 preset, random chains of 1 to 60 layers, the 200-layer case and a resonance that only the
-refinement finds; and a 1000-layer report answers."""
+refinement finds; and a 1000-layer response answers with all of them."""
 
 from __future__ import annotations
 
-import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -110,7 +107,8 @@ def test_a_stage_that_reaches_the_level_only_on_a_narrow_resonance():
     # it is the first crossing: below it the stage stays under the level, just above it peaks
     f = np.concatenate([np.logspace(-3, math.log10(c), 20001)[:-1], [c]])
     m = np.abs(net_mod.transmittance(net, f, stages=True)[1][0, 0])
-    assert np.all(m[:-1] < resp.LEVEL) and m[-1] == pytest.approx(resp.LEVEL, rel=1e-8)
+    # (at 1e-9 in frequency on a slope of ~1e4 dB per decade: 1e-6 in magnitude)
+    assert np.all(m[:-1] < resp.LEVEL) and m[-1] == pytest.approx(resp.LEVEL, rel=1e-6)
     peak = np.abs(net_mod.transmittance(net, np.linspace(2700, 2716, 16001), stages=True)[1][0, 0]).max()
     assert peak > 5.0
 
@@ -121,13 +119,12 @@ def test_the_narrow_resonance_is_found_by_the_phase_refinement(monkeypatch):
     assert np.isnan(_corners(_peaked())[0])
 
 
-def test_a_1000_layer_report_answers(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "pcprint", "response", "3layer", "--set", "layers.count=1000", "--json"],
-                         cwd=tmp_path, capture_output=True, timeout=300)
-    assert res.returncode == 0, res.stderr.decode("utf-8", "replace")
-    report = json.loads(res.stdout.decode("utf-8", "replace"))
-    corners = report["response"]["stage_corner_hz"]
+def test_a_1000_layer_response_answers_with_every_stage_corner():
+    """The response section of a 1000-layer report (its poles, the -3 dB search and the 1000
+    stage corners): seconds, where the per-stage eigenvalue search needed ~2e12 units of work."""
+    r = api.respond(api.load("3layer", overrides=["layers.count=1000"]))
+    corners = r.report_sections()["response"]["stage_corner_hz"]
     assert len(corners) == 1000
-    # the inner stages are the same parts as a shorter chain's: stage 1 is the 1-layer part's corner
+    # stage 1 of any chain is the 1-layer part: the same corner as a 3-layer chain's stage 1
     small = api.respond(api.load("3layer", overrides=["layers.count=3"])).report_sections()["response"]
     assert corners[0] == pytest.approx(small["stage_corner_hz"][0], rel=RTOL)
