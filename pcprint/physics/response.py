@@ -33,7 +33,9 @@ Definitions (where docs/model.md leaves room):
 * ``resonances``: poles of the network with the outer lamella held whose damping ratio
   is below ``RESONANCE_ZETA_MAX`` (0.2), one per conjugate pair, by frequency.
 * ``stage_corner_hz`` (report): each stage's own -3 dB point, the first crossing of
-  |X_{i-1}/X_i| found the same way (stage 1 of an N-layer part is the 1-layer part).
+  |X_{i-1}/X_i| with the same definition (stage 1 of an N-layer part is the 1-layer part),
+  found by one search shared by all stages (:func:`_stage_corners`: no eigenvalue problem
+  per stage; docs/model-notes.md, Work bounds).
 
 Grid points where |T| is not a finite number (floating-point overflow on an extreme
 grid, far outside ``GRID_FMIN_LIMIT_HZ``..``GRID_FMAX_LIMIT_HZ``) are left out of every
