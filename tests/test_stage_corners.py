@@ -79,6 +79,27 @@ def test_random_chains_of_1_to_60_layers_have_the_reference_stage_corners():
     assert crossings > 400 and peaked > 200  # the chains do exercise crossings and peaked stages
 
 
+def _lightly_damped_chain(n: int, rng) -> NetworkBatch:
+    """As :func:`_random_chain` with dampers down to 1e-7, node masses on half the chains and
+    a series core spring on half: resonances of one stage beside the notches of the next."""
+    base = network_elements_batch([api.load("3layer", overrides=[f"layers.count={n}"])])
+
+    def f(a, lo, hi):
+        return a * 10.0 ** rng.uniform(lo, hi, a.shape)
+
+    k_sc = base.K_pc * 10.0 ** rng.uniform(-1, 2) if rng.random() < 0.5 else base.K_sc * 1.0
+    return NetworkBatch(Ms=f(base.Ms, -1, 1), B=f(base.B, -7, 1), K_M=f(base.K_M, -1, 1), K_L=f(base.K_L, -1, 1),
+                        Mn=f(base.Ms, -1, 1) * (rng.random() < 0.5), K_pc=f(base.K_pc, -1, 1),
+                        B_sc=f(base.B_sc, -2, 1), M_c=f(base.M_c, -1, 1), K_sc=k_sc, info=base.info)
+
+
+def test_lightly_damped_random_chains_of_1_to_40_layers_have_the_reference_stage_corners():
+    rng = np.random.default_rng(7)
+    for n in range(1, 41):
+        net = _lightly_damped_chain(n, rng)
+        _same(_corners(net), eigen_network_corners(net))
+
+
 def test_the_200_layer_case_has_the_reference_stage_corners():
     d = api.load("3layer", overrides=["layers.count=200"])
     got = api.respond(d).report_sections()["response"]["stage_corner_hz"]
