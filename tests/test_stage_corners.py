@@ -149,3 +149,14 @@ def test_a_1000_layer_response_answers_with_every_stage_corner():
     # stage 1 of any chain is the 1-layer part: the same corner as a 3-layer chain's stage 1
     small = api.respond(api.load("3layer", overrides=["layers.count=3"])).report_sections()["response"]
     assert corners[0] == pytest.approx(small["stage_corner_hz"][0], rel=RTOL)
+
+
+def test_poles_of_a_batch_solved_in_groups_are_the_same_values(monkeypatch):
+    """A batch of many large designs (a Monte Carlo interval of a 1000-layer design) is solved
+    in groups of matrices (``POLES_BLOCK_CELLS``), not stacked all at once: the same values."""
+    designs = [api.load("3layer", overrides=["layers.count=40", f"fluid.viscosity_pa_s={v}"])
+               for v in (50, 1, 0.1, 0.01, 1e-3)]
+    net = network_elements_batch(designs)
+    whole = net_mod.poles(net)
+    monkeypatch.setattr(net_mod, "POLES_BLOCK_CELLS", 1)  # one design per group
+    np.testing.assert_array_equal(net_mod.poles(net), whole)

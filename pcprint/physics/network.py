@@ -272,14 +272,22 @@ def poles(net: NetworkBatch) -> np.ndarray:
     finite = np.isfinite(net.K_sc)
     width = 2 * (net.n_layers + (1 if finite.any() else 0))
     out = np.full((net.n_designs, width), np.nan + 0j)
+    # designs per stacked call: their (2n)^2 first-order matrices within POLES_BLOCK_CELLS
+    # (each matrix is its own eigenvalue problem, so the grouping does not change a value)
+    group = max(1, POLES_BLOCK_CELLS // (width * width))
     for flag in (False, True):
-        idx = np.nonzero(finite == flag)[0]
-        if idx.size == 0:
-            continue
-        m, b, k = held_matrices(net.take(idx), flag)
-        ok, s = _pencil_poles(m, b, k)
-        out[idx[ok], : s.shape[1]] = s
+        idx_all = np.nonzero(finite == flag)[0]
+        for lo in range(0, idx_all.size, group):
+            idx = idx_all[lo:lo + group]
+            m, b, k = held_matrices(net.take(idx), flag)
+            ok, s = _pencil_poles(m, b, k)
+            out[idx[ok], : s.shape[1]] = s
     return out
+
+
+#: matrix cells of one stacked eigenvalue call of :func:`poles` (4e6: 32 MB a matrix, a few
+#: such held at once): a batch of many large designs is solved in groups, not all at once
+POLES_BLOCK_CELLS = 4_000_000
 
 
 def element_rates(net: NetworkBatch) -> np.ndarray:
