@@ -35,10 +35,11 @@ MAX_BATCH_CELLS = 20_000_000
 #: need none: every stage is evaluated from the one recursion over the chain
 #: (docs/model-notes.md, Work bounds), O(N) per frequency for all stages and O(N^2) per
 #: refinement step, under a tenth of the poles' time at every N (bench/bench_layers.py).
-#: 1e10 admits the poles of up to 1077 layers (1000: 8e9, ~4 s on one core, the report ~5 s)
-#: and sweeps and design batches summed over their designs (1000 designs of 100 layers);
-#: beyond it a command is refused before any of it is computed. (The biological corpuscle
-#: has 20-60 layers.)
+#: 1e10 admits the poles of every spec (at most 1000 layers: 8e9, ~4 s on one core with the
+#: stage corners) and sweeps and design batches summed over their designs (1000 designs of
+#: 100 layers); beyond it a command is refused before any of it is computed. Not counted yet:
+#: the full responses a report adds (the trust region's four, the corner interval's Monte
+#: Carlo draws; docs/model-notes.md, Work bounds). (The biological corpuscle has 20-60 layers.)
 MAX_EIGEN_WORK = 10_000_000_000
 
 
