@@ -469,3 +469,67 @@ def test_the_io_rule_would_catch_a_kernel_in_io_through_a_lazy_imports_block():
     got = computing_imports(bad)
     assert set(got) == {"pcprint.calibrate.compare.bootstrap_corner", "pcprint.calibrate.compare.mains_mask"}
     assert set(got) - IO_MAY_IMPORT["pcprint.io.measurements"] == {"pcprint.calibrate.compare.bootstrap_corner"}
+
+
+def imports_inside_functions(source: str) -> list[str]:
+    """``line: statement`` of every import statement inside a function or method."""
+    out = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            for inner in ast.walk(node):
+                if isinstance(inner, (ast.Import, ast.ImportFrom)):
+                    out.append(f"{inner.lineno}: {ast.unparse(inner)}")
+    return out
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: module_name(p))
+def test_every_import_is_at_its_module_top(path):
+    """A reader (and pydeps, ruff, this test) sees a module's whole graph at its top: no import
+    inside a function. What only some paths need is imported in a ``lazy_imports()`` block
+    (:mod:`pcprint.lazy`), which keeps start-up what it was."""
+    assert imports_inside_functions(path.read_text(encoding="utf-8")) == []
+
+
+def test_the_top_rule_would_catch_an_import_in_a_method():
+    src = "import os\n\nclass A:\n    def f(self):\n        from pcprint import api\n        return api\n"
+    assert imports_inside_functions(src) == ["5: from pcprint import api"]
+
+
+def lazy_block_imports(source: str) -> list[tuple[int, str, str | None]]:
+    """(line, module, name) of each import in a ``with lazy_imports():`` block; name is None
+    for ``import a.b``."""
+    out = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.With) and any(isinstance(i.context_expr, ast.Call) and isinstance(i.context_expr.func, ast.Name)
+                                              and i.context_expr.func.id == "lazy_imports" for i in node.items):
+            for stmt in node.body:
+                if isinstance(stmt, ast.ImportFrom):
+                    out += [(stmt.lineno, stmt.module, a.name) for a in stmt.names]
+                elif isinstance(stmt, ast.Import):
+                    out += [(stmt.lineno, a.name, None) for a in stmt.names]
+    return out
+
+
+BLOCK_IMPORTS = sorted({(module_name(p), line, mod, name) for p in MODULES
+                        for line, mod, name in lazy_block_imports(p.read_text(encoding="utf-8"))})
+
+
+def test_every_lazy_block_imports_modules_as_they_are():
+    """A block imports modules, not names (``from a.b import f`` would load a.b at once), and
+    never a name its package binds to something else (``pcprint.continuum.validate`` is a
+    function there: a block would give the module)."""
+    import importlib
+    import importlib.util
+    import types
+
+    bad = []
+    for where, line, mod, name in BLOCK_IMPORTS:
+        full = mod if name is None else f"{mod}.{name}"
+        if importlib.util.find_spec(full) is None:
+            bad.append(f"{where}:{line}: {full} is not a module")
+        elif name is not None:
+            bound = getattr(importlib.import_module(mod), name, None)
+            if bound is not None and not (isinstance(bound, types.ModuleType) and bound.__name__ == full):
+                bad.append(f"{where}:{line}: {mod} binds {name} to {type(bound).__name__}, not its module")
+    assert bad == []
+    assert len(BLOCK_IMPORTS) > 100  # the rule sees the blocks

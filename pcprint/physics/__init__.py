@@ -7,11 +7,12 @@ are imported when first used.
 from __future__ import annotations
 
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-elements = lazy_module("pcprint.physics.elements")
-response = lazy_module("pcprint.physics.response")
-sweep = lazy_module("pcprint.physics.sweep")
+with lazy_imports():
+    from pcprint.physics import elements
+    from pcprint.physics import response
+    from pcprint.physics import sweep
 
 # The default frequency grid, here (not in response.py) so the CLI can show it in --help
 # without importing numpy.

@@ -24,12 +24,13 @@ from typing import Any, Sequence
 
 from pcprint.design import Design
 from pcprint.errors import SpecError
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 from pcprint.physics import check_batch
 from pcprint.physics.response import Response, respond_batch
 
-spec_fields = lazy_module("pcprint.spec.fields")
-pcprint_spec = lazy_module("pcprint.spec")
+with lazy_imports():
+    from pcprint.spec import fields as spec_fields
+    from pcprint import spec as pcprint_spec
 
 
 #: the most designs one sweep builds (a grid multiplies the value counts)

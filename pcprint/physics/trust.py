@@ -38,10 +38,11 @@ from typing import Any
 import numpy as np
 
 from pcprint.design import Design
-from pcprint.lazy import lazy_module
+from pcprint.lazy import lazy_imports
 
-elements = lazy_module("pcprint.physics.elements")
-response = lazy_module("pcprint.physics.response")
+with lazy_imports():
+    from pcprint.physics import elements
+    from pcprint.physics import response
 
 #: check -> (how the number is compared, threshold)
 THRESHOLDS: dict[str, tuple[str, float]] = {
