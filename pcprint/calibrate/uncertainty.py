@@ -11,8 +11,8 @@ uncertain value is drawn independently:
 
 Samples are clipped into the field's validity range (the count is reported), designs that
 cannot exist (a bore wider than its core) are dropped (counted too), and every sample is
-evaluated with the vectorised model (:func:`pcprint.physics.response.respond_batch`, in
-chunks so memory stays bounded). The corner's 95 % interval is the 2.5th and 97.5th
+evaluated with the vectorised model (its curve, static level and -3 dB point:
+:func:`pcprint.physics.response.corners_on_grid`, no poles), in chunks so memory stays bounded. The corner's 95 % interval is the 2.5th and 97.5th
 percentile of the sampled corners; the band is the same percentiles of |T| in dB at every
 grid frequency. Deterministic for a given ``seed`` (numpy's PCG64).
 """
@@ -181,17 +181,19 @@ def monte_carlo(design: Design, spreads: Sequence[Spread], freq_hz=None, *, samp
     db = np.empty((len(designs), f.size))
     with np.errstate(all="ignore"):
         for lo in range(0, len(designs), chunk):
-            for k, r in enumerate(response.respond_batch(designs[lo:lo + chunk], f)):
-                i = lo + k
-                corners[i] = np.nan if r.corner_hz is None else r.corner_hz
-                static[i] = np.nan if r.static_db is None else r.static_db
-                db[i] = r.db
+            # a draw needs its corner, static level and curve, not its poles: the pole-free
+            # corner search (response.chain_corners; docs/model-notes.md, Work bounds)
+            t, st, c = response.corners_on_grid(designs[lo:lo + chunk], f)
+            hi = lo + t.shape[0]
+            corners[lo:hi] = c
+            static[lo:hi] = np.where(np.isfinite(st) & (st > 0), 20.0 * np.log10(np.where(st > 0, st, 1.0)), np.nan)
+            db[lo:hi] = 20.0 * np.log10(np.abs(t))
         if designs:
             lo_db, hi_db = np.nanpercentile(np.where(np.isfinite(db), db, np.nan), [2.5, 97.5], axis=0)
         else:
             lo_db = hi_db = np.full(f.size, np.nan)
     if nominal_corner_hz is None:
-        nominal_corner_hz = response.respond_batch([design], f)[0].corner_hz
+        nominal_corner_hz = response.corners([design], f)[0]
     return Uncertainty(spreads=list(spreads), samples=samples, seed=seed, used=len(designs), clipped=clipped,
                        dropped=dropped, corner_hz_nominal=nominal_corner_hz, corners=corners, static_db=static,
                        freq_hz=f, db_lo=lo_db, db_hi=hi_db)
@@ -288,8 +290,8 @@ def corner_interval(design: Design, *, samples: int = INTERVAL_SAMPLES, seed: in
         # a finite-element solve per draw would take minutes: the draws use the closed-form
         # elasticity, and the interval is scaled by the nominal design's FE / closed-form corner
         drawn = dataclasses.replace(design, model=dataclasses.replace(design.model, elasticity="lumped"))
-        fe_hz = nominal_corner_hz if nominal_corner_hz is not None else response.respond(design, grid).corner_hz
-        lumped_hz = response.respond(drawn, grid).corner_hz
+        fe_hz = nominal_corner_hz if nominal_corner_hz is not None else response.corners([design], grid)[0]
+        lumped_hz = response.corners([drawn], grid)[0]
         if fe_hz is not None and lumped_hz:
             scale = fe_hz / lumped_hz
         about["elasticity_draws"] = "lumped, scaled by the nominal design's finite-element / closed-form corner"
@@ -347,8 +349,8 @@ def printer_spread_pct(design: Design, *, samples: int = INTERVAL_SAMPLES, seed:
     scale, drawn = 1.0, design
     if design.model.elasticity == "fe":  # as corner_interval: closed-form draws, scaled
         drawn = dataclasses.replace(design, model=dataclasses.replace(design.model, elasticity="lumped"))
-        fe_hz = nominal_corner_hz if nominal_corner_hz is not None else response.respond(design, grid).corner_hz
-        lumped_hz = response.respond(drawn, grid).corner_hz
+        fe_hz = nominal_corner_hz if nominal_corner_hz is not None else response.corners([design], grid)[0]
+        lumped_hz = response.corners([drawn], grid)[0]
         if fe_hz is not None and lumped_hz:
             scale = fe_hz / lumped_hz
         nominal_corner_hz = lumped_hz

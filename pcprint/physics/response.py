@@ -272,6 +272,142 @@ def _stage_corners(net: NetworkBatch, pole_arr: np.ndarray | None = None) -> np.
     return corner
 
 
+
+# --------------------------------------------------------------------------------------
+# The corner of T without poles: the report's interval draws and trust alternatives
+# --------------------------------------------------------------------------------------
+def chain_corners(net: NetworkBatch, freq_hz=None) -> np.ndarray:
+    """The -3 dB point of T of every design of a batch, (D,) Hz, NaN = none: the same
+    crossing as ``Response.corner_hz`` (the first frequency where |T| reaches ``LEVEL``
+    when its static value is below it), found without an eigenvalue problem.
+
+    The search of :func:`_stage_corners` applied to T = X_0/X_N alone, each design its own
+    samples (so a design's corner never depends on the others in its batch): placed from
+    the rates its elements set pairwise and its zeros (no poles), with the low end point
+    a further N^2 lower (the slowest mode of a chain of N layers is down by up to ~N^2 from
+    its elements' rates: an overdamped chain of N springs and dampers), the caller's grid
+    ``freq_hz`` sampled too (as the response samples it); then refined where T's phase
+    turns by more than ``STAGE_PHASE_STEP`` below its first sample at the level, or around
+    a local maximum above ``STAGE_PEAK_FRACTION`` of it; then bisected to ``CORNER_RTOL``.
+    O(N) per sample and design, vectorised over the batch (docs/model-notes.md, Work
+    bounds). Equal to the corner with poles to ``CORNER_RTOL`` for every preset and the
+    random chains of tests/test_chain_corners.py."""
+    D, n = net.n_designs, net.n_layers
+    corner = np.full(D, np.nan)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        static = _net.static_transmittance(net)
+        want = static < LEVEL
+        rows = np.nonzero(want)[0]
+        if not rows.size:
+            return corner
+        sub = net.take(rows)
+        rates = _net.element_rates(sub)
+        zer = _net.zeros(sub)
+        known = None if freq_hz is None else np.asarray(freq_hz, float).ravel()
+        first = []
+        for d in range(rows.size):
+            r = np.concatenate([zer[d], -rates[d]])
+            f = _stage_samples(r[np.isfinite(r)], zer[d])
+            f = np.concatenate([f, [max(f[0] / max(n, 1) ** 2, SEARCH_FMIN_HZ)]])
+            if known is not None:
+                f = np.concatenate([f, known[np.isfinite(known) & (known > 0)]])
+            first.append(np.unique(f))
+        width = max(x.size for x in first)
+        f = np.full((rows.size, width), np.nan)
+        for d, x in enumerate(first):
+            f[d, : x.size] = x
+        t = _values_at(sub, f)
+        cap = max(STAGE_MAX_CELLS // max(n, 1), 2 * width)  # samples per design at most
+        while True:
+            split = _chain_splits(f, t)
+            count = np.isfinite(f).sum(axis=1)
+            split &= (count + split.sum(axis=1) <= cap)[:, None]
+            if not split.any():
+                break
+            k = split.sum(axis=1)
+            mid = np.full((rows.size, int(k.max())), np.nan)
+            r_i, c_i = np.nonzero(split)
+            slot = np.arange(r_i.size) - np.concatenate([[0], np.cumsum(k)[:-1]])[r_i]
+            mid[r_i, slot] = np.sqrt(f[r_i, c_i]) * np.sqrt(f[r_i, c_i + 1])
+            f = np.concatenate([f, mid], axis=1)
+            t = np.concatenate([t, _values_at(sub, mid)], axis=1)
+            order = np.argsort(np.where(np.isfinite(f), f, np.inf), axis=1, kind="stable")
+            f = np.take_along_axis(f, order, axis=1)
+            t = np.take_along_axis(t, order, axis=1)
+            keep = int(np.isfinite(f).sum(axis=1).max())
+            f, t = f[:, :keep], t[:, :keep]
+        mag = np.abs(t)
+        above = np.isfinite(f) & np.isfinite(mag) & (mag >= LEVEL)
+        has = np.nonzero(above.any(axis=1))[0]
+        if has.size:
+            k = np.argmax(above[has], axis=1)
+            hi = f[has, k]
+            lo = np.where(k > 0, f[has, np.maximum(k - 1, 0)], hi * 1e-6)
+            corner[rows[has]] = _bisect(_Mag(sub.take(has)), lo, hi)
+    return corner
+
+
+def _values_at(net: NetworkBatch, f: np.ndarray) -> np.ndarray:
+    """T at per-design frequencies (D, S), NaN where ``f`` is NaN (padding)."""
+    ok = np.isfinite(f)
+    t = _net.transmittance(net, np.where(ok, f, 1.0))
+    return np.where(ok, t, np.nan)
+
+
+def _chain_splits(f: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Which intervals of each design's samples ``f`` (D, S; sorted, NaN padding last) to
+    split, (D, S-1) bool: :func:`_stage_splits` for T, one design per row."""
+    d, s = t.shape
+    if s < 2:
+        return np.zeros((d, max(s - 1, 0)), bool)
+    mag = np.abs(t)
+    finite = np.isfinite(mag) & np.isfinite(f)
+    above = finite & (mag >= LEVEL)
+    first = np.where(above.any(axis=1), np.argmax(above, axis=1), s)
+    cols = np.arange(s - 1)[None, :]
+    before = cols < first[:, None]
+    both = finite[:, 1:] & finite[:, :-1]
+    turn = np.abs(np.angle(t[:, 1:] * np.conj(t[:, :-1])))
+    split = before & both & (turn > STAGE_PHASE_STEP)
+    if s >= 3:
+        m = np.where(finite, mag, -np.inf)
+        rise = m[:, 1:-1] / (1.0 + STAGE_PEAK_RISE)
+        near = (rise > m[:, :-2]) & (rise >= m[:, 2:]) & (m[:, 1:-1] >= STAGE_PEAK_FRACTION * LEVEL)
+        near &= before[:, 1:]
+        split[:, :-1] |= near
+        split[:, 1:] |= near
+    with np.errstate(invalid="ignore", divide="ignore"):
+        wide = np.log(f[:, 1:] / f[:, :-1]) > PEAK_RTOL
+    return split & wide & both
+
+
+def corners(designs: Sequence[Design], freq_hz=None) -> list[float | None]:
+    """``Response.corner_hz`` of each design without its poles (:func:`chain_corners`),
+    vectorised over designs of one layer count; the caller's grid ``freq_hz`` (default: the
+    default grid, as :func:`respond`) sampled too."""
+    _, _, corner = corners_on_grid(designs, _grid(freq_hz))
+    return [_none_if_nan(c) for c in corner]
+
+
+def corners_on_grid(designs: Sequence[Design], freq_hz) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(T (D, F) on the grid ``freq_hz``, static |T| (D,), corner (D,) Hz, NaN = none) of
+    every design, without poles: what a Monte Carlo draw needs of its response."""
+    designs = list(designs)
+    f = np.asarray(freq_hz, float)
+    t = np.empty((len(designs), f.size), complex)
+    static = np.empty(len(designs))
+    corner = np.empty(len(designs))
+    groups: dict[int, list[int]] = {}
+    for i, d in enumerate(designs):
+        groups.setdefault(len(d.layers), []).append(i)
+    for idx in groups.values():
+        net = network_elements_batch([designs[i] for i in idx])
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            t[idx] = _net.transmittance(net, f)
+            static[idx] = _net.static_transmittance(net)
+        corner[idx] = chain_corners(net, f)
+    return t, static, corner
+
 #: the stage corners' shared search (:func:`_stage_corners`)
 STAGE_PHASE_STEP = math.pi / 8  # rad: an interval where a stage's phase turns more is split
 STAGE_PEAK_FRACTION = 0.8  # local maxima of a stage above this fraction of LEVEL are refined

@@ -107,8 +107,10 @@ def _with(design: Design, **model) -> Design:
 
 
 def _corner(design: Design) -> float | None:
+    """The design's -3 dB point without its poles (``response.corners``: the same crossing
+    to ``CORNER_RTOL``; docs/model-notes.md, Work bounds)."""
     with _quiet():
-        return response.respond(design).corner_hz
+        return response.corners([design])[0]
 
 
 class _quiet:
@@ -158,9 +160,9 @@ def assess(design: Design, *, fe: bool = False, effects: bool = True, corner_hz:
         # the alternatives' corners in one vectorised batch (the page updates on every change)
         kws = [(("radius", other_radius),), (("lamella_bending", not m.lamella_bending),),
                (("mechanical_length", other_len),), (("squeeze_film", other_sq),)]
-        with _quiet():
-            got = response.respond_batch([_with(design, **dict(kw)) for kw in kws])
-        shifts = {kw: _shift(g.corner_hz, base) for kw, g in zip(kws, got)}
+        with _quiet():  # only their corners: no poles (response.corners)
+            got = response.corners([_with(design, **dict(kw)) for kw in kws])
+        shifts = {kw: _shift(g, base) for kw, g in zip(kws, got)}
 
     def alt(**kw):
         key = tuple(kw.items())
