@@ -201,6 +201,8 @@ def make(design: Design, *, outputs: Sequence[tuple[str, str]] = (), force: bool
         calibrate_uncertainty.sample_designs(
             design, spreads, samples if not 1 <= samples <= calibrate_uncertainty.MAX_SAMPLES else 1, seed)
         calibrate_uncertainty.check_size(samples, physics.DEFAULT_POINTS)
+        if 1 <= samples <= calibrate_uncertainty.MAX_SAMPLES:
+            physics.check_draws(design, samples, physics.DEFAULT_POINTS)
     if response:
         physics.check_work([design], stages=True)  # the report's stage corners: refused before anything runs
     if mesh:

@@ -174,6 +174,7 @@ def monte_carlo(design: Design, spreads: Sequence[Spread], freq_hz=None, *, samp
     """Sample the spreads, evaluate every draw, and summarise (see the module docstring)."""
     f = response._grid(freq_hz)
     check_size(samples, f.size)
+    physics.check_draws(design, samples, f.size)  # the draws' corner searches: refused before any is drawn
     designs, clipped, dropped = sample_designs(design, spreads, samples, seed)
     chunk = max(1, min(CHUNK, physics.MAX_BATCH_CELLS // (f.size * max(len(design.layers), 1))))
     corners = np.full(len(designs), np.nan)
@@ -315,7 +316,10 @@ def corner_interval(design: Design, *, samples: int = INTERVAL_SAMPLES, seed: in
         if not sub:
             parts[name] = {"corner_hz_ci95": None, "spread_pct": None}
             continue
-        c = monte_carlo(drawn, sub, grid, samples=samples, seed=seed, nominal_corner_hz=nominal).corner_hz_ci95
+        # a part that is every spread (no printer tolerance: resin alone) is the run above
+        same = len(sub) == len(spreads)
+        c = (u if same else monte_carlo(drawn, sub, grid, samples=samples, seed=seed,
+                                        nominal_corner_hz=nominal)).corner_hz_ci95
         c = None if c is None else [c[0] * scale, c[1] * scale]
         parts[name] = {"corner_hz_ci95": c, "spread_pct": width(c)}
     return {

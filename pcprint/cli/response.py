@@ -74,8 +74,11 @@ def interval_line(ci: dict) -> str:
 
     src = ci["sources"]
     printer = f"{src['printer']} tolerance" if src["printable"] else f"not printable on {src['printer']}: no tolerance"
+    # some draws can have a corner when the design itself has none (it peaks just below the level)
+    width = ("the design itself has none" if ci["spread_pct"] is None
+             else f"width {ci['spread_pct']:.0f} % of the corner")
     return (f"-3 dB point 95 % interval (resin {src['resin'] or 'unknown'} and {printer}): "
-            f"{format_g(c[0])}-{format_g(c[1])} Hz, width {ci['spread_pct']:.0f} % of the corner "
+            f"{format_g(c[0])}-{format_g(c[1])} Hz, {width} "
             f"(resin alone {pct('resin')}, printer alone {pct('printer')}; {ci['samples']} draws)")
 
 
@@ -128,6 +131,8 @@ def command(spec_refs, csv_path, plot_path, phase, as_printed, json_out, fmin_hz
     grid = make_grid(fmin_hz, fmax_hz, points)
     designs = [load_design(ref, overrides, preset_dirs, mesh=False) for ref in spec_refs]  # no mesh: no tessellation rules
     physics.check_batch(designs, grid, stages=True)  # every SPEC together, counted before any is computed
+    for d in designs if uncertainty else ():
+        physics.check_draws(d, samples, grid.size)  # the --uncertainty draws, counted too (the interval's 400 always fit)
     responses = [api.respond(d, freq_hz=grid) for d in designs]
     reports = [api.report(d, response=r) for d, r in zip(designs, responses)]
     for d, r, rep in zip(designs, responses, reports):

@@ -76,12 +76,14 @@ def tie_volume_mm3(diameter_mm: float, inner_radius_mm: float, outer_radius_mm: 
 def cavity_analytic(design: Design) -> list[dict[str, Any]]:
     """Per layer: exact cavity volume (annulus x span minus its ties), with the pieces."""
     span = design.cavity_span_mm
-    ties = design.tie_positions()
+    by_layer: dict[int, list] = {}  # grouped once: a scan of every tie per layer is O(N^2)
+    for t in design.tie_positions():
+        by_layer.setdefault(t.layer, []).append(t)
     out = []
     for layer in design.layers:
         r_a, r_b = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
         annulus = math.pi * (r_b * r_b - r_a * r_a) * span
-        mine = [t for t in ties if t.layer == layer.number]
+        mine = by_layer.get(layer.number, [])
         tie_each = tie_volume_mm3(mine[0].diameter_mm, r_a, r_b) if mine else 0.0
         tie_total = tie_each * len(mine)
         out.append(

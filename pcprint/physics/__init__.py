@@ -38,10 +38,21 @@ MAX_BATCH_CELLS = 20_000_000
 #: refinement step, under a tenth of the poles' time at every N (bench/bench_layers.py).
 #: 1e10 admits the poles of every spec (at most 1000 layers: 8e9, ~4 s on one core with the
 #: stage corners) and sweeps and design batches summed over their designs (1000 designs of
-#: 100 layers); beyond it a command is refused before any of it is computed. Not counted yet:
-#: the full responses a report adds (the trust region's four, the corner interval's Monte
-#: Carlo draws; docs/model-notes.md, Work bounds). (The biological corpuscle has 20-60 layers.)
+#: 100 layers); beyond it a command is refused before any of it is computed. The rest of a
+#: report needs no poles: the trust region's alternative corners and the corner interval's
+#: Monte Carlo draws are pole-free searches (``response.corners``, counted by
+#: ``MAX_DRAW_WORK``). (The biological corpuscle has 20-60 layers.)
 MAX_EIGEN_WORK = 10_000_000_000
+
+#: Monte Carlo draws (the corner interval's, ``--uncertainty``'s) one command may evaluate, in
+#: network cells: draws x layers x (grid points + ``DRAW_SEARCH_SAMPLES``), each draw's curve
+#: on the grid and its pole-free -3 dB search (``response.chain_corners``: ~250-450 samples and
+#: ~40 bisection steps of the O(N) recursion), ~15-25 ns a cell on one core (bench/bench_layers.py
+#: --report). 5e8 (~12 s) admits a report's 400-draw interval at every spec (1000 layers:
+#: 2e8), the default 1000 --uncertainty draws of 421 points up to 540 layers, and 100,000
+#: draws up to 5 layers.
+MAX_DRAW_CELLS = 500_000_000
+DRAW_SEARCH_SAMPLES = 500
 
 
 def _eigen_size(design) -> int:
@@ -72,6 +83,24 @@ def check_work(designs, *, stages: bool = False, spent: int = 0, what: str = "")
         expected = f"at most {MAX_EIGEN_WORK:.0e}, ~1000 layers per design; see docs/model-notes.md, Work bounds"
         if hasattr(biggest, "origin"):  # located where the layer count came from (file line or --set)
             file, line, col = biggest.origin("layers.count")
+            raise SpecError(message, file=file, line=line, col=col, path="layers", expected=expected)
+        raise SpecError(message, path="layers", expected=expected)
+    return total
+
+
+def check_draws(design, draws: int, points: int, *, spent: int = 0, what: str = "") -> int:
+    """Refuse (SpecError, exit 2) ``draws`` Monte Carlo draws of ``design`` on a grid of
+    ``points`` whose work (see ``MAX_DRAW_CELLS``), plus ``spent``, exceeds it; returns the
+    new total. Counted from the layer count alone, before anything is drawn."""
+    n_layers = len(design.layers)
+    total = spent + int(draws) * max(n_layers, 1) * (int(points) + DRAW_SEARCH_SAMPLES)
+    if total > MAX_DRAW_CELLS:
+        message = (f"{what}{draws} Monte Carlo draws of {n_layers} layers: their curves and -3 dB searches "
+                   f"need ~{total:.2g} network cells")
+        expected = (f"at most {MAX_DRAW_CELLS:.0e}: fewer --samples, fewer --points or fewer layers; "
+                    "see docs/model-notes.md, Work bounds")
+        if hasattr(design, "origin"):
+            file, line, col = design.origin("layers.count")
             raise SpecError(message, file=file, line=line, col=col, path="layers", expected=expected)
         raise SpecError(message, path="layers", expected=expected)
     return total
