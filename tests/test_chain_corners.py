@@ -164,3 +164,22 @@ def test_the_draws_bound_counts_layers_points_and_draws():
     check_draws(d, n, 2)
     with pytest.raises(SpecError, match="Monte Carlo draws of 100 layers"):
         check_draws(d, n + 1, 2)
+
+
+def test_a_peak_just_above_the_level_between_grid_samples_is_found():
+    """A draw of the 200-layer design whose |T| peaks at 0.7098, just above the level, over a
+    band ~5 % wide (between two of 24 samples a decade): the pole-free search refines every
+    local maximum above 0.8 of the level and finds the crossing; no frequency below it reaches
+    the level (dense check), and it is a crossing (below, then at the level)."""
+    d = api.load("3layer", overrides=["layers.count=200", "layers.gap_mm=2", "layers.wall_mm=1"])
+    spreads, _ = uncertainty.robust_spreads(d)
+    draws, _, _ = uncertainty.sample_designs(d, spreads, 107, 0)
+    one = network_elements_batch([draws[106]])
+    (c,) = resp.chain_corners(one, np.array([1.0, 10.0]))
+    assert 3000 < c < 4000
+    lo, hi = np.abs(net_mod.transmittance(one, np.array([c * (1 - 2 * RTOL), c * (1 + 2 * RTOL)]))[0])
+    assert lo < resp.LEVEL <= hi
+    dense = np.logspace(-1, math.log10(c * (1 - 2 * RTOL)), 40001)
+    m = np.abs(net_mod.transmittance(one, dense)[0])
+    assert m.max() < resp.LEVEL
+    assert np.abs(net_mod.transmittance(one, np.logspace(3, 5, 20001))[0]).max() < 0.711  # a shallow peak
