@@ -288,11 +288,16 @@ def chain_corners(net: NetworkBatch, freq_hz=None) -> np.ndarray:
     its elements' rates: an overdamped chain of N springs and dampers), the caller's grid
     ``freq_hz`` sampled too (as the response samples it); then refined where T's phase
     turns by more than ``STAGE_PHASE_STEP`` below its first sample at the level, or around
-    a local maximum above ``STAGE_PEAK_FRACTION`` of it; then bisected to ``CORNER_RTOL``.
+    a local maximum above ``STAGE_PEAK_FRACTION`` of it (at most ``SEARCH_MAX_POINTS`` more
+    samples per design); then bisected to ``CORNER_RTOL``.
     O(N) per sample and design, vectorised over the batch (docs/model-notes.md, Work
     bounds). Equal to the corner with poles to ``CORNER_RTOL`` for every preset and the
     random chains of tests/test_chain_corners.py."""
     D, n = net.n_designs, net.n_layers
+    rows_max = max(1, STAGE_MAX_CELLS // (2 * SEARCH_MAX_POINTS))  # a chunk's samples within STAGE_MAX_CELLS
+    if D > rows_max:  # each design's samples are its own: chunks change no value
+        return np.concatenate([chain_corners(net.take(np.arange(lo, min(D, lo + rows_max))), freq_hz)
+                               for lo in range(0, D, rows_max)])
     corner = np.full(D, np.nan)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         static = _net.static_transmittance(net)
@@ -317,7 +322,8 @@ def chain_corners(net: NetworkBatch, freq_hz=None) -> np.ndarray:
         for d, x in enumerate(first):
             f[d, : x.size] = x
         t = _values_at(sub, f)
-        cap = max(STAGE_MAX_CELLS // max(n, 1), 2 * width)  # samples per design at most
+        # samples per design at most: the initial ones and SEARCH_MAX_POINTS more
+        cap = width + min(STAGE_MAX_CELLS // max(n, 1), SEARCH_MAX_POINTS)
         while True:
             split = _chain_splits(f, t)
             count = np.isfinite(f).sum(axis=1)
