@@ -21,13 +21,15 @@ ordinary one.
 
 Why not ``importlib.util.LazyLoader`` as it is (or scientific-python's ``lazy_loader``, which
 is built on it): its module loads on *any* attribute access, including the import system's
-own look at ``__spec__``, so a second ``import scipy.optimize`` anywhere loads the module,
+own look at ``__spec__``, so a second module importing scipy.optimize lazily loads it,
 its ``from scipy import ndimage`` runs scipy's package body (and scipy's own lazy
 ``__getattr__`` then imports ndimage at once), and its load is not safe when two threads
-touch a module for the first time at once (Python 3.11). Here the import metadata
-(``__spec__``, ``__path__``, ...) never loads a module, a block binds a package's module
+touch a module for the first time at once (Python 3.11). Here, within a block, the import
+metadata (``__spec__``, ``__path__``, ...) never loads a module, a block binds a package's module
 without running the package, and a load holds a lock, so another thread waits for the
-finished module. (A package that binds a name of one of its modules to something else,
+finished module. Outside a block, an import of a module some block imported lazily runs
+its body (as any plain import guarantees: an import for its effects keeps them).
+(A package that binds a name of one of its modules to something else,
 as ``pcprint.continuum`` binds ``validate`` to a function, gives the module in a block:
 ``tests/test_import_contract.py`` checks that no block imports such a name.)
 
@@ -68,7 +70,9 @@ class _LazyModule(ModuleType):
     then gets the lazy module it bound on the package."""
 
     def __getattribute__(self, attr):
-        if attr not in _METADATA:
+        if attr not in _METADATA or (attr == "__spec__" and not _depth()):
+            # (outside a block the import system reading __spec__ is a plain ``import m``: it
+            # runs the body, as an import for its effects expects)
             if _depth():
                 bound = ModuleType.__getattribute__(self, "__dict__")
                 if attr in bound:
@@ -141,8 +145,8 @@ class _Existing:
         return self.module
 
     def exec_module(self, module):
-        module.__spec__ = self.spec
-        module.__loader__ = self.spec.loader
+        ModuleType.__setattr__(module, "__spec__", self.spec)
+        ModuleType.__setattr__(module, "__loader__", self.spec.loader)
 
 
 class _Finder:  # a meta path finder by its method
@@ -155,11 +159,11 @@ class _Finder:  # a meta path finder by its method
         package = sys.modules.get(parent) if parent else None
         if package is not None and type(package) is _LazyModule and not _depth():
             _load(package)  # (returns at once if the package's body is what imports this module)
-            if name in sys.modules:  # the package's body imported it
-                module = sys.modules[name]
-                stand_in = importlib.machinery.ModuleSpec(name, _Existing(module))
-                module.__spec__ = stand_in
-                return stand_in
+        if name in sys.modules:  # a package's body imported it while the import system looked
+            module = sys.modules[name]
+            stand_in = importlib.machinery.ModuleSpec(name, _Existing(module))
+            ModuleType.__setattr__(module, "__spec__", stand_in)
+            return stand_in
         if not _depth():
             return None
         for finder in sys.meta_path:

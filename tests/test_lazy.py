@@ -44,10 +44,20 @@ def test_the_body_runs_on_first_attribute_access_and_once(pkg):
     slow = lazy_module(f"{pkg}.slow")
     runs = sys.modules[pkg].RUNS
     assert runs == [] and not is_loaded(slow)
-    __import__(f"{pkg}.slow")  # an ordinary import elsewhere reads only the import metadata
+    with lazy_imports():
+        __import__(f"{pkg}.slow")  # another block's import of it reads only the import metadata
     assert runs == [] and not is_loaded(slow)
     assert slow.VALUE == 42 and runs == ["slow"] and is_loaded(slow)
     assert slow.VALUE == 42 and runs == ["slow"]
+
+
+def test_a_plain_import_of_a_lazily_imported_module_runs_it(pkg):
+    """``import m`` outside a block guarantees m's body has run (an import for its effects,
+    as ``import pcprint.continuum`` hands the finite-element solver down)."""
+    slow = lazy_module(f"{pkg}.slow")
+    assert not is_loaded(slow)
+    __import__(f"{pkg}.slow")
+    assert is_loaded(slow) and sys.modules[pkg].RUNS == ["slow"]
 
 
 def test_an_import_statement_in_a_block_is_lazy_and_outside_it_is_not(pkg):
