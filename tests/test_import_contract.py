@@ -525,6 +525,8 @@ def test_every_lazy_block_imports_modules_as_they_are():
     bad = []
     for where, line, mod, name in BLOCK_IMPORTS:
         full = mod if name is None else f"{mod}.{name}"
+        if importlib.util.find_spec(mod.split(".")[0]) is None:
+            continue  # an optional extra's package, not installed here (the studio's starlette)
         if importlib.util.find_spec(full) is None:
             bad.append(f"{where}:{line}: {full} is not a module")
         elif name is not None:
