@@ -159,7 +159,7 @@ class _Finder:  # a meta path finder by its method
         package = sys.modules.get(parent) if parent else None
         if package is not None and type(package) is _LazyModule and not _depth():
             _load(package)  # (returns at once if the package's body is what imports this module)
-        if name in sys.modules:  # a package's body imported it while the import system looked
+        if target is None and name in sys.modules:  # a package's body imported it while the import system looked
             module = sys.modules[name]
             stand_in = importlib.machinery.ModuleSpec(name, _Existing(module))
             ModuleType.__setattr__(module, "__spec__", stand_in)

@@ -164,3 +164,12 @@ def test_a_block_binds_a_packages_module_without_running_the_package(pkg, tmp_pa
                          env={**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)})
     assert res.stderr == ""
     assert res.stdout.splitlines() == ["[] False False", "1 2 ['eager', 'child', 'other']"]
+
+
+def test_a_reload_runs_the_body_again(pkg):
+    import importlib
+
+    slow = lazy_module(f"{pkg}.slow")
+    assert slow.VALUE == 42
+    importlib.reload(slow)
+    assert sys.modules[pkg].RUNS == ["slow", "slow"]
