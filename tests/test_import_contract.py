@@ -22,6 +22,7 @@ kernel but through the kernel's entry)."""
 from __future__ import annotations
 
 import ast
+import sys
 from pathlib import Path
 
 import networkx as nx
@@ -527,6 +528,8 @@ def test_every_lazy_block_imports_modules_as_they_are():
         full = mod if name is None else f"{mod}.{name}"
         if importlib.util.find_spec(mod.split(".")[0]) is None:
             continue  # an optional extra's package, not installed here (the studio's starlette)
+        if full in sys.modules:  # imported (perhaps lazily, by an earlier test): a module
+            continue
         if importlib.util.find_spec(full) is None:
             bad.append(f"{where}:{line}: {full} is not a module")
         elif name is not None:
