@@ -102,8 +102,9 @@ def _load(module: ModuleType) -> None:
         if type(module) is not _LazyModule or id(module) in _loading:  # loaded, or being loaded by this thread
             return
         spec = ModuleType.__getattribute__(module, "__spec__")
-        if spec.parent and spec.parent != spec.name and spec.parent in sys.modules:
-            _load(sys.modules[spec.parent])  # a package's body runs before its modules', as in any import
+        parent = spec.name.rpartition(".")[0]  # (not spec.parent: a package's is its own name)
+        if parent in sys.modules:
+            _load(sys.modules[parent])  # a package's body runs before its modules', as in any import
             if type(module) is not _LazyModule:  # the package's body loaded this module
                 return
         _loading.add(id(module))

@@ -173,3 +173,18 @@ def test_a_reload_runs_the_body_again(pkg):
     assert slow.VALUE == 42
     importlib.reload(slow)
     assert sys.modules[pkg].RUNS == ["slow", "slow"]
+
+
+def test_a_package_inside_a_lazy_package_runs_after_it(pkg, tmp_path):
+    """A sub-package used first still runs after its package, as scipy.sparse.linalg must run
+    after scipy.sparse (whose body imports it back through scipy.sparse.csgraph)."""
+    outer = tmp_path / pkg / "outer"
+    (outer / "inner").mkdir(parents=True)
+    (outer / "__init__.py").write_text(f"import {pkg}\n{pkg}.RUNS.append('outer')\nBASE = 1\n"
+                                       f"from {pkg}.outer import inner\nVALUE = inner.VALUE\n")
+    (outer / "inner" / "__init__.py").write_text(f"import {pkg}\n{pkg}.RUNS.append('inner')\n"
+                                                 f"from {pkg}.outer import BASE\nVALUE = BASE + 1\n")
+    inner = lazy_module(f"{pkg}.outer.inner")
+    assert sys.modules[pkg].RUNS == []
+    assert inner.VALUE == 2
+    assert sys.modules[pkg].RUNS == ["outer", "inner"] and sys.modules[f"{pkg}.outer"].VALUE == 2
