@@ -86,8 +86,8 @@ def gallery_markdown(rows: Sequence[dict[str, Any]], image_dir: str) -> str:
             f"design rules: {r['rules']} ({r['rule_errors']} errors). "
             f"`pcprint presets show {r['name']}` prints its spec.",
             "",
-            f"| section view | response |",
-            f"|---|---|",
+            "| section view | response |",
+            "|---|---|",
             f"| ![{r['name']} section]({image_dir}/{sec}) | ![{r['name']} Bode plot]({image_dir}/{bode}) |",
         ]
     out.append("")

@@ -350,14 +350,10 @@ def printer_spread_pct(design: Design, *, samples: int = INTERVAL_SAMPLES, seed:
     if not sub:
         return None
     grid = np.array([1.0, 10.0])
-    scale, drawn = 1.0, design
-    if design.model.elasticity == "fe":  # as corner_interval: closed-form draws, scaled
+    drawn = design
+    if design.model.elasticity == "fe":  # as corner_interval: closed-form draws (the FE scale cancels in the width)
         drawn = dataclasses.replace(design, model=dataclasses.replace(design.model, elasticity="lumped"))
-        fe_hz = nominal_corner_hz if nominal_corner_hz is not None else response.corners([design], grid)[0]
-        lumped_hz = response.corners([drawn], grid)[0]
-        if fe_hz is not None and lumped_hz:
-            scale = fe_hz / lumped_hz
-        nominal_corner_hz = lumped_hz
+        nominal_corner_hz = response.corners([drawn], grid)[0]
     u = monte_carlo(drawn, sub, grid, samples=samples, seed=seed, nominal_corner_hz=nominal_corner_hz)
     c, nominal = u.corner_hz_ci95, u.corner_hz_nominal
     if c is None or not nominal:

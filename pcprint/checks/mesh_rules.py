@@ -627,7 +627,7 @@ def gap_thickness(ctx: Context) -> Iterator[Finding]:
     lim = max(ctx.lim("sealed_gap_min"), ctx.lim("clearance_min"))
     slack = d.mesh.chord_tolerance_mm
     for i, layer in enumerate(d.layers):
-        lo, hi = layer.gap_inner_radius_mm, layer.gap_outer_radius_mm
+        lo = layer.gap_inner_radius_mm
         worst = None
         for ray in a.radial:
             g = ray.gaps[i]

@@ -26,7 +26,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import click  # noqa: E402
 
-from pcprint.errors import EXIT_FAILED, EXIT_INPUT  # noqa: E402
+from pcprint.errors import EXIT_INPUT  # noqa: E402
 from pcprint.lazy import lazy_imports  # noqa: E402
 
 with lazy_imports():

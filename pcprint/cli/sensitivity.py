@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, say, spec_options, summary_options
+from pcprint.cli.common import EXIT_CODES_HELP, guard, info, load_design, spec_options, summary_options
 from pcprint.errors import require
 from pcprint.lazy import lazy_imports
 

@@ -27,7 +27,7 @@ import warnings
 
 import numpy as np
 
-from pcprint.errors import PcprintError, require
+from pcprint.errors import require
 from pcprint.lazy import lazy_imports
 
 with lazy_imports():

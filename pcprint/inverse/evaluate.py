@@ -105,7 +105,6 @@ class Evaluator:
         rows = np.atleast_2d(np.asarray(rows, int))
         keys = [tuple(int(x) for x in r) for r in rows]
         new = list(dict.fromkeys(k for k in keys if k not in self.cache))
-        n_stop = len(self.stops)
         if new:
             designs = [self.space.design(k) for k in new]
             out = np.full((len(new), self.ncols), np.nan)
@@ -249,7 +248,6 @@ def curve_summary(ev: Evaluator, e: np.ndarray, *, own: bool | str = False) -> d
     static level, the highest level and where, each stop band's attenuation, and the margin
     on each [dB] (positive: the constraint holds with that much to spare)."""
     t = ev.target
-    n_stop = len(ev.stops)
     static, peak = float(e[COL_STATIC]), float(e[COL_PEAK])
     corner = float(e[COL_CORNER])
     stops = []
