@@ -13,7 +13,10 @@ from pcprint.design import Design
 from pcprint.errors import SpecError
 from pcprint.spec import parse_design
 from pcprint.spec.fields import iter_fields
+from pcprint.tessellation import KERNEL_GAP_FACTOR, KERNEL_SEPARATION_FACTOR, written_tolerance_mm
 from spec_helpers import EXAMPLE, MINI
+
+MINI_LENGTH_MM = parse_design(MINI, "mini.yaml").length_mm
 
 FUZZ = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -150,6 +153,10 @@ def test_valid_graded_shorthand_specs_load_with_exact_radii(n, g0, g1, w0, w1, b
             r = (r + lay.gap_mm) + lay.wall_mm  # as design.make_layers stacks them (surface by surface)
         assert len(res.layers) == n
     else:  # refused only for a real reason: something too thin for the tolerance, a bore too
-        # wide, or a bore too narrow to tessellate
+        # wide, a bore too narrow to tessellate, or a gap or wall below what the kernel and the
+        # STL tell apart (docs/design-rules.md section 4.1: a part this large rounds its vertices)
         thinnest = min(min(g0, g1, w0, w1), core - bore / 2 if bore else core)
-        assert thinnest <= 2 * tol * 1.0000001 or bore >= 2 * core or 0 < bore <= 2 * tol, res
+        outer = core + n * (g0 + g1) / 2 + n * (w0 + w1) / 2
+        v = written_tolerance_mm(max(outer, MINI_LENGTH_MM))
+        kernel = min(g0, g1) <= KERNEL_GAP_FACTOR * v * 1.0000001 or min(w0, w1) <= KERNEL_SEPARATION_FACTOR * v + tol
+        assert thinnest <= 2 * tol * 1.0000001 or bore >= 2 * core or 0 < bore <= 2 * tol or kernel, res
