@@ -43,6 +43,18 @@ WALL_MM = (0.8, 1.5)
 CORE_MM = (3.0, 5.0)
 LENGTH_MM = (15.0, 30.0)
 GRADED_SHARE = 0.35
+#: the targeted draw appended after the random one: shallow stacks, core radius / outer
+#: radius at least the whole_part_corner threshold (0.36), which the random draw rarely gives
+#: (it drew 20 such 2-5 layer designs, 1 of them with 3 or more layers). Its own generator,
+#: seeded SHALLOW_SEED, draws from the same ranges and steps and keeps a draw only if it
+#: passes that threshold; it takes, in turn, a uniform 3-layer, a graded 3-layer and a
+#: uniform 4-layer stack. No 5-layer stack reaches 0.36 inside these ranges (core <= 5 mm,
+#: every gap + wall >= 2 mm: at most 5/15 = 0.33), nor a graded 4-layer one (its gaps
+#: average at least 1.45 mm: at most 5/13.9 = 0.36 only at walls under 0.8 mm).
+N_SHALLOW = 16
+SHALLOW_SEED = SEED + 1
+SHALLOW_KINDS = ((3, False), (3, True), (4, False))
+SHALLOW_RATIO = 0.36
 #: the point load's frequencies: 13 points 50 Hz - 12 kHz (a corner needs only its bracket;
 #: Brent's method finds it between two of them); the oval load keeps the solver's 16
 POINT_FREQS_HZ = tuple(float(f) for f in np.geomspace(50.0, 12000.0, 13))
@@ -65,35 +77,68 @@ def _step(x: float, step: float) -> float:
     return round(round(x / step) * step, 6)
 
 
-def sample(n_random: int = N_RANDOM, seed: int = SEED) -> list[dict]:
+def sample(n_random: int = N_RANDOM, seed: int = SEED, n_shallow: int = N_SHALLOW) -> list[dict]:
     """The presets, then ``n_random`` designs drawn with numpy's default generator from
     ``seed``: layer counts 1-5 in turn, a share GRADED_SHARE of the 2-5 layer ones graded
     (gaps from a to b, a < b), every size on a printable step. Each draws the same numbers
-    whichever branch it takes, so the list is stable."""
+    whichever branch it takes, so the list is stable. Then the targeted draw of
+    :func:`shallow` (``n_shallow`` designs), appended, so the first 120 are unchanged."""
     rows = [{"id": name, "preset": name, "overrides": [], "layers": int(name[0]) if name[0].isdigit() else 4,
              "graded": name == "graded"} for name in PRESETS]
     rng = np.random.default_rng(seed)
     for i in range(n_random):
         n = 1 + i % 5
         u = rng.random(6)
-        graded = n >= 2 and u[0] < GRADED_SHARE
-        wall = _step(WALL_MM[0] + u[1] * (WALL_MM[1] - WALL_MM[0]), 0.05)
-        core = _step(CORE_MM[0] + u[2] * (CORE_MM[1] - CORE_MM[0]), 0.25)
-        length = _step(LENGTH_MM[0] + u[3] * (LENGTH_MM[1] - LENGTH_MM[0]), 0.5)
-        bore = 3.0 if core >= 3.5 else 2.0
-        common = [f"layers.count={n}", f"layers.wall_mm={wall:g}", f"core.radius_mm={core:g}",
-                  f"core.bore_diameter_mm={bore:g}", f"length_mm={length:g}"]
-        if graded:
-            g0 = _step(GAP_MM[0] + u[4] * (2.2 - GAP_MM[0]), 0.05)
-            g1 = _step(min(GAP_MM[1], g0 + 0.5 + u[5] * (GAP_MM[1] - g0 - 0.5)), 0.05)
-            rows.append({"id": f"{n}L graded {g0:g}-{g1:g} w{wall:g} c{core:g} L{length:g}", "preset": "graded",
-                         "overrides": common + [f"layers.gap_mm.from={g0:g}", f"layers.gap_mm.to={g1:g}"],
-                         "layers": n, "graded": True})
-        else:
-            gap = _step(GAP_MM[0] + u[4] * (GAP_MM[1] - GAP_MM[0]), 0.05)
-            rows.append({"id": f"{n}L g{gap:g} w{wall:g} c{core:g} L{length:g}", "preset": "3layer",
-                         "overrides": common + [f"layers.gap_mm={gap:g}"], "layers": n, "graded": False})
+        rows.append(_draw(n, u, n >= 2 and u[0] < GRADED_SHARE))
+    return rows + shallow(n_shallow)
+
+
+def shallow(n_designs: int = N_SHALLOW, seed: int = SHALLOW_SEED) -> list[dict]:
+    """The targeted draw: ``n_designs`` shallow stacks (SHALLOW_KINDS in turn), each the
+    first draw of numpy's default generator from ``seed`` (six numbers, as the random draw's)
+    whose core radius / outer radius is at least SHALLOW_RATIO."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for i in range(n_designs):
+        n, graded = SHALLOW_KINDS[i % len(SHALLOW_KINDS)]
+        while True:
+            row = _draw(n, rng.random(6), graded)
+            if _core_ratio(row) >= SHALLOW_RATIO:
+                break
+        rows.append({**row, "id": row["id"] + " (shallow)"})
     return rows
+
+
+def _core_ratio(row: dict) -> float:
+    """Core radius / outer radius of a drawn row, from its sizes (no spec loaded)."""
+    o = {k: float(v) for k, v in (x.split("=") for x in row["overrides"]) if k != "layers.count"}
+    n = row["layers"]
+    if "layers.gap_mm" in o:
+        gaps = [o["layers.gap_mm"]] * n
+    else:
+        gaps = [o["layers.gap_mm.from"] + (o["layers.gap_mm.to"] - o["layers.gap_mm.from"]) * k / (n - 1)
+                for k in range(n)]
+    return o["core.radius_mm"] / (o["core.radius_mm"] + sum(gaps) + n * o["layers.wall_mm"])
+
+
+def _draw(n: int, u: np.ndarray, graded: bool) -> dict:
+    """One design of ``n`` layers from six uniform numbers ``u`` (u[0] is the graded coin,
+    which the caller reads)."""
+    wall = _step(WALL_MM[0] + u[1] * (WALL_MM[1] - WALL_MM[0]), 0.05)
+    core = _step(CORE_MM[0] + u[2] * (CORE_MM[1] - CORE_MM[0]), 0.25)
+    length = _step(LENGTH_MM[0] + u[3] * (LENGTH_MM[1] - LENGTH_MM[0]), 0.5)
+    bore = 3.0 if core >= 3.5 else 2.0
+    common = [f"layers.count={n}", f"layers.wall_mm={wall:g}", f"core.radius_mm={core:g}",
+              f"core.bore_diameter_mm={bore:g}", f"length_mm={length:g}"]
+    if graded:
+        g0 = _step(GAP_MM[0] + u[4] * (2.2 - GAP_MM[0]), 0.05)
+        g1 = _step(min(GAP_MM[1], g0 + 0.5 + u[5] * (GAP_MM[1] - g0 - 0.5)), 0.05)
+        return {"id": f"{n}L graded {g0:g}-{g1:g} w{wall:g} c{core:g} L{length:g}", "preset": "graded",
+                "overrides": common + [f"layers.gap_mm.from={g0:g}", f"layers.gap_mm.to={g1:g}"],
+                "layers": n, "graded": True}
+    gap = _step(GAP_MM[0] + u[4] * (GAP_MM[1] - GAP_MM[0]), 0.05)
+    return {"id": f"{n}L g{gap:g} w{wall:g} c{core:g} L{length:g}", "preset": "3layer",
+            "overrides": common + [f"layers.gap_mm={gap:g}"], "layers": n, "graded": False}
 
 
 def family(row: dict) -> str:

@@ -231,3 +231,19 @@ def test_the_bench_solves_a_design_with_both_models(tmp_path):
     assert solve["whole_hz"] == pytest.approx(_sample()["phases"]["oval"]["1layer"]["whole_hz"], rel=1e-9)
     assert solve["whole_hz"] == pytest.approx(1169.0, rel=0.01)  # docs/model-notes.md, The whole part
     assert "| 1layer | 945 | 1384 | 842 | 1169 | high-pass |" in res.stdout
+
+
+def test_the_targeted_draw_is_shallow_stacks_that_pass_whole_part_corner():
+    """The 16 designs appended to the sample: 3- and 4-layer stacks (graded among them), each
+    passing whole_part_corner as the trust region computes it (so group 3+), and the
+    sampler's own ratio is the trust region's (it filters on it without loading a spec)."""
+    rows = bench_arbiter.shallow()
+    assert len(rows) == bench_arbiter.N_SHALLOW >= 15
+    assert bench_arbiter.sample()[-len(rows):] == rows
+    designs = bench_arbiter.designs_of(rows)
+    for row, design in zip(rows, designs):
+        ratio = trust.ratios(design)["whole_part_corner"]
+        assert bench_arbiter._core_ratio(row) == pytest.approx(ratio, rel=1e-12)
+        assert ratio >= trust.THRESHOLDS["whole_part_corner"][1] and trust.whole_part_group(design) == "3+"
+    assert sorted({len(d.layers) for d in designs}) == [3, 4]
+    assert sum(row["graded"] for row in rows) == 5

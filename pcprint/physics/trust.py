@@ -20,7 +20,9 @@ Each assumption of docs/model.md is checked by one number against a threshold
   Effect: the corner with the other ``model.squeeze_film``.
 * ``whole_part_corner`` - the whole part has a -3 dB point under the oval load for the
   lumped corner to stand for: core radius over outer radius at least 0.36 (of the arbiter
-  sample's 2- to 5-layer designs, 16 of 20 above it have one, 4 of 76 below it). Judged only
+  sample's 2- to 5-layer designs, 18 of 36 above it have one, 4 of 76 below it; above it
+  15 of 19 two-layer designs, but only 3 of 17 with three or four layers, so the verdict of
+  a 3+ layer design that passes says it is expected to have none). Judged only
   inside the sample's ranges (``WHOLE_PART_RANGES``, the paper's materials, the default
   conventions but ``model.radius``); elsewhere not evaluated. No alternative option removes
   it: ``pcprint response --model whole`` solves the part.
@@ -71,14 +73,15 @@ ORDER = ("thin_film", "membrane", "long_cylinder", "sealed_ends", "whole_part_co
 
 #: The whole part's oval -3 dB point against the lumped one: the arbiter sample
 #: (docs/model-notes.md, "The arbiter sample"; ``bench/bench_arbiter.py``: 120 seeded
-#: designs of the printable family, oval load, refine 0). Per group of designs
+#: designs of the printable family and 16 shallow 3- and 4-layer stacks of a targeted
+#: draw, oval load, refine 0). Per group of designs
 #: (:func:`whole_part_group`) and ``model.radius``: (designs sampled, designs whose whole
 #: part has a high-pass -3 dB point, and over those the lumped corner over the whole
 #: part's - 1 in per cent: median, lowest, highest; None where none has one).
 WHOLE_PART_SAMPLE: dict[str, dict[str, tuple]] = {
     "1": {"lamella_mid": (13, 13, -27.0, -51.0, -11.0), "gap_mid": (13, 13, 13.0, -13.0, 22.0)},
     "2": {"lamella_mid": (19, 15, -30.0, -54.0, -2.0), "gap_mid": (19, 15, -4.0, -20.0, 25.0)},
-    "3+": {"lamella_mid": (1, 1, -51.0, -51.0, -51.0), "gap_mid": (1, 1, -28.0, -28.0, -28.0)},
+    "3+": {"lamella_mid": (17, 3, -51.0, -61.0, -25.0), "gap_mid": (17, 3, -28.0, -38.0, 1.0)},
     "1 thick film": {"lamella_mid": (11, 1, -6.0, -6.0, -6.0), "gap_mid": (11, 1, 4.0, 4.0, 4.0)},
     "deep": {"lamella_mid": (76, 4, -35.0, -55.0, -20.0), "gap_mid": (76, 4, -16.0, -31.0, -2.0)},
 }
