@@ -12,7 +12,8 @@ Each solve runs in its own process, so its peak memory is its own (the maximum r
 getrusage, which includes SuperLU's factors). "before" is the previous algorithm: every mode
 assembled on its own mesh from scratch, every frequency's matrices rebuilt and sliced from
 the assembled ones, the point load's mode sum taken frequency by frequency, the BLAS left
-at its own thread count; "now" is :func:`pcprint.continuum.whole.solve_whole` (one assembly
+at its own thread count, the point load summed to the same N as now (the N the current
+solver chooses over the whole band); "now" is :func:`pcprint.continuum.whole.solve_whole` (one assembly
 per mesh, each mode's matrices split once, the BLAS on one thread while SuperLU factorises). Both make the same LUs and give the same curve (the largest difference of |T| is
 printed). The machine's load moves the wall time: the CPU time of the process is printed
 beside it, and the ratio is the measure, not either number.
@@ -37,8 +38,9 @@ def peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def _baseline(design, load: str, refine: int):
-    """The previous algorithm's curve of the finest level and its corners per level."""
+def _baseline(design, load: str, refine: int, n_max: int | None = None):
+    """The previous algorithm's curve of the finest level and its corners per level; the
+    point load's sum to ``n_max`` (the current solver's N, so both sum the same modes)."""
     from pcprint.continuum import section as sec
     from pcprint.continuum import whole
 
@@ -70,20 +72,20 @@ def _baseline(design, load: str, refine: int):
         problem = Oval(section, design) if load == "oval" else Point(section, design)
         if load == "point":
             if lv == 0:
-                modes = problem.choose_modes(lumped.corner_hz or float(np.sqrt(freqs[0] * freqs[-1])))
+                modes = n_max or problem.choose_modes(lumped.corner_hz or float(np.sqrt(freqs[0] * freqs[-1])))
             problem.n_max = modes
         values = np.array([problem(f) for f in freqs])  # frequency by frequency
         corners.append(whole.first_rise(problem, freqs, values)[0])
     return np.abs(values), corners, modes
 
 
-def child(name: str, load: str, refine: int, baseline: bool) -> None:
+def child(name: str, load: str, refine: int, baseline: bool, n_max: int | None = None) -> None:
     """One solve in this process: a JSON line on stdout."""
     design = api.load(name, mesh=False)
     api.respond(design)  # imports and warm-up outside the timing
     t0, c0 = time.perf_counter(), time.process_time()
     if baseline:
-        mag, corners, modes = _baseline(design, load, refine)
+        mag, corners, modes = _baseline(design, load, refine, n_max)
         mesh = {}
     else:
         result = api.whole(design, load=load, refine=refine)
@@ -94,8 +96,9 @@ def child(name: str, load: str, refine: int, baseline: bool) -> None:
                       "dofs": mesh.get("dofs"), "solves": mesh.get("solves")}))
 
 
-def run(name: str, load: str, refine: int, baseline: bool) -> dict:
+def run(name: str, load: str, refine: int, baseline: bool, n_max: int | None = None) -> dict:
     cmd = [sys.executable, __file__, "--child", name, load, str(refine)] + (["--baseline"] if baseline else [])
+    cmd += ["--modes", str(n_max)] if n_max else []
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
@@ -108,7 +111,7 @@ def compare(name: str, load: str, refine: int, baseline: bool) -> None:
           + (f", modes 0..{now['modes']}" if load == "point" else ""), flush=True)
     if not baseline:
         return
-    before = run(name, load, refine, True)
+    before = run(name, load, refine, True, now["modes"] if load == "point" else None)
     diff = float(np.max(np.abs(np.array(now["magnitude"]) / np.array(before["magnitude"]) - 1.0)))
     print(f"{name:8} {load:5} refine {refine} before: {before['wall_s']:6.1f} s wall, {before['cpu_s']:6.1f} s CPU, "
           f"peak RSS {before['peak_mb']:5.0f} MB; now/before: wall {now['wall_s'] / before['wall_s']:.2f}, "
@@ -118,7 +121,8 @@ def compare(name: str, load: str, refine: int, baseline: bool) -> None:
 def main() -> None:
     if "--child" in sys.argv:
         i = sys.argv.index("--child")
-        child(sys.argv[i + 1], sys.argv[i + 2], int(sys.argv[i + 3]), "--baseline" in sys.argv)
+        n_max = int(sys.argv[sys.argv.index("--modes") + 1]) if "--modes" in sys.argv else None
+        child(sys.argv[i + 1], sys.argv[i + 2], int(sys.argv[i + 3]), "--baseline" in sys.argv, n_max)
         return
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--refine", type=int, default=1)

@@ -18,6 +18,7 @@ from click.testing import CliRunner  # noqa: E402
 
 from pcprint import api  # noqa: E402
 from pcprint.cli import main as main_cli  # noqa: E402
+from pcprint.cli import whole_lines  # noqa: E402
 from pcprint.continuum import section as sec  # noqa: E402
 from pcprint.continuum import whole  # noqa: E402
 from pcprint.errors import SpecError  # noqa: E402
@@ -218,7 +219,8 @@ def test_cli_json_keys_and_a_corner_it_does_not_force():
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)["whole"]
     assert {"load", "corner_hz", "lumped_corner_hz", "convergence", "curve"} <= set(out)
-    assert out["corner_hz"] is None and out["convergence"] == [{"level": 0, "corner_hz": None}]
+    assert out["corner_hz"] is None and out["convergence"] == [{"level": 0, "corner_hz": None,
+                                                                 "magnitude": out["curve"]["magnitude"]}]
     assert out["no_corner"].startswith("|T| is already 0.9") and out["no_corner"].endswith("no rise through -3 dB")
     assert len(out["curve"]["freq_hz"]) == len(out["curve"]["magnitude"]) == 16
     assert "  no -3 dB point: |T| is already" in res.stderr
@@ -458,3 +460,65 @@ def test_point_load_curve_mode_by_mode_is_the_sum_frequency_by_frequency():
         reference.append(core / out)
     np.testing.assert_allclose(curve, reference, rtol=1e-7)
     assert problem.solves == 6 and abs(curve[0]) != abs(curve[1])
+
+
+# ---- the point load's convergence: the mode sum over the band, the mesh ----------------------
+
+@pytest.mark.slow
+def test_point_load_mode_sum_tail_is_bounded_at_the_lowest_and_highest_frequency():
+    """N is chosen for every frequency of the grid, not only at the lumped corner: on the
+    1-layer part the N that holds at the corner leaves the 20 kHz sum's last terms above
+    MODE_TOL; the band's N brings them below it at 20 Hz and 20 kHz. The stop is not a bound
+    on what it leaves out: 16 more modes then move T by 0.07 % at 20 Hz but 0.5 % at 20 kHz
+    (7 times the last terms there); held here below 2 and 10 MODE_TOL."""
+    design = api.load("1layer", mesh=False)
+    freqs = [20.0, 1000.0, 20000.0]
+    r = whole.solve_whole(design, load="point", refine=0, freqs_hz=freqs)
+    assert r.modes_converged_at_hz == tuple(freqs) and max(r.mode_tails) == r.mode_tail < whole.MODE_TOL
+    probe = whole.PointProblem(whole.design_section(design, 0), design)
+    n_corner = probe.choose_modes(r.lumped_corner_hz)
+    assert probe.band_tails(freqs, n_corner)[-1] >= whole.MODE_TOL  # the corner's N is not enough at 20 kHz
+    n = max(r.modes)
+    assert n > n_corner and r.level_modes == (n,)
+    core, out = probe._band(freqs, n)
+    core_more, out_more = probe._band(freqs, n + 16)
+    moved = np.abs((core_more / out_more) / (core / out) - 1.0)
+    assert np.allclose(np.abs(core / out), r.transmittance, rtol=1e-12)
+    assert moved[0] < 2 * whole.MODE_TOL and moved[-1] < 10 * whole.MODE_TOL, moved
+
+
+@pytest.mark.slow
+def test_point_load_refine_1_against_refine_0_and_2():
+    """The 1-layer part's point load at levels 0, 1, 2 (h = 2, 1, 0.5 mm): |T| at 200 Hz and
+    1 kHz moves by less than 8 % from level 0 to 1 and by less than 2 % from 1 to 2; at
+    5 kHz the coarse meshes are far off (+40 %, then +18 %: the patch and the resonance above
+    are not resolved at h >= 1 mm), and the result reports that largest change, not the
+    small ones. N is kept or raised level by level."""
+    design = api.load("1layer", mesh=False)
+    freqs = [200.0, 1000.0, 5000.0]
+    r = whole.solve_whole(design, load="point", refine=2, freqs_hz=freqs)
+    t0, t1, t2 = (np.asarray(t) for t in r.level_transmittance)
+    assert np.all(np.abs(t1[:2] / t0[:2] - 1) < 0.08) and np.all(np.abs(t2[:2] / t1[:2] - 1) < 0.02)
+    assert abs(t2[2] / t1[2] - 1) < abs(t1[2] / t0[2] - 1) and abs(t1[2] / t0[2] - 1) > 0.2
+    assert r.level_change == (pytest.approx(abs(t2[2] / t1[2] - 1)), 5000.0)
+    assert list(r.level_modes) == sorted(r.level_modes) and max(r.modes) == r.level_modes[-1]
+    assert np.array_equal(t2, r.transmittance)
+    line = [x for x in whole_lines.lines("1layer", r) if "last refinement moved it" in x][0]
+    assert line == (f"  |T| on the grid: the last refinement moved it by at most {100 * r.level_change[0]:.2f} % "
+                    "(at 5000 Hz)")
+
+
+def test_point_load_that_hits_the_mode_cap_says_where(monkeypatch):
+    """A mode sum stopped by the cap before its last terms are small: the frequencies where
+    it is not converged are left out of modes_converged_at_hz, the line says so, and the JSON
+    carries each level's N and |T|."""
+    monkeypatch.setattr(whole, "MAX_MODE", 6)
+    design = api.load("1layer", mesh=False)
+    r = whole.solve_whole(design, load="point", refine=0, freqs_hz=[20.0, 20000.0])
+    assert r.modes == (0, 2, 4, 6) and r.modes_converged_at_hz == () and r.mode_tail > whole.MODE_TOL
+    assert [x for x in whole_lines.lines("1layer", r) if x.startswith("  modes n")] == [(
+        f"  modes n = 0, 2, ..., 6 (last two terms at most {r.mode_tail:.1e} of the sum over 20-20000 Hz; NOT "
+        "converged at 2 of 2 frequencies, 20-20000 Hz: the sum stopped at its cap)")]
+    level = r.to_dict()["convergence"][0]
+    assert level["modes"] == 6 and level["magnitude"] == pytest.approx(list(r.transmittance), rel=1e-12)
+    assert r.to_dict()["mode_tails"] == pytest.approx(list(r.mode_tails)) and len(r.mode_tails) == 2

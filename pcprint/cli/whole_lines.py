@@ -25,10 +25,26 @@ def lines(name: str, result) -> list[str]:
         a, b = r.convergence[-2][1], r.convergence[-1][1]
         rows.append(f"  last refinement moved it {100.0 * (b / a - 1.0):+.2f} % (three levels give the observed "
                     "order and an extrapolated value: --refine 2)")
+    change = r.level_change
+    if change is not None:
+        rows.append(f"  |T| on the grid: the last refinement moved it by at most {100.0 * change[0]:.2f} % "
+                    f"(at {format_g(change[1])} Hz)")
     if r.load == "point":
-        rows.append(f"  modes n = 0, 2, ..., {max(r.modes)} (last term {r.mode_tail:.1e} of the sum)")
+        rows.append(_modes_line(r))
     mesh = dict(r.mesh)
     rows.append(f"  mesh h {mesh['h_mm']:.3g} mm, {mesh['cells']:,} cells, {mesh['dofs']:,} displacement dofs")
     for key, value in r.options:
         rows.append(f"  {key}: {value}")
     return rows
+
+
+def _modes_line(r) -> str:
+    """The point load's mode sum: N and where its last terms are small."""
+    f = r.freqs_hz
+    line = (f"  modes n = 0, 2, ..., {max(r.modes)} (last two terms at most {r.mode_tail:.1e} of the sum over "
+            f"{format_g(f[0])}-{format_g(f[-1])} Hz")
+    missed = [x for x in f if x not in set(r.modes_converged_at_hz)]
+    if not missed:
+        return line + f": converged at all {len(f)} frequencies)"
+    return line + (f"; NOT converged at {len(missed)} of {len(f)} frequencies, {format_g(missed[0])}-"
+                   f"{format_g(missed[-1])} Hz: the sum stopped at its cap)")

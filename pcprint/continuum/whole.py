@@ -17,8 +17,10 @@ Two loads:
   the other side held. Idealized as two equal and opposite patch pressures at theta = 0
   and pi (the held side's reaction; rigid-body motion, which the held side would remove,
   carries no strain): only the even modes n = 0, 2, 4, ... are loaded; the sum runs to
-  the N where two successive terms are below 1e-3 of the sum on the coarsest mesh (N
-  reported, and kept on the finer meshes). Each patch is a raised
+  the N where two successive terms are below 1e-3 of the sum at every frequency of the
+  grid (started from the N that holds at the lumped corner, raised on each mesh where
+  some frequency needs more, up to MAX_MODE; N, the last terms' size at each frequency and
+  the frequencies where it holds are reported). Each patch is a raised
   cosine ``patch_mm`` wide round the circumference and along the axis. T is the core
   surface's radial displacement under the patch over the outer surface's there.
 
@@ -57,6 +59,8 @@ MEMORY_BUDGET_BYTES = 2.0e9
 PATCH_MM = 2.0
 #: the point load's mode sum stops when a term is below this fraction of the sum (twice)
 MODE_TOL = 1e-3
+#: the point load's largest mode: where the sum is not converged by it, the result says at
+#: which frequencies (``modes_converged_at_hz`` lacks them, ``mode_tail`` is above MODE_TOL)
 MAX_MODE = 80
 LOADS = ("oval", "point")
 
@@ -67,9 +71,14 @@ class WholeResult:
 
     ``corner_hz`` is the first rise of |T| through 1/sqrt(2) at the finest level, or None
     (then ``no_corner`` says why); ``convergence`` the corner at each level (coarse to
-    fine); ``extrapolated_corner_hz`` and ``observed_order`` from the last three levels
-    (None with fewer); ``remark`` says when the rise is a resonance's flank. ``lumped_*``: the lumped model of the same design on the same
-    frequencies."""
+    fine) and ``level_transmittance`` |T| on the grid at each level; ``extrapolated_corner_hz``
+    and ``observed_order`` from the last three levels (None with fewer); ``remark`` says when
+    the rise is a resonance's flank. ``lumped_*``: the lumped model of the same design on
+    the same frequencies. The point load's mode sum: ``modes`` (n = 0, 2, ..., N of the
+    finest level; ``level_modes`` each level's N), ``mode_tails`` at each frequency the
+    larger of its last two terms over the sum (core or outer displacement, the finest
+    level), ``mode_tail`` their largest, ``modes_converged_at_hz`` the frequencies where
+    both last terms are below MODE_TOL."""
 
     load: str
     refine: int
@@ -88,6 +97,21 @@ class WholeResult:
     mode_tail: float | None
     options: tuple[tuple[str, Any], ...]
     mesh: tuple[tuple[str, Any], ...]
+    level_transmittance: tuple[tuple[float, ...], ...] = ()
+    level_modes: tuple[int, ...] = ()
+    mode_tails: tuple[float, ...] = ()
+    modes_converged_at_hz: tuple[float, ...] = ()
+
+    @property
+    def level_change(self) -> tuple[float, float] | None:
+        """The last refinement's largest relative change of |T| on the grid and the
+        frequency it is at, or None with one level."""
+        if len(self.level_transmittance) < 2:
+            return None
+        a, b = np.asarray(self.level_transmittance[-2]), np.asarray(self.level_transmittance[-1])
+        rel = np.abs(b / a - 1.0)
+        i = int(np.argmax(rel))
+        return float(rel[i]), float(self.freqs_hz[i])
 
     @property
     def difference_pct(self) -> float | None:
@@ -103,13 +127,15 @@ class WholeResult:
             "corner_hz": self.corner_hz,
             "lumped_corner_hz": self.lumped_corner_hz,
             "lumped_over_whole_pct": self.difference_pct,
-            "convergence": [{"level": lv, "corner_hz": c} for lv, c in self.convergence],
+            "convergence": [self._level(k) for k in range(len(self.convergence))],
             "extrapolated_corner_hz": self.extrapolated_corner_hz,
             "observed_order": self.observed_order,
             "no_corner": self.no_corner,
             "remark": self.remark,
             "modes": list(self.modes),
             "mode_tail": self.mode_tail,
+            "mode_tails": [float(x) for x in self.mode_tails],
+            "modes_converged_at_hz": [float(x) for x in self.modes_converged_at_hz],
             "options": dict(self.options),
             "mesh": dict(self.mesh),
             "curve": {
@@ -119,6 +145,16 @@ class WholeResult:
                 "lumped_magnitude": [float(x) for x in self.lumped_transmittance],
             },
         }
+
+
+    def _level(self, k: int) -> dict[str, Any]:
+        lv, corner = self.convergence[k]
+        out: dict[str, Any] = {"level": lv, "corner_hz": corner}
+        if k < len(self.level_transmittance):
+            out["magnitude"] = [float(x) for x in self.level_transmittance[k]]
+        if k < len(self.level_modes):
+            out["modes"] = int(self.level_modes[k])
+        return out
 
 
 # ---- the section of a design -------------------------------------------------------------
@@ -261,6 +297,8 @@ class PointProblem:
         self.n_max: int | None = None
         self.tail: float | None = None
         self.info: dict[str, Any] = {}
+        self._band_freqs: tuple[float, ...] = ()
+        self._band_terms: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def _mode(self, n: int) -> sec.Mode:
         if n not in self.modes:
@@ -309,16 +347,45 @@ class PointProblem:
             core, out = core + c, out + o
         return core / out
 
+    def _band(self, freqs_hz: Sequence[float], n_to: int) -> tuple[np.ndarray, np.ndarray]:
+        """The sums of the core's and the outer surface's terms at every one of
+        ``freqs_hz`` over n = 0, 2, ..., ``n_to``: mode by mode, each over the whole band,
+        every mode's terms kept (so raising N solves only the new modes)."""
+        band = tuple(float(f) for f in freqs_hz)
+        if band != self._band_freqs:
+            self._band_freqs, self._band_terms = band, {}
+        for n in range(0, n_to + 1, 2):
+            if n not in self._band_terms:
+                self._mode(n)
+                pairs = [self._pair(n, u) for u in self.solvers[n].many([2.0 * math.pi * f for f in band])]
+                self._band_terms[n] = (np.array([c for c, _ in pairs]), np.array([o for _, o in pairs]))
+        core = sum(self._band_terms[n][0] for n in range(0, n_to + 1, 2))
+        out = sum(self._band_terms[n][1] for n in range(0, n_to + 1, 2))
+        return core, out
+
+    def band_tails(self, freqs_hz: Sequence[float], n_to: int) -> np.ndarray:
+        """At every frequency, the larger of the last two terms (n_to - 2 and n_to) over
+        the sum, of the core's or the outer surface's displacement."""
+        core, out = self._band(freqs_hz, n_to)
+        last = [self._band_terms[n] for n in (n_to - 2, n_to) if n > 0]
+        return np.max([np.maximum(np.abs(o) / np.abs(out), np.abs(c) / np.maximum(np.abs(core), 1e-300))
+                       for c, o in last], axis=0)
+
+    def converge(self, freqs_hz: Sequence[float], n_start: int) -> np.ndarray:
+        """Raise N from ``n_start`` (even) until the last two terms are below MODE_TOL of
+        the sum at every one of ``freqs_hz``, or to MAX_MODE; sets ``n_max`` and ``tail``
+        (the largest over the band) and returns the tails at each frequency."""
+        n = max(2, int(n_start))
+        tails = self.band_tails(freqs_hz, n)
+        while n < MAX_MODE and tails.max() >= MODE_TOL:
+            n += 2
+            tails = self.band_tails(freqs_hz, n)
+        self.n_max, self.tail = n, float(tails.max())
+        return tails
+
     def curve(self, freqs_hz: Sequence[float]) -> np.ndarray:
         """T at every one of ``freqs_hz``: mode by mode, each over the whole band."""
-        core = np.zeros(len(freqs_hz), complex)
-        out = np.zeros(len(freqs_hz), complex)
-        for n in range(0, (self.n_max or MAX_MODE) + 1, 2):
-            self._mode(n)
-            for i, u in enumerate(self.solvers[n].many([2.0 * math.pi * f for f in freqs_hz])):
-                c, o = self._pair(n, u)
-                core[i] += c
-                out[i] += o
+        core, out = self._band(freqs_hz, self.n_max or MAX_MODE)
         return core / out
 
 
@@ -397,17 +464,23 @@ def _solve_levels(design: Design, sections: Sequence[sec.Section], lumped, freqs
     values = np.zeros(freqs.size, complex)
     modes: tuple[int, ...] = (2,)
     tail = None
+    tails = np.zeros(0)
     problem: Any = None
     solves = 0
+    n_start = 0
+    levels: list[tuple[float, ...]] = []
+    level_modes: list[int] = []
     for lv, section in enumerate(sections):
         problem = OvalProblem(section, design, measure) if load == "oval" else PointProblem(section, design, patch_mm)
-        if load == "point" and lv == 0:  # N from the coarsest mesh, kept on the finer ones
-            ref = lumped.corner_hz or float(np.sqrt(freqs[0] * freqs[-1]))
-            n_max = problem.choose_modes(ref)
-            modes, tail = tuple(range(0, n_max + 1, 2)), problem.tail
-        elif load == "point":
-            problem.n_max, problem.tail = max(modes), tail
+        if load == "point":  # N: from the lumped corner on the coarsest mesh, then every frequency, every level
+            if lv == 0:
+                n_start = problem.choose_modes(lumped.corner_hz or float(np.sqrt(freqs[0] * freqs[-1])))
+            tails = problem.converge(freqs, n_start)
+            n_start = problem.n_max
+            modes, tail = tuple(range(0, problem.n_max + 1, 2)), problem.tail
+            level_modes.append(problem.n_max)
         values = problem.curve(freqs)
+        levels.append(tuple(float(x) for x in np.abs(values)))
         corner, why = first_rise(problem, freqs, values)
         corners.append(corner)
         solves += problem.solves
@@ -421,6 +494,8 @@ def _solve_levels(design: Design, sections: Sequence[sec.Section], lumped, freqs
                          f"mechanical length ({design.model.mechanical_length})" if load == "oval"
                 else f"two opposite raised-cosine patches {patch_mm:g} mm wide at mid-length, even modes"),
                ("measure", measure if load == "oval" else "core surface u_r under the patch / outer u_r there"),
+               *((("mode_sum", f"n = 0, 2, ..., N: N raised until the last two terms are below {MODE_TOL:g} of "
+                                   f"the sum at every frequency (at most n = {MAX_MODE})"),) if load == "point" else ()),
                ("fluid", fluid), ("ties", "smeared radial springs" if ties else "none"),
                ("ends", "sealed by the caps, as printed; the part's ends traction-free"),
                ("solver", "matrices assembled once per mesh; one sparse LU per mode and frequency"))
@@ -429,5 +504,6 @@ def _solve_levels(design: Design, sections: Sequence[sec.Section], lumped, freqs
         phase_deg=np.degrees(np.angle(values)), lumped_corner_hz=lumped.corner_hz,
         lumped_transmittance=np.abs(np.asarray(lumped.transmittance)), convergence=tuple(enumerate(corners)),
         extrapolated_corner_hz=extrapolated, observed_order=order, no_corner=why, remark=remark, modes=modes,
-        mode_tail=tail,
-        options=options, mesh=mesh)
+        mode_tail=tail, options=options, mesh=mesh, level_transmittance=tuple(levels),
+        level_modes=tuple(level_modes), mode_tails=tuple(float(x) for x in tails),
+        modes_converged_at_hz=tuple(float(f) for f, t in zip(freqs, tails) if t < MODE_TOL))
