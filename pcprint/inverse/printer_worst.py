@@ -189,6 +189,20 @@ class Holder:
             self.cache[key] = worst(self.ev, d, model, parameters(d, model, self.profile, self.spread))
         return self.cache[key]
 
+    def at(self, row, target_hz: float) -> dict[str, Any]:
+        """:meth:`of` for the target ``target_hz`` (the stop bands at its fractions): a reach
+        end's check at the least or greatest target it serves
+        (:func:`pcprint.inverse.reach.reach_range`)."""
+        key = (tuple(int(x) for x in row), float(target_hz))
+        if key not in self.cache:
+            ev = self.ev
+            there = Evaluator(ev.space, dataclasses.replace(ev.target, corner_hz=float(target_hz)), ev.objective,
+                              printed=ev.printed)
+            d = ev.space.design(key[0])
+            model = ev.printed.model(d)
+            self.cache[key] = worst(there, d, model, parameters(d, model, self.profile, self.spread))
+        return self.cache[key]
+
     def __call__(self, cand: Candidate) -> bool:
         w = self.of(cand.row)
         attach(cand.curve, w)

@@ -17,12 +17,13 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
 from pcprint.inverse.evaluate import COL_CORNER, Evaluator, constraint_names, curve_summary
 from pcprint.inverse.local import _polish, _polish_many
+from pcprint.inverse.printer_worst import allowance, attach
 from pcprint.inverse.rules import MAX_LAZY_CHECKS, Rules
 from pcprint.inverse.space import PARAMS, Free, Space, _g, _values_text
 from pcprint.inverse.target import Target, TargetError
@@ -173,11 +174,20 @@ class ReachEnd:
     estimate: bool
     curve: dict[str, Any]
     target_hz: float = math.nan  # the least (greatest) target this design serves within the tolerance
+    #: held across the printer's spread at ``target_hz`` (None: not asked, the nominal part's
+    #: range), and the tightening of the stop bands and the peak limit [dB] it was found under
+    holds: bool | None = None
+    allow_stop_db: list[float] | None = None
+    allow_peak_db: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
-        return {"target_hz": self.target_hz, "corner_hz": self.corner_hz,
-                "values": {k: (int(v) if PARAMS[k].kind == "count" else v) for k, v in self.values.items()},
-                "bound_by": self.bound_by, "estimate": self.estimate, "curve": self.curve}
+        out = {"target_hz": self.target_hz, "corner_hz": self.corner_hz,
+               "values": {k: (int(v) if PARAMS[k].kind == "count" else v) for k, v in self.values.items()},
+               "bound_by": self.bound_by, "estimate": self.estimate, "curve": self.curve}
+        if self.holds is not None:
+            out["holds_across_printer_spread"] = self.holds
+            out["tightened_db"] = {"stopbands": self.allow_stop_db, "peak": self.allow_peak_db}
+        return out
 
 
 #: the reach search's own sample: drawn with this seed whatever the request's ``--seed``,
@@ -201,8 +211,9 @@ def reach_rows(space: Space) -> np.ndarray:
     return np.unique(np.vstack(parts), axis=0)
 
 
-def reach_range(space: Space, ev: Evaluator, rules: Rules, profile, *,
-                starts: int = 4) -> tuple[ReachEnd, ReachEnd] | None:
+def reach_range(space: Space, ev: Evaluator, rules: Rules, profile, *, starts: int = 4,
+                hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None = None
+                ) -> tuple[ReachEnd, ReachEnd] | None:
     """The least and the greatest target a printable design in the free ranges reaches
     under the target's constraints: a design of corner c serves the targets F with
     c within the tolerance of F, from c / (1 + tol) up to c / (1 - tol), a stop band
@@ -210,6 +221,14 @@ def reach_range(space: Space, ev: Evaluator, rules: Rules, profile, *,
     (from the ``starts`` best printable designs of :func:`reach_rows`, and the best of each
     value of a free count, to the end, boxes too) with the stop bands at c / (1 + tol) for
     the least, at c / (1 - tol) for the greatest.
+
+    ``hold(row, target_hz)``: the search's check across the printer's spread
+    (:mod:`pcprint.inverse.printer_worst`) of a design at a target. With it, an end whose
+    design does not hold at the target it serves is searched again with the stop bands and
+    the peak limit tightened by what the spread took of them there (10 % more and 0.01 dB,
+    as the search's own rounds, up to :data:`HOLD_ROUNDS`), so that the range stated is
+    that of the targets the held search serves, not the nominal part's (each end records
+    whether it holds and the tightening it was found under).
 
     Reproducible: the starts are :func:`reach_rows` (a fixed seed, not the request's), the
     pattern search is deterministic and its budgets count the candidates it tries, not the
@@ -222,61 +241,113 @@ def reach_range(space: Space, ev: Evaluator, rules: Rules, profile, *,
         ends = []
         for sign in (1.0, -1.0):
             ev.own = "lo" if sign > 0 else "hi"
-            def score(evs, sign=sign):
-                c = evs[:, COL_CORNER]
-                bad = ev.violation(evs)
-                ok = np.isfinite(c) & (c > 0) & (bad == 0)
-                with np.errstate(invalid="ignore", divide="ignore"):
-                    return np.where(ok, sign * np.log(np.where(ok, c, 1.0)), 1e3 + bad)
-
-            rows = reach_rows(space)
-            sc = score(ev(rows))
-            # starts: the best printable ones overall, and the best of each value of a
-            # free count (the local search moves a count one step at a time, and the
-            # extremes of different layer counts are different optima)
-            counts = [j for j, f in enumerate(space.frees) if f.param.kind == "count" and f.size > 1]
-            groups: dict[tuple, int] = {}
-            picked: list[np.ndarray] = []
-            tried = 0
-            for i in np.argsort(sc, kind="stable"):  # those that meet the constraints first
-                if tried > 2 * MAX_LAZY_CHECKS:
-                    break
-                key = tuple(int(rows[i, j]) for j in counts)
-                if len(picked) >= starts and groups.get(key, 0) >= 1:
-                    continue
-                tried += 1
-                if rules.ok(rows[i]):
-                    picked.append(rows[i])
-                    groups[key] = groups.get(key, 0) + 1
-            if not picked:  # none of the starts printable: the printable ones the search knows (seed-dependent)
-                known = np.array([k for k, bad in rules.cache.items() if not bad] or np.empty((0, space.k)), int)
-                if len(known):
-                    ks = score(ev(known))
-                    picked = [known[i] for i in np.argsort(ks, kind="stable")[:starts]]
-            if not picked:
+            end = _held_end(space, ev, rules, sign, starts, hold)
+            if end is None:
                 return None
-            quick = _polish_many(space, ev, rules, picked, score, log_target=None, prefilter=False, max_iter=30)
-            q_sc = score(ev(np.array(quick)))
-            best, best_sc, estimate = None, math.inf, True
-            for n in np.argsort(q_sc, kind="stable")[:2]:
-                rep: dict = {}
-                # along the boundary of the active constraint: moves compensated to hold its margin
-                x = _polish(space, ev, rules, quick[n], score, log_target=None, prefilter=False, max_iter=80,
-                            max_boxes=6, report=rep, steer=lambda evs: ev.margins(evs).min(axis=1))
-                v = float(score(ev(x[None, :]))[0])
-                if v < best_sc:
-                    best, best_sc, estimate = x, v, not rep.get("converged", False)
-            if best_sc >= 1e3:  # printable designs, none of them meets the constraints
-                return None
-            e = ev(best[None, :])[0]
-            lower = sign > 0
-            ends.append(ReachEnd(tuple(int(v) for v in best), float(e[COL_CORNER]), space.values(best),
-                                 _bounds_towards(space, ev, rules, best, lower=lower), estimate,
-                                 curve_summary(ev, e, own=ev.own),
-                                 float(e[COL_CORNER]) * ev.own_scale[ev.own]))
+            ends.append(end)
         return ends[0], ends[1]
     finally:
         ev.own = False
+
+
+#: rounds of the reach search of one end with the constraints tightened by what the
+#: printer's spread took of them at the end (twice the main search's
+#: :data:`pcprint.inverse.solve.HOLD_ROUNDS`: a tightening too strict for any design is halved back)
+HOLD_ROUNDS = 8
+
+
+def _held_end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int,
+              hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None) -> ReachEnd | None:
+    """One end of :func:`reach_range`; with ``hold``, searched again under tightened
+    constraints until its design holds across the printer's spread at the target it
+    serves: each round tightens the stop bands and the peak limit by what the spread took
+    of them at the last end (10 % more and 0.01 dB, as the main search), but to no more
+    than halfway to the least tightening under which no design met them. After
+    :data:`HOLD_ROUNDS` rounds the last end found is returned as it is (``holds`` says
+    whether it holds). The evaluator's tightening is given back as it was."""
+    given = (ev.allow_stop_db.copy(), ev.allow_peak_db)
+    try:
+        found = _end(space, ev, rules, sign, starts)
+        if found is None or hold is None:
+            return found
+        end, last = found, given
+        too_tight = (np.full(len(given[0]), np.inf), math.inf)  # the least tightening that found nothing
+        for _ in range(HOLD_ROUNDS):
+            if found is not None:
+                w = hold(found.row, found.target_hz)
+                end, last = found, (ev.allow_stop_db.copy(), ev.allow_peak_db)
+                end.holds = bool(w["holds"])
+                end.allow_stop_db, end.allow_peak_db = [float(x) for x in ev.allow_stop_db], float(ev.allow_peak_db)
+                attach(end.curve, w)
+                if end.holds or w.get("cures_shut"):
+                    return end
+                stop, peak = allowance(w)
+                want = (np.maximum(last[0], 1.1 * stop + 0.01), max(last[1], 1.1 * peak + 0.01))
+            else:
+                too_tight = (np.minimum(too_tight[0], ev.allow_stop_db), min(too_tight[1], ev.allow_peak_db))
+                want = (ev.allow_stop_db, ev.allow_peak_db)
+            half = (np.where(np.isfinite(too_tight[0]), 0.5 * (last[0] + too_tight[0]), np.inf),
+                    0.5 * (last[1] + too_tight[1]) if math.isfinite(too_tight[1]) else math.inf)
+            ev.allow_stop_db, ev.allow_peak_db = np.minimum(want[0], half[0]), min(want[1], half[1])
+            found = _end(space, ev, rules, sign, starts)
+        return end
+    finally:
+        ev.allow_stop_db, ev.allow_peak_db = given
+
+
+def _end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int) -> ReachEnd | None:
+    """The least (``sign`` 1) or greatest (-1) end of :func:`reach_range` under the
+    evaluator's constraints as they are now (``ev.own`` set to its side)."""
+    def score(evs):
+        c = evs[:, COL_CORNER]
+        bad = ev.violation(evs)
+        ok = np.isfinite(c) & (c > 0) & (bad == 0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(ok, sign * np.log(np.where(ok, c, 1.0)), 1e3 + bad)
+
+    rows = reach_rows(space)
+    sc = score(ev(rows))
+    # starts: the best printable ones overall, and the best of each value of a
+    # free count (the local search moves a count one step at a time, and the
+    # extremes of different layer counts are different optima)
+    counts = [j for j, f in enumerate(space.frees) if f.param.kind == "count" and f.size > 1]
+    groups: dict[tuple, int] = {}
+    picked: list[np.ndarray] = []
+    tried = 0
+    for i in np.argsort(sc, kind="stable"):  # those that meet the constraints first
+        if tried > 2 * MAX_LAZY_CHECKS:
+            break
+        key = tuple(int(rows[i, j]) for j in counts)
+        if len(picked) >= starts and groups.get(key, 0) >= 1:
+            continue
+        tried += 1
+        if rules.ok(rows[i]):
+            picked.append(rows[i])
+            groups[key] = groups.get(key, 0) + 1
+    if not picked:  # none of the starts printable: the printable ones the search knows (seed-dependent)
+        known = np.array([k for k, bad in rules.cache.items() if not bad] or np.empty((0, space.k)), int)
+        if len(known):
+            ks = score(ev(known))
+            picked = [known[i] for i in np.argsort(ks, kind="stable")[:starts]]
+    if not picked:
+        return None
+    quick = _polish_many(space, ev, rules, picked, score, log_target=None, prefilter=False, max_iter=30)
+    q_sc = score(ev(np.array(quick)))
+    best, best_sc, estimate = None, math.inf, True
+    for n in np.argsort(q_sc, kind="stable")[:2]:
+        rep: dict = {}
+        # along the boundary of the active constraint: moves compensated to hold its margin
+        x = _polish(space, ev, rules, quick[n], score, log_target=None, prefilter=False, max_iter=80,
+                    max_boxes=6, report=rep, steer=lambda evs: ev.margins(evs).min(axis=1))
+        v = float(score(ev(x[None, :]))[0])
+        if v < best_sc:
+            best, best_sc, estimate = x, v, not rep.get("converged", False)
+    if best_sc >= 1e3:  # printable designs, none of them meets the constraints
+        return None
+    e = ev(best[None, :])[0]
+    return ReachEnd(tuple(int(v) for v in best), float(e[COL_CORNER]), space.values(best),
+                    _bounds_towards(space, ev, rules, best, lower=sign > 0), estimate,
+                    curve_summary(ev, e, own=ev.own), float(e[COL_CORNER]) * ev.own_scale[ev.own])
 
 
 def _nearest_reachable(space: Space, ev: Evaluator, rules: Rules, target: Target, lo: ReachEnd, hi: ReachEnd):
@@ -341,7 +412,9 @@ def _unreachable_error(space: Space, ev: Evaluator, rules: Rules, target: Target
     tol = _g(target.tolerance_pct)
     inside = ", inside the lumped model's trust region" if rules.trust == "inside" else ""
     widen = _widening(space, rules, target, near)
-    details = [f"reachable: {stated_hz(lo, True)} Hz to {stated_hz(hi, False)} Hz on {profile.name} within {tol} %{inside}",
+    held = ", held across the printer's spread" if lo.holds is not None else ""
+    details = [f"reachable: {stated_hz(lo, True)} Hz to {stated_hz(hi, False)} Hz on {profile.name} within "
+               f"{tol} %{inside}{held}",
                f"with: {target.describe_constraints(own=True)}",
                f"in: {ranges}",
                *_end_lines("lowest", lo, tol), *_end_lines("highest", hi, tol),
@@ -369,6 +442,12 @@ def _end_lines(label: str, e: ReachEnd, tol: str) -> list[str]:
     bounds it."""
     est = " (an estimate: the search did not prove it a local optimum)" if e.estimate else ""
     bounds = [f"the model's trust region ({b})" if b.startswith("trust:") else b for b in e.bound_by]
+    if e.holds is not None:
+        tight = [x for x in (e.allow_stop_db or []) + [e.allow_peak_db] if x > 0]
+        bounds.append("the printer's spread (its constraints tightened by up to "
+                      f"{max(tight):.2f} dB to hold at its worse end)" if tight and e.holds else
+                      "the printer's spread" if e.holds else
+                      "the printer's spread, which it still does not hold at its worse end")
     return [f"{label} {stated_hz(e, label == 'lowest')} Hz{est}: served within {tol} % by the -3 dB point "
             f"{e.corner_hz:.5g} Hz of {_values_text(e.values)}",
             f"  bound by {_and(bounds)}"]

@@ -15,7 +15,7 @@ import numpy as np
 
 from pcprint.design import Design
 from pcprint.errors import SpecError
-from pcprint.inverse.evaluate import COL_OBJ, OBJECTIVES, Candidate, Evaluator
+from pcprint.inverse.evaluate import COL_OBJ, OBJECTIVES, Candidate, Evaluator, _candidate
 from pcprint.inverse.local import _polish, _polish_many, _project
 from pcprint.inverse.pareto import _pareto
 from pcprint.inverse.printer_worst import Holder, allowance
@@ -209,16 +209,9 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
     if not ranked and target.kind == "corner":
         # the reachable range by optimisation; a target inside it is searched again from
         # the designs at its ends
-        reach = reach_range(space, ev, rules, profile)
-        if reach is None and not any(not bad for bad in rules.cache.values()):
-            raise _nothing_printable(space, rules, rows, profile)
-        if reach is None:
-            raise _no_design_meets(space, ev, rules, target, profile)
-        lo, hi = reach
+        lo, hi = _reach(space, ev, rules, profile, holder, rows)
         if lo.target_hz <= target.corner_hz <= hi.target_hz:
-            for end in (lo, hi):
-                _polish(space, ev, rules, np.array(end.row), score, log_target=log_target, max_iter=80)
-            ranked = _ranked(space, ev, rules, top)
+            ranked = _from_ends(space, ev, rules, (lo, hi), score, log_target, top)
         if not ranked:
             raise _unreachable_error(space, ev, rules, target, profile, lo, hi)
     if not ranked:
@@ -227,7 +220,12 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
     least = ranked[0].objective
     ranked = _prefer_closest(space, ev, rules, ranked, log_target)
     if holder is not None:
-        ranked, least = _held(space, ev, rules, ranked, holder, top, log_target, score, least, margin_pct)
+        try:
+            ranked, least = _held(space, ev, rules, ranked, holder, top, log_target, score, least, margin_pct)
+        except TargetError as exc:
+            if target.kind != "corner":
+                raise
+            ranked, least = _held_from_reach(space, ev, rules, profile, holder, rows, score, log_target, top, exc)
     if max_spread_pct is not None or robust:
         ranked = _within_spread(space, ev, rules, ranked, max_spread_pct, profile, top, target, spread, robust=robust)
         if holder is not None:
@@ -244,6 +242,55 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
 #: rounds of the search with the constraints on the curve tightened by what the printer's
 #: spread took of them on the last best candidate
 HOLD_ROUNDS = 4
+
+
+def _reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | None, rows: np.ndarray):
+    """The reachable range (:func:`reach_range`); with a ``holder``, each end held across
+    the printer's spread at the target it serves (the same check the ranked candidates
+    pass), so that the range stated is the held search's. Exit 1 when nothing is printable
+    or meets the constraints."""
+    hold = None if holder is None else holder.at
+    reach = reach_range(space, ev, rules, profile, hold=hold)
+    if reach is None and not any(not bad for bad in rules.cache.values()):
+        raise _nothing_printable(space, rules, rows, profile)
+    if reach is None:
+        raise _no_design_meets(space, ev, rules, ev.target, profile)
+    return reach
+
+
+def _from_ends(space: Space, ev: Evaluator, rules: Rules, ends, score, log_target: float, top: int
+               ) -> list[Candidate]:
+    """The search polished again from the designs at the reach's ends, for a target inside
+    the range; a held range's search runs under the tightening its nearer end was found
+    under (the one that made that end hold)."""
+    lo, hi = ends
+    near = lo if abs(log_target - math.log(lo.target_hz)) <= abs(log_target - math.log(hi.target_hz)) else hi
+    if near.holds is not None:
+        ev.allow_stop_db = np.array(near.allow_stop_db, float)
+        ev.allow_peak_db = near.allow_peak_db
+    for end in (lo, hi):
+        _polish(space, ev, rules, np.array(end.row), score, log_target=log_target, max_iter=80)
+    return _ranked(space, ev, rules, top)
+
+
+def _held_from_reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder, rows: np.ndarray, score,
+                     log_target: float, top: int, not_held: TargetError) -> tuple[list[Candidate], float]:
+    """No candidate on target holds across the printer's spread: the held reachable range
+    says whether the target is in it. Outside it, the out-of-reach message with that range
+    (exit 1); inside it, the search from its ends (the nearer end's own design among the
+    candidates, as its check held at its end), else ``not_held``."""
+    lo, hi = _reach(space, ev, rules, profile, holder, rows)
+    target = ev.target
+    if not lo.target_hz <= target.corner_hz <= hi.target_hz:
+        raise _unreachable_error(space, ev, rules, target, profile, lo, hi)
+    ranked = _prefer_closest(space, ev, rules, _from_ends(space, ev, rules, (lo, hi), score, log_target, top),
+                             log_target)
+    ends = [_candidate(space, ev, e.row) for e in (lo, hi)]
+    ends = [c for c in ends if c.measure <= target.tolerance_pct and c.row not in {r.row for r in ranked}]
+    kept = [c for c in ranked + ends if holder(c)]
+    if not kept:
+        raise not_held
+    return kept, min(c.objective for c in kept)
 
 
 def _held(space: Space, ev: Evaluator, rules: Rules, ranked: list[Candidate], holder: Holder, top: int,

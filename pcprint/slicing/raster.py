@@ -6,7 +6,8 @@ tests every pixel against every edge (minutes per layer); PIL draws polygons wit
 vertex coordinates (half a pixel of error on every edge, which is exactly the tolerance the
 slicer comparison allows). A scanline fill is exact at the pixel centres and vectorised:
 each edge's crossings with the rows of pixel centres are counted into the pixel where the
-crossing lies, and a running sum along each row gives the parity (inside when odd).
+crossing lies, and a running parity along each row (an exclusive-or accumulated over one
+byte per pixel: the parity of the running sum, without its int32 sums) gives inside (odd).
 """
 
 from __future__ import annotations
@@ -45,7 +46,8 @@ def rasterise(polygons, grid: Grid) -> np.ndarray:
     (n, 2) arrays, closed implicitly) by the even-odd rule, which for a CrossSection's
     non-overlapping contours (outer counter-clockwise, holes clockwise) is its interior."""
     p = grid.pixel_mm
-    counts = np.zeros((grid.ny, grid.nx + 1), dtype=np.int32)
+    # crossings per pixel mod 256 (only their parity is read; uint8 wraps, keeping it)
+    counts = np.zeros((grid.ny, grid.nx + 1), dtype=np.uint8)
     for poly in polygons:
         pts = np.asarray(poly, dtype=np.float64)
         if len(pts) < 3:
@@ -75,4 +77,5 @@ def rasterise(polygons, grid: Grid) -> np.ndarray:
         # the crossing toggles every pixel centre to its right: first such column
         col = np.clip(np.floor(x).astype(np.int64) + 1, 0, grid.nx)
         np.add.at(counts, (rows, col), 1)
-    return (np.cumsum(counts[:, :-1], axis=1) & 1).astype(bool)
+    np.bitwise_and(counts, 1, out=counts)
+    return np.bitwise_xor.accumulate(counts[:, :-1], axis=1).view(bool)
