@@ -287,3 +287,50 @@ def test_a_target_just_inside_an_end_is_reached_and_just_outside_is_exit_1(tmp_p
             _served(tmp_path, hz)
         else:
             assert _ends_of(r.stdout) == ends, hz
+
+
+# ---- the reach held across the printer's spread (the default: the printed part, a margin) --------
+HELD = ("--free", "length_mm=5..20", "--free", "gap_mm=0.5..3", "--free", "wall_mm=0.2..2", "--trust", "any")
+#: how far above the greatest held end a target is refused, measured: the end is the outermost
+#: of a bracketed search on a uniform tightening of the constraints, and the main search can
+#: find a design held a little beyond it (0.5 % above it is still reached); the least end is
+#: exact to the length grid (0.5 % below it is refused)
+ABOVE_HIGH = 1.02
+
+
+def _held_served(tmp_path, stdout: str, hz: float) -> None:
+    """The written design's part as printed (the full slice) is on target, and its stop band
+    holds at the worse end of the printer's spread."""
+    js = json.loads(stdout)
+    assert abs(js["as_printed"]["corner_hz"] / hz - 1) <= 0.012, js["as_printed"]["corner_hz"]
+    (sb,) = js["curve"]["stopbands"]
+    assert sb["freq_hz"] == pytest.approx(hz / 10, rel=1e-3)
+    assert sb["worst_printer_margin_db"] >= 0.0, sb
+    assert (tmp_path / "e.yaml").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 3])
+def test_a_target_just_inside_a_held_end_is_reached_and_outside_is_exit_1(tmp_path, seed):
+    """With the printer's spread held (the default --margin-pct), the stated range is that of
+    the held search: 0.5 % inside either end is reached (the printed part on target, its stop
+    band held at the spread's worse end), 0.5 % below the least end and ABOVE_HIGH above the
+    greatest are exit 1 stating the same range; both ends say they hold, and are the same
+    whatever --seed and from either side."""
+    s = ("--seed", str(seed), "--samples", "60")
+    r = cli_in(tmp_path, "design", "--corner-hz", "1", *HELD, *s, "-o", "e.yaml", "--json")
+    assert r.exit_code == 1, r.output
+    ends = _ends_of(r.stdout)
+    assert ends["lowest"]["holds_across_printer_spread"] and ends["highest"]["holds_across_printer_spread"]
+    assert "held across the printer's spread" in r.stderr.splitlines()[1]
+    lo, hi = ends["lowest"]["target_hz"], ends["highest"]["target_hz"]
+    r = cli_in(tmp_path, "design", "--corner-hz", "9000", *HELD, *s, "-o", "e.yaml", "--json")
+    assert r.exit_code == 1, r.output
+    assert _ends_of(r.stdout) == ends
+    for hz, ok in ((lo * 1.005, True), (hi * 0.995, True), (lo * 0.995, False), (hi * ABOVE_HIGH, False)):
+        r = cli_in(tmp_path, "design", "--corner-hz", f"{hz:.9g}", *HELD, *s, "-o", "e.yaml", "--force", "--json")
+        assert r.exit_code == (0 if ok else 1), (hz, r.output)
+        if ok:
+            _held_served(tmp_path, r.stdout, hz)
+        else:
+            assert "is out of reach" in r.stderr and _ends_of(r.stdout) == ends, hz

@@ -258,41 +258,79 @@ HOLD_ROUNDS = 8
 
 def _held_end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int,
               hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None) -> ReachEnd | None:
-    """One end of :func:`reach_range`; with ``hold``, searched again under tightened
-    constraints until its design holds across the printer's spread at the target it
-    serves: each round tightens the stop bands and the peak limit by what the spread took
-    of them at the last end (10 % more and 0.01 dB, as the main search), but to no more
-    than halfway to the least tightening under which no design met them. After
-    :data:`HOLD_ROUNDS` rounds the last end found is returned as it is (``holds`` says
-    whether it holds). The evaluator's tightening is given back as it was."""
+    """One end of :func:`reach_range`; with ``hold``, the outermost end found whose design
+    holds across the printer's spread at the target it serves, by a bracketed search on the
+    tightening of the stop bands and the peak limit: an end that does not hold tightens
+    them by what the spread took of it (10 % more and 0.01 dB, as the main search), never
+    past halfway to a tightening that held or under which no design met them; an end that
+    holds loosens them halfway back to the last that did not. :data:`HOLD_ROUNDS` rounds;
+    no end held: the last found is returned as it is (``holds`` says so). The evaluator's
+    tightening is given back as it was."""
     given = (ev.allow_stop_db.copy(), ev.allow_peak_db)
     try:
         found = _end(space, ev, rules, sign, starts)
         if found is None or hold is None:
             return found
-        end, last = found, given
-        too_tight = (np.full(len(given[0]), np.inf), math.inf)  # the least tightening that found nothing
+        last, best = found, None
+        loose = given  # the greatest tightening whose end did not hold
+        tight = None  # the least tightening whose end held, or under which nothing was found
         for _ in range(HOLD_ROUNDS):
-            if found is not None:
-                w = hold(found.row, found.target_hz)
-                end, last = found, (ev.allow_stop_db.copy(), ev.allow_peak_db)
-                end.holds = bool(w["holds"])
-                end.allow_stop_db, end.allow_peak_db = [float(x) for x in ev.allow_stop_db], float(ev.allow_peak_db)
-                attach(end.curve, w)
-                if end.holds or w.get("cures_shut"):
-                    return end
-                stop, peak = allowance(w)
-                want = (np.maximum(last[0], 1.1 * stop + 0.01), max(last[1], 1.1 * peak + 0.01))
+            now = (ev.allow_stop_db.copy(), ev.allow_peak_db)
+            if found is None:
+                tight = now
             else:
-                too_tight = (np.minimum(too_tight[0], ev.allow_stop_db), min(too_tight[1], ev.allow_peak_db))
-                want = (ev.allow_stop_db, ev.allow_peak_db)
-            half = (np.where(np.isfinite(too_tight[0]), 0.5 * (last[0] + too_tight[0]), np.inf),
-                    0.5 * (last[1] + too_tight[1]) if math.isfinite(too_tight[1]) else math.inf)
-            ev.allow_stop_db, ev.allow_peak_db = np.minimum(want[0], half[0]), min(want[1], half[1])
+                last = _checked(found, hold, now, sign)
+                if found.holds or found.curve.get("printer_spread", {}).get("cures_shut"):
+                    if best is None or sign * found.target_hz < sign * best.target_hz:
+                        best = found
+                    tight = now
+                    if found.curve["printer_spread"].get("cures_shut"):
+                        break
+                else:
+                    loose = now
+            if tight is None:  # (only an end that does not hold so far)
+                stop, peak = allowance(found.curve["printer_spread"])
+                nxt = (np.maximum(now[0], 1.1 * stop + 0.01), max(now[1], 1.1 * peak + 0.01))
+            else:
+                nxt = (0.5 * (loose[0] + tight[0]), 0.5 * (loose[1] + tight[1]))
+            if np.allclose(nxt[0], now[0], atol=0.005) and abs(nxt[1] - now[1]) <= 0.005:
+                break  # the bracket is within 0.01 dB
+            ev.allow_stop_db, ev.allow_peak_db = nxt
             found = _end(space, ev, rules, sign, starts)
-        return end
+        return best if best is not None else last
     finally:
         ev.allow_stop_db, ev.allow_peak_db = given
+
+
+#: halvings of the greatest end's window when its design does not hold at the greatest
+#: target it serves (its stop bands nearest its corner there): 2^-6 of a 2 % window, 0.03 %
+WINDOW_HALVINGS = 6
+
+
+def _checked(end: ReachEnd, hold, allow, sign: float) -> ReachEnd:
+    """``end`` with the result of ``hold`` at its target attached to its curve, whether it
+    holds, and the tightening ``allow`` it was found under. The greatest end (``sign`` -1)
+    whose design does not hold at the greatest target it serves, c / (1 - tol), may hold at
+    a lesser one of its window (a ratio stop band lies farther below the corner there): its
+    target is then the greatest held one, by halving the window from its corner c (the
+    least end's own target is the easiest of its window: nothing to look for)."""
+    end.allow_stop_db, end.allow_peak_db = [float(x) for x in allow[0]], float(allow[1])
+    w = hold(end.row, end.target_hz)
+    if not w["holds"] and sign < 0 and not w.get("cures_shut"):
+        inner = hold(end.row, end.corner_hz)
+        if inner["holds"]:
+            ok, bad, w = end.corner_hz, end.target_hz, inner
+            for _ in range(WINDOW_HALVINGS):
+                mid = math.sqrt(ok * bad)
+                at = hold(end.row, mid)
+                if at["holds"]:
+                    ok, w = mid, at
+                else:
+                    bad = mid
+            end.target_hz = ok
+    end.holds = bool(w["holds"])
+    attach(end.curve, w)
+    return end
 
 
 def _end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int) -> ReachEnd | None:

@@ -247,9 +247,13 @@ HOLD_ROUNDS = 4
 def _reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | None, rows: np.ndarray):
     """The reachable range (:func:`reach_range`); with a ``holder``, each end held across
     the printer's spread at the target it serves (the same check the ranked candidates
-    pass), so that the range stated is the held search's. Exit 1 when nothing is printable
-    or meets the constraints."""
-    hold = None if holder is None else holder.at
+    pass), so that the range stated is the held search's, searched from the constraints as
+    given (the evaluator's tightening is set to none first: the ends do not depend on what
+    the search before tightened). Exit 1 when nothing is printable or meets the constraints."""
+    hold = None
+    if holder is not None:  # held from the constraints as given: the same ends whatever the search tightened
+        hold = holder.at
+        ev.allow_stop_db, ev.allow_peak_db = np.zeros(len(ev.stops)), 0.0
     reach = reach_range(space, ev, rules, profile, hold=hold)
     if reach is None and not any(not bad for bad in rules.cache.values()):
         raise _nothing_printable(space, rules, rows, profile)
