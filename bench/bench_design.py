@@ -32,7 +32,8 @@ written spec in full: the CAD and printed corners, the error, the attenuation at
 the target on the printed curve and at the worse end of the printer's spread
 (docs/printing.md section 9), the printed curve's peak and its worse end, the least rule
 margin, the interval with its resin, printer and exposure parts, the wall and CPU time and
-the CPU ratio after / before.
+the CPU ratio after / before (``--baseline DIR`` alone: part 5 for 300, 600, 1200 Hz and
+``--match biological``).
 """
 
 from __future__ import annotations
@@ -303,8 +304,11 @@ def main() -> None:
     ap.add_argument("--spread", default=None, metavar="HZ,...,match",
                     help="only part 5, for these targets, e.g. 300,600,1200,match")
     ap.add_argument("--baseline", default=None, metavar="DIR",
-                    help="part 5: a checkout of the code to compare with (its default design, as a fresh process)")
+                    help="part 5: a checkout of the code to compare with (its default design, as a fresh process); "
+                         "alone, part 5 for 300,600,1200,match")
     args = ap.parse_args()
+    if args.baseline and not args.spread:  # --baseline alone: part 5 for the issue's four targets
+        args.spread = "300,600,1200,match"
     if args.spread:
         spread(args.spread.split(","), args.samples, args.baseline)
         return
