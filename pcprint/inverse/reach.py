@@ -296,7 +296,7 @@ def _held_end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: in
             if np.allclose(nxt[0], now[0], atol=0.005) and abs(nxt[1] - now[1]) <= 0.005:
                 break  # the bracket is within 0.01 dB
             ev.allow_stop_db, ev.allow_peak_db = nxt
-            found = _end(space, ev, rules, sign, starts)
+            found = _end(space, ev, rules, sign, starts, near=last.row)
         return best if best is not None else last
     finally:
         ev.allow_stop_db, ev.allow_peak_db = given
@@ -333,9 +333,12 @@ def _checked(end: ReachEnd, hold, allow, sign: float) -> ReachEnd:
     return end
 
 
-def _end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int) -> ReachEnd | None:
+def _end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int,
+         near: tuple[int, ...] | None = None) -> ReachEnd | None:
     """The least (``sign`` 1) or greatest (-1) end of :func:`reach_range` under the
-    evaluator's constraints as they are now (``ev.own`` set to its side)."""
+    evaluator's constraints as they are now (``ev.own`` set to its side); ``near`` (the
+    end found under the last tightening) is then the one start (a tightening moves the end
+    along the same boundary: the local search from it, not the whole multi-start again)."""
     def score(evs):
         c = evs[:, COL_CORNER]
         bad = ev.violation(evs)
@@ -343,6 +346,8 @@ def _end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int) ->
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(ok, sign * np.log(np.where(ok, c, 1.0)), 1e3 + bad)
 
+    if near is not None:
+        return _polished_end(space, ev, rules, sign, score, [np.array(near, int)])
     rows = reach_rows(space)
     sc = score(ev(rows))
     # starts: the best printable ones overall, and the best of each value of a
@@ -369,6 +374,12 @@ def _end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int) ->
             picked = [known[i] for i in np.argsort(ks, kind="stable")[:starts]]
     if not picked:
         return None
+    return _polished_end(space, ev, rules, sign, score, picked)
+
+
+def _polished_end(space: Space, ev: Evaluator, rules: Rules, sign: float, score, picked: list) -> ReachEnd | None:
+    """The end of :func:`_end` from the starts ``picked``: each polished with moves alone,
+    the best two to the end (boxes too) along the active constraint's boundary."""
     quick = _polish_many(space, ev, rules, picked, score, log_target=None, prefilter=False, max_iter=30)
     q_sc = score(ev(np.array(quick)))
     best, best_sc, estimate = None, math.inf, True
