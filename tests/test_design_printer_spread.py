@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -175,11 +176,13 @@ def test_margin_zero_holds_the_nominal_only_and_an_unheld_target_names_the_flag(
     r0 = _design(tmp_path, "600", "--margin-pct", "0", "-q")
     assert r0.exit_code == 0, r0.output
     assert "printer_spread" not in json.loads(r0.stdout)["curve"]
-    # 300 Hz is at the low end of the reach: its best keeps 20.1 dB as printed, 19.1 dB at
-    # the worse end of the spread, and nothing on target keeps more
+    # 300 Hz is below the reach held across the spread: its best keeps 20.1 dB as printed,
+    # 19.1 dB at the worse end of the spread, and nothing on target keeps more
     r = cli_in(tmp_path, "design", "--corner-hz", "300", "--samples", "100", "-o", "low.yaml")
     assert r.exit_code == 1 and not (tmp_path / "low.yaml").exists()
-    msg = r.stderr.strip().splitlines()[-1]
-    assert msg.startswith("Error: no printable design on target found holds the stop band (20 dB at a tenth of the "
-                          "target (30 Hz)) and the peak limit (+1 dB) across the printer's spread"), msg
-    assert msg.endswith("--margin-pct 10 asks for that, --margin-pct 0 holds them on the nominal printed part only")
+    lines = r.stderr.strip().splitlines()
+    m = re.fullmatch(r"Error: 300 Hz is out of reach \(below the lowest reachable target, ([0-9.]+) Hz\)", lines[0])
+    assert m and float(m.group(1)) > 300, lines[0]
+    text = " ".join(" ".join(lines).split())
+    assert f"reachable: {m.group(1)} Hz to " in text and "held across the printer's spread" in text
+    assert "--margin-pct 0 (the constraints held on the nominal printed part only)" in text, text

@@ -524,7 +524,8 @@ def resin_lines(space: Space, rules: Rules) -> list[str]:
 def _widening(space: Space, rules: Rules, target: Target, end: ReachEnd) -> list[str]:
     """The flags that would move ``end`` (the end the target lies beyond) further: those of
     the bounds it names (a range end, the trust region, a warning rule, a curve
-    constraint), then the resin and the tolerance. The margin (``--margin-pct``) has its
+    constraint), then the resin and the tolerance, and for a range held across the printer's
+    spread ``--margin-pct 0`` (held on the nominal part only). The rules' margin has its
     own line (:func:`pcprint.inverse.solve.search`)."""
     out: list[str] = []
     ranges: list[str] = []
@@ -550,6 +551,8 @@ def _widening(space: Space, rules: Rules, target: Target, end: ReachEnd) -> list
     elif any("pins" in why for _, why in space.left_out):
         out.append("each resin at its own layer height (no --set print.layer_height_mm)")
     out.append(f"a wider --tolerance-pct (now {_g(target.tolerance_pct)} %)")
+    if end.holds is not None:
+        out.append("--margin-pct 0 (the constraints held on the nominal printed part only)")
     return out
 
 
