@@ -47,9 +47,10 @@ def test_the_studio_interval_follows_its_samples_and_seed(tmp_path, d3):
     ci = st.interval(body)["corner_interval"]
     assert (ci["samples"], ci["seed"]) == (300, 7)
     assert ci["corner_hz_ci95"] == U.corner_interval(d3, samples=300, seed=7)["corner_hz_ci95"]
-    with pytest.raises(SpecError, match="samples 5 "):
+    # read as --samples and --seed read them (the CLI's bounds, in its words)
+    with pytest.raises(SpecError, match=r"^--samples: 5 is not in the range 10<=x<=100000 "):
         st.interval({**body, "samples": 5})
-    with pytest.raises(SpecError, match="seed -1 "):
+    with pytest.raises(SpecError, match=r"^--seed: -1 is not in the range 0<=x<=4294967295 "):
         st.interval({**body, "seed": -1})
 
 

@@ -515,6 +515,109 @@ def test_interval_of_an_older_state_is_dropped(tmp_path):
     assert st.interval({**state("3layer"), "tab": "t", "seq": 4})["corner_interval"]["corner_hz_ci95"] is not None
 
 
+def spy_on_stops(monkeypatch):
+    """The Monte Carlo's asks of ``should_stop`` in this process (the server's thread too):
+    ``(time, stopped)`` each."""
+    import time
+
+    from pcprint.calibrate import uncertainty
+
+    asks = []
+    real = uncertainty._ask
+
+    def ask(should_stop):
+        try:
+            real(should_stop)
+        except uncertainty.Stopped:
+            asks.append((time.monotonic(), True))
+            raise
+        asks.append((time.monotonic(), False))
+
+    monkeypatch.setattr(uncertainty, "_ask", ask)
+    return asks
+
+
+def long_interval(url, tab, seq, gap, out):
+    """An interval of 50000 draws (tens of seconds to its end) in a thread, its answer in ``out``."""
+    import threading
+
+    body = {**state("5layer", f"layers.0.gap_mm={gap}"), "tab": f"{tab}:interval", "seq": seq,
+            "options": {"samples": 50000}}
+    thread = threading.Thread(target=lambda: out.append(post(url, "/api/interval", body)), daemon=True)
+    thread.start()
+    return thread
+
+
+def wait_for(asks, n=1, limit_s=30.0):
+    import time
+
+    end = time.monotonic() + limit_s
+    while len(asks) < n and time.monotonic() < end:
+        time.sleep(0.01)
+    assert len(asks) >= n, "the interval never started drawing"
+
+
+@pytest.mark.parametrize("newer", ["response", "interval"])
+def test_a_superseded_interval_stops_within_a_batch_and_the_newer_request_answers(server, monkeypatch, newer):
+    """A field change (the response of a newer state of the page) or a newer interval of the
+    same tab stops the running Monte Carlo within one batch of draws: it answers superseded,
+    nothing of it runs on, and the newer request answers."""
+    import time
+
+    url, _ = server
+    asks = spy_on_stops(monkeypatch)
+    tab = f"stop-{newer}"
+    out = []
+    thread = long_interval(url, tab, 1, 1.5013 if newer == "response" else 1.5017, out)
+    wait_for(asks, 2)
+    t0 = time.monotonic()
+    if newer == "response":
+        status, r = post(url, "/api/response", {**state("5layer", "layers.0.gap_mm=1.51"), "tab": tab, "seq": 2})
+        assert status == 200 and r["corner_hz"] > 0
+    else:
+        status, r = post(url, "/api/interval", {**state("5layer", "layers.0.gap_mm=1.51"), "tab": f"{tab}:interval",
+                                                "seq": 2, "options": {"samples": 100}})
+        assert status == 200 and r["corner_interval"]["samples"] == 100 and r["corner_interval"]["corner_hz_ci95"]
+    thread.join(10)
+    assert out == [(200, {"superseded": True})]
+    stopped = [t for t, s in asks if s]
+    assert len(stopped) == 1 and stopped[0] - t0 < 5.0
+    n = len(asks)
+    time.sleep(0.3)
+    assert len(asks) == n  # nothing of it runs on
+    # the older state's interval, asked again, is drawn in full (a stopped run is not remembered)
+    status, r = post(url, "/api/interval", {**state("5layer", "layers.0.gap_mm=1.51"), "options": {"samples": 100}})
+    assert status == 200 and r["corner_interval"]["used"] == 100
+
+
+def test_an_interval_whose_client_has_gone_stops(server, monkeypatch):
+    import time
+
+    url, _ = server
+    asks = spy_on_stops(monkeypatch)
+    body = json.dumps({**state("5layer", "layers.0.gap_mm=1.5021"), "tab": "gone:interval", "seq": 1,
+                       "options": {"samples": 50000}}).encode()
+    host, port = url.split("//")[1].split(":")
+    sock = socket.create_connection((host, int(port)), timeout=10)
+    sock.sendall(b"POST /api/interval HTTP/1.1\r\nHost: " + f"{host}:{port}".encode() +
+                 b"\r\nContent-Type: application/json\r\nContent-Length: " + str(len(body)).encode() +
+                 b"\r\n\r\n" + body)
+    wait_for(asks, 2)
+    t0 = time.monotonic()
+    sock.close()  # the page has gone (or aborted the request)
+    end = t0 + 10
+    while not any(s for _, s in asks) and time.monotonic() < end:
+        time.sleep(0.01)
+    stopped = [t for t, s in asks if s]
+    assert len(stopped) == 1 and stopped[0] - t0 < 5.0
+    n = len(asks)
+    time.sleep(0.3)
+    assert len(asks) == n
+    # the server goes on
+    status, r = post(url, "/api/response", state("5layer"))
+    assert status == 200
+
+
 @pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
 def test_a_clean_stop_logs_nothing_alarming(tmp_path, sig):
     import os

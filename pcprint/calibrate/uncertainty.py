@@ -22,7 +22,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -52,7 +52,21 @@ MAX_PERCENT = 100.0
 #: designs evaluated per batch (fewer when designs x points x layers would pass
 #: pcprint.physics.MAX_BATCH_CELLS)
 CHUNK = 1000
+#: draws made or evaluated between two asks of a run's ``should_stop`` (:class:`Stopped`):
+#: about 20 ms of work for 5layer on one core, so a page's superseded interval ends that soon
+STOP_CHUNK = 250
 EXPECTED = "PATH=X% with 0 < X <= 100, e.g. fluid.viscosity_pa_s=20% (also ±20%)"
+
+
+class Stopped(Exception):
+    """A Monte Carlo run told to stop (its ``should_stop`` answered true), raised between
+    batches of :data:`STOP_CHUNK` draws: a caller that has gone waits at most one batch.
+    Nothing of the run is kept (an interval stopped is not remembered)."""
+
+
+def _ask(should_stop: Callable[[], bool] | None) -> None:
+    if should_stop is not None and should_stop():
+        raise Stopped()
 
 
 @dataclass(frozen=True)
@@ -137,11 +151,13 @@ class Uncertainty:
 
 
 def sample_designs(design: Design, spreads: Sequence[Spread], samples: int, seed: int, z=None,
-                   kept: list[int] | None = None):
+                   kept: list[int] | None = None, should_stop: Callable[[], bool] | None = None):
     """(designs, clipped count, dropped count): the Monte Carlo draws as Designs. ``z``
     (samples x spreads standard normals) replaces the seed's own draws: the parts of
     :func:`corner_interval` reuse the whole interval's (common random numbers). ``kept``,
-    a list, receives the index of every draw kept."""
+    a list, receives the index of every draw kept. ``should_stop`` is asked before every
+    :data:`STOP_CHUNK` designs are made (true raises :class:`Stopped`); the designs are the
+    same whatever the batches."""
     if not 1 <= samples <= MAX_SAMPLES:
         raise SpecError(f"{samples} samples", file="--samples", expected=f"1 to {MAX_SAMPLES}")
     paths = [s.path for s in spreads]
@@ -166,13 +182,16 @@ def sample_designs(design: Design, spreads: Sequence[Spread], samples: int, seed
         cols.append(np.clip(x, lo_in, hi_in))
     x = np.stack(cols, axis=1)
     designs, dropped = [], 0
-    for i, d in enumerate(_params.substitute_rows(design, paths, x)):
-        if next(iter(problems(d, mesh=False)), None) is not None:
-            dropped += 1
-            continue
-        designs.append(d)
-        if kept is not None:
-            kept.append(i)
+    step = max(x.shape[0], 1) if should_stop is None else STOP_CHUNK
+    for start in range(0, x.shape[0], step):
+        _ask(should_stop)
+        for i, d in enumerate(_params.substitute_rows(design, paths, x[start:start + step]), start):
+            if next(iter(problems(d, mesh=False)), None) is not None:
+                dropped += 1
+                continue
+            designs.append(d)
+            if kept is not None:
+                kept.append(i)
     return designs, clipped, dropped
 
 
@@ -184,20 +203,26 @@ def check_size(samples: int, points: int) -> None:
 
 
 def monte_carlo(design: Design, spreads: Sequence[Spread], freq_hz=None, *, samples: int = DEFAULT_SAMPLES,
-                seed: int = 0, nominal_corner_hz: float | None = None, z=None) -> Uncertainty:
+                seed: int = 0, nominal_corner_hz: float | None = None, z=None,
+                should_stop: Callable[[], bool] | None = None) -> Uncertainty:
     """Sample the spreads, evaluate every draw, and summarise (see the module docstring);
-    ``z``: the draws' standard normals, as :func:`sample_designs`."""
+    ``z``: the draws' standard normals, as :func:`sample_designs`. ``should_stop`` (a
+    callable answering a bool) is asked between batches of at most :data:`STOP_CHUNK` draws,
+    made or evaluated: true raises :class:`Stopped`. The numbers do not depend on the
+    batches (each draw is evaluated on its own), so they are those of a run without it."""
     f = response._grid(freq_hz)
     check_size(samples, f.size)
     physics.check_draws(design, samples, f.size)  # the draws' corner searches: refused before any is drawn
     kept: list[int] = []
-    designs, clipped, dropped = sample_designs(design, spreads, samples, seed, z=z, kept=kept)
-    chunk = max(1, min(CHUNK, physics.MAX_BATCH_CELLS // (f.size * max(len(design.layers), 1))))
+    designs, clipped, dropped = sample_designs(design, spreads, samples, seed, z=z, kept=kept, should_stop=should_stop)
+    chunk = max(1, min(CHUNK if should_stop is None else STOP_CHUNK,
+                       physics.MAX_BATCH_CELLS // (f.size * max(len(design.layers), 1))))
     corners = np.full(len(designs), np.nan)
     static = np.full(len(designs), np.nan)
     db = np.empty((len(designs), f.size))
     with np.errstate(all="ignore"):
         for lo in range(0, len(designs), chunk):
+            _ask(should_stop)
             # a draw needs its corner, static level and curve, not its poles: the pole-free
             # corner search (response.chain_corners; docs/model-notes.md, Work bounds)
             t, st, c = response.corners_on_grid(designs[lo:lo + chunk], f)
@@ -402,13 +427,14 @@ def _entry(design: Design):
 
 def corner_interval(design: Design, *, samples: int | None = None, seed: int = 0, profile=None,
                     nominal_corner_hz: float | None = None, as_printed: dict[str, Any] | None = None,
-                    model_form: bool = True) -> dict[str, Any]:
+                    model_form: bool = True, should_stop: Callable[[], bool] | None = None) -> dict[str, Any]:
     """The 95 % interval of :func:`_corner_interval` (``samples`` None:
     :data:`INTERVAL_SAMPLES`), remembered per design, draws and printer profile name: a
     page or a test asking again for the same part pays once (a copy is returned).
     ``model_form``: the model-form part (:func:`model_form_part`) in the interval (the
     default) or left out (``parts.model_form`` then says so, the total is the resin's and
-    the printer's alone)."""
+    the printer's alone). ``should_stop``: as :func:`monte_carlo` (a stopped run raises
+    :class:`Stopped` and is not remembered; an interval remembered is returned at once)."""
     if samples is None:
         # the default, or as many draws as the work bound admits for a spec of many layers
         # (1000 layers: 996); the interval states its Monte Carlo error either way
@@ -416,7 +442,8 @@ def corner_interval(design: Design, *, samples: int | None = None, seed: int = 0
         samples = max(10, min(INTERVAL_SAMPLES, fits))
     if profile is not None and not isinstance(profile, str):
         return with_model_form(_corner_interval(design, samples=samples, seed=seed, profile=profile,
-                                                nominal_corner_hz=nominal_corner_hz, as_printed=as_printed),
+                                                nominal_corner_hz=nominal_corner_hz, as_printed=as_printed,
+                                                should_stop=should_stop),
                                design, model_form)
     key_ap = None
     if as_printed:
@@ -425,7 +452,8 @@ def corner_interval(design: Design, *, samples: int | None = None, seed: int = 0
     key = (design, design.spec.get("resin"), samples, seed, profile, nominal_corner_hz, key_ap)
     if key not in _INTERVALS:
         _INTERVALS[key] = _corner_interval(design, samples=samples, seed=seed, profile=profile,
-                                           nominal_corner_hz=nominal_corner_hz, as_printed=as_printed)
+                                           nominal_corner_hz=nominal_corner_hz, as_printed=as_printed,
+                                           should_stop=should_stop)
         while len(_INTERVALS) > _INTERVALS_KEPT:
             _INTERVALS.pop(next(iter(_INTERVALS)))
     return with_model_form(copy.deepcopy(_INTERVALS[key]), design, model_form)
@@ -437,7 +465,8 @@ _INTERVALS_KEPT = 64
 
 
 def _corner_interval(design: Design, *, samples: int = INTERVAL_SAMPLES, seed: int = 0, profile=None,
-                     nominal_corner_hz: float | None = None, as_printed: dict[str, Any] | None = None) -> dict[str, Any]:
+                     nominal_corner_hz: float | None = None, as_printed: dict[str, Any] | None = None,
+                     should_stop: Callable[[], bool] | None = None) -> dict[str, Any]:
     """The 95 % interval of the design's -3 dB point under the resin's stated uncertainty
     and the printer's (Monte Carlo, :func:`monte_carlo`).
 
@@ -487,7 +516,7 @@ def _corner_interval(design: Design, *, samples: int = INTERVAL_SAMPLES, seed: i
 
     def run(sub: slice, with_exposure: bool):
         u = monte_carlo(drawn, spreads[sub], grid, samples=samples, seed=seed, nominal_corner_hz=cad_hz,
-                        z=z_geo[:, sub])
+                        z=z_geo[:, sub], should_stop=should_stop)
         c = u.corners * scale
         if with_exposure and exposure:
             c = c * np.exp(shift[u.kept])  # each kept draw with its own exposure draws

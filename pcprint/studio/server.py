@@ -358,7 +358,10 @@ class Studio:
     # ---- the endpoints' work (synchronous, run in the thread pool) -------------------------
     def response(self, body: dict) -> dict[str, Any]:
         """Validation and the frequency response: no mesh is built (``mesh=False``: the
-        tessellation rules are skipped, as in ``pcprint response``)."""
+        tessellation rules are skipped, as in ``pcprint response``). A response names a new
+        state of its tab (``tab``, ``seq``): an interval of an older state stops
+        (:meth:`interval`)."""
+        self.announce({"tab": f"{body.get('tab')}:response", "seq": body.get("seq")})
         design = self.load(body, mesh=False)
         resp = api.respond(design)
         rep = api.report(design, response=resp)
@@ -395,11 +398,15 @@ class Studio:
             "temperature_line": summaries.temperature_line(rep),
         }
 
-    def interval(self, body: dict) -> dict[str, Any]:
+    def interval(self, body: dict, gone: threading.Event | None = None) -> dict[str, Any]:
         """The -3 dB point's 95 % interval under the resin's stated uncertainty and the
         printer's tolerance (what ``pcprint response --json`` reports as
         ``response.corner_interval``, and its summary line). A Monte Carlo run: the page asks
-        for it after the response, so a response update does not wait for it."""
+        for it after the response, so a response update does not wait for it; the run stops
+        within one batch of draws (``{"superseded": true}``, nothing remembered) once its
+        client has gone (``gone`` set), a newer interval of its tab (``PAGE:interval``) has
+        arrived, or a response of a newer state of its page (``PAGE``): the next field
+        change's response does not share the two cores with it."""
         design = self.load(body, mesh=False)
         if self.superseded(body):
             return {"superseded": True}
@@ -410,18 +417,29 @@ class Studio:
         given = {**{k: body[k] for k in ("samples", "seed") if k in body}, **given}
         opts = studio_results.read_options({"options": given}, ("samples", "seed", "no_model_form"))
         samples, seed = opts["samples"], opts["seed"]
-        ci = self._corner_interval(design, samples=samples, seed=seed, model_form=not opts["no_model_form"])
+        page = body.get("tab")
+        page = {"tab": f"{page.removesuffix(':interval')}:response", "seq": body.get("seq")} if isinstance(page, str) else {}
+
+        def should_stop() -> bool:
+            return (gone is not None and gone.is_set()) or self.superseded(body) or self.superseded(page)
+
+        try:
+            ci = self._corner_interval(design, samples=samples, seed=seed, model_form=not opts["no_model_form"],
+                                       should_stop=should_stop)
+        except uncertainty.Stopped:
+            return {"superseded": True}
         return {"corner_interval": json.loads(json.dumps(ci, default=float)), "line": summaries.interval_line(ci),
                 "options": opts}
 
     @staticmethod
     def _corner_interval(design, *, samples: int | None = None, seed: int = 0,
-                         model_form: bool = True) -> dict[str, Any]:
+                         model_form: bool = True, should_stop=None) -> dict[str, Any]:
         """``response.corner_interval`` as ``pcprint response`` and ``pcprint build
         --report`` compute it (remembered per design by
         :func:`pcprint.calibrate.uncertainty.corner_interval`: asked again, it is not drawn again)."""
         return uncertainty.corner_interval(design, samples=samples, seed=seed,
-                                           nominal_corner_hz=api.respond(design).corner_hz, model_form=model_form)
+                                           nominal_corner_hz=api.respond(design).corner_hz, model_form=model_form,
+                                           should_stop=should_stop)
 
     def _key(self, body: dict) -> str:
         src = body.get("source")
@@ -1074,7 +1092,7 @@ def create_app(studio: Studio, *, host: str, port: int, initial_state: dict | No
         Route("/api/designs", json_endpoint(lambda b: studio.designs())),
         Route("/api/response", json_endpoint(studio.response), methods=["POST"]),
         Route("/api/build", json_endpoint(studio.build, announce=True, cancellable=True), methods=["POST"]),
-        Route("/api/interval", json_endpoint(studio.interval, announce=True), methods=["POST"]),
+        Route("/api/interval", json_endpoint(studio.interval, announce=True, cancellable=True), methods=["POST"]),
         Route("/api/mesh/{key:str}/{which:str}", mesh),
         Route("/api/section/{key:str}", section),
         Route("/api/cap/{key:str}", cap),

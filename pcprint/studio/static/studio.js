@@ -457,6 +457,10 @@ function drawPlotWith(M) {
 async function update() {
   S.seq += 1;
   if (S.responseCtl) S.responseCtl.abort();
+  // a new state: the interval of the old one is dropped (its Monte Carlo run stops within one
+  // batch of draws on the server, so it does not share the cores with this response); the new
+  // state's is asked for once its part is shown, or at once when the state is refused
+  const interrupted = stopInterval();
   const ctl = S.responseCtl = new AbortController();
   const body = state();
   try {
@@ -486,7 +490,7 @@ async function update() {
     scheduleBuild();
   } catch (err) {
     if (err.name === 'AbortError') return;
-    if (ctl === S.responseCtl) showError(err);
+    if (ctl === S.responseCtl) { showError(err); if (interrupted) scheduleInterval(); }
   }
 }
 
@@ -511,13 +515,24 @@ function scheduleInterval() {
   S.intervalTimer = setTimeout(intervalFor, 50);
 }
 
+// drops the interval asked for or in flight; whether there was one
+function stopInterval() {
+  const had = Boolean(S.intervalCtl || S.intervalTimer);
+  clearTimeout(S.intervalTimer); S.intervalTimer = null;
+  if (S.intervalCtl) { S.intervalCtl.abort(); S.intervalCtl = null; }
+  return had;
+}
+
 async function intervalFor() {
+  S.intervalTimer = null;
   if (S.intervalCtl) S.intervalCtl.abort();  // the latest state wins
   const ctl = S.intervalCtl = new AbortController();
   const body = state();
   try {
     const r = await api('/api/interval', { ...body, tab: S.tab + ':interval', options: cliOptions(['samples', 'seed', 'no_model_form']) }, ctl.signal);
-    if (r.superseded || ctl !== S.intervalCtl) return;
+    if (ctl !== S.intervalCtl) return;
+    S.intervalCtl = null;
+    if (r.superseded) return;
     S.interval = { ...r.corner_interval, key: JSON.stringify(body.overrides) + JSON.stringify(body.source) };
     $('interval').textContent = r.line;
     $('interval').dataset.ci95 = JSON.stringify(r.corner_interval.corner_hz_ci95);
@@ -525,7 +540,7 @@ async function intervalFor() {
     drawPlot();
   } catch (err) {
     if (err.name === 'AbortError') return;
-    if (ctl === S.intervalCtl) { $('interval').textContent = pageTerms(err.message); showIntervalParts(null); }
+    if (ctl === S.intervalCtl) { S.intervalCtl = null; $('interval').textContent = pageTerms(err.message); showIntervalParts(null); }
   }
 }
 
