@@ -12,6 +12,10 @@
    * field change: a gap typed in to the new curve drawn (cold: the first change after the
      page loaded; warm: the median of the rest), each change from an idle server; target
      <= 150 ms;
+   * change over interval: the same field change, typed in 0.25 s after a new part was drawn,
+     while the page's -3 dB point interval (a Monte Carlo run of seconds, asked for 50 ms
+     after the part is shown) is being drawn: what a user making one change after another
+     meets (the interval of the old state stops, or shares the cores with the response);
    * verified rebuild: the same change to the new part drawn in the 3D view (built,
      verified, its meshes fetched); target <= 1.5 s;
    * the server's CPU time [s] over each of them (user + system, from /proc), and until the
@@ -223,13 +227,35 @@ def page_round(browser, tree: Path, changes: int, k: int) -> dict[str, list[floa
             add(f"rebuild {kind} page cpu", page_s() - p0)
             wait_idle(pid)
             add(f"change until idle {kind} cpu", cpu_s(pid) - c0)
+
+        def change(gap: float) -> int:
+            """Type ``gap`` in; the response count before it."""
+            n = page.evaluate("Number(document.body.dataset.responses)")
+            page.evaluate(f"""() => {{ const el = document.querySelector('input[name="layers.0.gap_mm"]');
+                el.value = '{gap}'; el.dispatchEvent(new Event('change')); }}""")
+            return n
+
+        for i in range(changes):
+            b = page.evaluate("Number(document.body.dataset.builds)")
+            change(1.7 + 0.01 * i + 0.001 * k)  # a new part: its interval is drawn once it is shown
+            page.wait_for_function(f"Number(document.body.dataset.builds) > {b}", timeout=120000, polling=10)
+            time.sleep(0.25)
+            b = page.evaluate("Number(document.body.dataset.builds)")
+            p0, c0, t0 = page_s(), cpu_s(pid), time.perf_counter()
+            n = change(1.75 + 0.01 * i + 0.001 * k)
+            page.wait_for_function(f"Number(document.body.dataset.responses) > {n}", timeout=60000, polling=5)
+            add("change over interval", time.perf_counter() - t0)
+            add("change over interval cpu", cpu_s(pid) - c0)
+            add("change over interval page cpu", page_s() - p0)
+            page.wait_for_function(f"Number(document.body.dataset.builds) > {b}", timeout=120000, polling=10)
+            wait_idle(pid)
     finally:
         ctx.close()
         server.close()
     return out
 
 
-TARGETS = {"first curve": 1.0, "field change": 0.15, "rebuild": 1.5}
+TARGETS = {"first curve": 1.0, "field change": 0.15, "change over interval": 0.15, "rebuild": 1.5}
 
 
 def pages(trees: dict[str, Path], rounds: int, changes: int) -> None:

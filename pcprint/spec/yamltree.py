@@ -12,10 +12,12 @@ Paths are dotted, list items by 0-based index: ``layers.0.wall_mm``. The root is
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 import re
 import stat
+import threading
 import warnings
 from dataclasses import dataclass
 from typing import Any
@@ -133,7 +135,32 @@ def decode(raw: bytes, filename: str) -> str:
 
 def parse_tree(text: str, filename: str) -> Tree:
     """Compose ``text`` as one YAML 1.2 document and convert it; never returns None data
-    for an empty file (that is an error)."""
+    for an empty file (that is an error). A text parsed lately (at most
+    :data:`TREES_KEPT` of them, each of at most :data:`TREE_KEPT_CHARS` characters) is not
+    composed again: its tree is copied (the page's every field change loads the same
+    preset; composing is most of a load), each caller getting a tree of its own."""
+    key = (text, filename)
+    with _TREES_LOCK:
+        kept = _TREES.get(key)
+    if kept is None:
+        kept = _parse_tree(text, filename)
+        if len(text) <= TREE_KEPT_CHARS:
+            with _TREES_LOCK:
+                _TREES[key] = kept
+                while len(_TREES) > TREES_KEPT:
+                    _TREES.pop(next(iter(_TREES)))
+    # the origins (frozen Where) are shared; the data, which overrides change, is copied
+    return Tree(data=copy.deepcopy(kept.data), file=kept.file, values=dict(kept.values), keys=dict(kept.keys))
+
+
+#: the trees :func:`parse_tree` keeps (oldest first), how many, and the longest text kept
+_TREES: dict[tuple[str, str], Tree] = {}
+_TREES_LOCK = threading.Lock()
+TREES_KEPT = 32
+TREE_KEPT_CHARS = 65536
+
+
+def _parse_tree(text: str, filename: str) -> Tree:
     text = text[1:] if text.startswith("\ufeff") else text
     data, values, keys = compose_value(text, filename, Where(filename, 1, 1))
     if data is None and _only_comments(text):
