@@ -791,7 +791,8 @@ function showResultsFor(r, body) {
     || (t ? `fluid at the reference temperature ${t.reference_temperature_c} degC: viscosity ${t.viscosity_pa_s} Pa s (no fluid.temperature_c)` : '');
   const key = JSON.stringify([body.source, body.overrides]);
   if (R.printedKey !== key) {
-    if ($('cli-as_printed') && $('cli-as_printed').checked) schedulePrinted(); else clearPrinted('');
+    // (update() draws the plot once the rest of the answer is in: not twice per change)
+    if ($('cli-as_printed') && $('cli-as_printed').checked) schedulePrinted(); else clearPrinted('', false);
   }
   if (R.wholeKey && R.wholeKey !== key) {
     $('whole-line').textContent = ''; $('whole-status').textContent = 'the last solve was of an earlier design; solve again';
@@ -823,7 +824,7 @@ function showIntervalParts(ci, table = 'interval-parts') {
   t.prepend(cap);
 }
 
-function clearPrinted(status) {
+function clearPrinted(status, draw = true) {
   clearTimeout(R.printedTimer);
   if (R.printedCtl) { R.printedCtl.abort(); R.printedCtl = null; }
   R.printedKey = null;
@@ -831,7 +832,7 @@ function clearPrinted(status) {
   $('printed-lines').textContent = ''; $('slice-lines').textContent = ''; $('slice-cavities').innerHTML = '';
   showIntervalParts(null, 'printed-interval-parts');
   $('printed-status').textContent = status;
-  drawPlot();
+  if (draw) drawPlot();
 }
 
 function schedulePrinted() {
