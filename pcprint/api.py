@@ -162,10 +162,13 @@ def check_whole_count(n_designs: int) -> None:
 
 def respond_whole(designs: Sequence[Design], *, load: str = "oval", refine: int = 1, freq_hz=None,
                   workers: int | None = None, scheduler: str | None = None,
-                  on_progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
+                  on_progress: Callable[[int, int], None] | None = None,
+                  should_stop: Callable[[], bool] | None = None) -> dict[str, Any]:
     """The whole-part solve of every design (``solve_whole``), as a study on Dask; returns
     ``results`` (one per design, in order), ``corner_hz`` (each one's, None = none), ``load``,
-    ``refine`` and where the solves ran (``engine``, ``workers``, ``scheduler``)."""
+    ``refine`` and where the solves ran (``engine``, ``workers``, ``scheduler``).
+    ``should_stop`` (solves in this process only: ``workers=0``) is asked before every LU;
+    once it answers true the study raises :class:`pcprint.continuum.study.Stopped`."""
     solve = continuum_study.whole_solver()
     designs = list(designs)
     check_whole_count(len(designs))
@@ -173,6 +176,10 @@ def respond_whole(designs: Sequence[Design], *, load: str = "oval", refine: int 
     if check_study is not None:  # each design's finest mesh before the first solve: no partial study
         check_study(designs, refine)
     kw = {"load": load, "refine": refine, "freqs_hz": freq_hz}
+    if should_stop is not None:
+        if workers != 0 or scheduler is not None:
+            raise ValueError("should_stop is asked in this process: a study with it runs with workers=0")
+        kw["should_stop"] = should_stop
     results = continuum_study.run(solve, [(d,) for d in designs], kwargs=kw, workers=workers,
                                   scheduler=scheduler, on_progress=on_progress)
     return {"results": results, "corner_hz": [r.corner_hz for r in results], "load": load, "refine": refine,

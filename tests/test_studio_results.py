@@ -312,3 +312,86 @@ def test_a_part_that_cannot_be_sliced_is_refused_as_the_cli_refuses_it(server):
     code, _, err = cli("slice", "3layer", "--set", "print.orientation=axis-horizontal")
     assert status == 422 and code == 2 and took < 2
     assert one_line(r) == err.strip().splitlines()[-1]
+
+
+def spy_on_lus(monkeypatch):
+    """Each frequency's LU a whole-part solve begins in this process (the server's thread
+    too): ``(time, stopped)``, stopped when the solve was told to stop instead."""
+    from pcprint.continuum import section as sec, study
+
+    lus = []
+    real = sec.ModeSolver.__call__
+
+    def call(self, omega, **kw):
+        try:
+            out = real(self, omega, **kw)
+        except study.Stopped:
+            lus.append((time.monotonic(), True))
+            raise
+        lus.append((time.monotonic(), False))
+        return out
+
+    monkeypatch.setattr(sec.ModeSolver, "__call__", call)
+    return lus
+
+
+def _open_request(url, path, body):
+    """``body`` POSTed on a socket of its own, left open (closing it is the page leaving)."""
+    import socket
+
+    host, port = url.split("//")[1].split(":")
+    data = json.dumps(body).encode()
+    sock = socket.create_connection((host, int(port)), timeout=30)
+    sock.sendall(f"POST {path} HTTP/1.1\r\nHost: {host}:{port}\r\nContent-Type: application/json\r\n"
+                 f"Content-Length: {len(data)}\r\n\r\n".encode() + data)
+    return sock
+
+
+def _until(cond, limit_s: float, what: str) -> None:
+    end = time.monotonic() + limit_s
+    while not cond() and time.monotonic() < end:
+        time.sleep(0.01)
+    assert cond(), what
+
+
+@pytest.mark.slow  # whole-part solves started and stopped: ~10 s
+@pytest.mark.parametrize("newer", ["gone", "response", "whole"])
+def test_a_superseded_or_abandoned_whole_part_solve_stops(server, monkeypatch, newer):
+    """A solve whose page has left, whose page has a newer state (a field change's
+    response) or whose tab asked for a newer solve stops within one LU: it answers
+    superseded, none of its LUs runs on, and the newer request is served."""
+    import threading
+
+    lus = spy_on_lus(monkeypatch)
+    tab = f"whole-stop-{newer}"
+    body = {**state("5layer", "layers.0.gap_mm=1.5031"), "tab": f"{tab}:whole", "seq": 1,
+            "options": {"model": "whole", "refine": 2}}  # a minute's solve, were it not stopped
+    out, sock = [], None
+    if newer == "gone":
+        sock = _open_request(server, "/api/whole", body)
+    else:
+        threading.Thread(target=lambda: out.append(post(server, "/api/whole", body)), daemon=True).start()
+    _until(lambda: len(lus) >= 2, 60, "the solve never started")
+    t0 = time.monotonic()
+    if newer == "gone":
+        sock.close()
+    elif newer == "response":
+        status, r = post(server, "/api/response", {**state("5layer", "layers.0.gap_mm=1.51"), "tab": tab, "seq": 2})
+        assert status == 200 and r["corner_hz"] > 0
+    else:  # a newer solve of the tab, itself left once it has begun
+        sock = _open_request(server, "/api/whole", {**body, "seq": 2})
+    _until(lambda: any(s for _, s in lus), 10, "the solve was not stopped")
+    stopped = [t for t, s in lus if s]
+    assert len(stopped) == 1 and stopped[0] - t0 < 5.0, (stopped, t0)
+    if newer == "whole":  # the newer solve gets the solver at once, and stops when its page leaves
+        _until(lambda: any(t > stopped[0] and not s for t, s in lus), 30, "the newer solve never started")
+        sock.close()
+        _until(lambda: sum(s for _, s in lus) == 2, 10, "the newer solve was not stopped")
+    if newer != "gone":
+        _until(lambda: out, 10, "the stopped solve never answered")
+        assert out == [(200, {"superseded": True})]
+    n = len(lus)
+    time.sleep(0.5)
+    assert len(lus) == n  # nothing of it runs on
+    status, r = post(server, "/api/response", state("1layer"))
+    assert status == 200

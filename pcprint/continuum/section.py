@@ -39,6 +39,7 @@ from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
+from pcprint.continuum.study import Stopped
 from pcprint.errors import require
 
 __lazy_modules__ = ["scipy.sparse", "scipy.sparse.linalg"]
@@ -405,10 +406,13 @@ class ModeSolver:
     A(omega) = K + i omega C - omega^2 M + r P (P = D^T W^-1 D, the augmented Lagrangian's
     penalty) on the free dofs is a sum of four fixed matrices: they, and their coupling to
     the prescribed dofs, are split once, so a frequency costs one sparse sum, one LU and the
-    Uzawa iteration's back-substitutions (:func:`solve`'s algorithm, which calls this)."""
+    Uzawa iteration's back-substitutions (:func:`solve`'s algorithm, which calls this).
+    ``should_stop`` is asked before every frequency's LU: once it answers true the solve
+    raises :class:`pcprint.continuum.study.Stopped` (a stop waits at most one LU)."""
 
-    def __init__(self, mode: Mode, amplitude: complex = 1.0):
+    def __init__(self, mode: Mode, amplitude: complex = 1.0, *, should_stop: Callable[[], bool] | None = None):
         self.mode = mode
+        self.should_stop = should_stop
         N = mode.basis.N
         self.free = np.setdiff1d(np.arange(N), mode.fixed)
         self.x_fixed = np.asarray(mode.u_fixed_shape, complex) * amplitude
@@ -426,6 +430,8 @@ class ModeSolver:
 
     def __call__(self, omega: float, *, full: bool = False) -> np.ndarray:
         """The displacement (all dofs; the pressure after it if ``full``) at ``omega``."""
+        if self.should_stop is not None and self.should_stop():
+            raise Stopped()
         c = [1.0, 1j * omega, -omega * omega]
         if self.mode.n_p:
             c.append(1e6 * max(self.mode.scale, omega * self.mu_max))

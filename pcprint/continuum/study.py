@@ -55,6 +55,12 @@ def whole_solver() -> Callable:
     return importlib.import_module(WHOLE_MODULE).solve_whole
 
 
+class Stopped(Exception):
+    """A solve told to stop (its ``should_stop`` answered true), raised between two of its
+    sparse LU solves: nothing of it is kept. A study in this process (``workers=0``) passes
+    it on at once, the solves after it not started."""
+
+
 class SolveFailed(PcprintError):
     """A solve of a study failed: its message, with the solve's number, and its exit code."""
 
@@ -77,6 +83,8 @@ def _call(fn: Callable, args: tuple, kwargs: dict) -> _Outcome:
     not always faithful (keyword-only constructors), a message and a code are."""
     try:
         return _Outcome(True, fn(*args, **kwargs))
+    except Stopped:
+        raise
     except PcprintError as exc:
         return _Outcome(False, message=exc.one_line(), exit_code=int(exc.exit_code))
     except Exception as exc:  # noqa: BLE001  (reported as that solve's internal error)

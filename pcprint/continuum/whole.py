@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -198,10 +198,11 @@ def check_study(designs: Sequence[Design], refine: int, budget_bytes: float = ME
 class OvalProblem:
     """The oval load on one section: T(f) = X0 / XN, one solve per frequency."""
 
-    def __init__(self, section: sec.Section, design: Design, measure: str = "projection"):
+    def __init__(self, section: sec.Section, design: Design, measure: str = "projection", *,
+                 should_stop: Callable[[], bool] | None = None):
         self.psi = drive_shape(design)
         self.mode = sec.assemble(section, 2, outer="displacement", shape=self.psi)
-        self.solver = sec.ModeSolver(self.mode)
+        self.solver = sec.ModeSolver(self.mode, should_stop=should_stop)
         cap, half = design.end_cap_mm * 1e-3, 0.5 * design.length_mm * 1e-3
         self.dofs, z = sec.line_dofs(self.mode, design.core_radius_mm * 1e-3, cap, half)
         w = self.psi(z)
@@ -246,9 +247,11 @@ class PointProblem:
     modes share one assembly (:func:`pcprint.continuum.section.assemble_parts`), each mode's
     matrices are split once (:class:`pcprint.continuum.section.ModeSolver`)."""
 
-    def __init__(self, section: sec.Section, design: Design, patch_mm: float = PATCH_MM):
+    def __init__(self, section: sec.Section, design: Design, patch_mm: float = PATCH_MM, *,
+                 should_stop: Callable[[], bool] | None = None):
         mm = 1e-3
         self.section = section
+        self.should_stop = should_stop
         self.half = 0.5 * design.length_mm * mm
         self.r_out = design.outer_radius_mm * mm
         self.r_core = design.core_radius_mm * mm
@@ -264,12 +267,13 @@ class PointProblem:
 
     def _mode(self, n: int) -> sec.Mode:
         if n not in self.modes:
+            _ask(self.should_stop)
             self.parts = self.parts or sec.assemble_parts(self.section)
             m = sec.assemble(self.section, n, outer="traction", shape=self.shape, parts=self.parts)
             m.out_dof = sec.point_dof(m, self.r_out, self.half)
             m.core_dof = sec.point_dof(m, self.r_core, self.half)
             self.modes[n] = m
-            self.solvers[n] = sec.ModeSolver(m)
+            self.solvers[n] = sec.ModeSolver(m, should_stop=self.should_stop)
         return self.modes[n]
 
     @property
@@ -366,14 +370,23 @@ def _observed(levels: Sequence[float | None]) -> tuple[float | None, float | Non
     return c[2] + d2 / (2.0**p - 1.0), p
 
 
+def _ask(should_stop: Callable[[], bool] | None) -> None:
+    if should_stop is not None and should_stop():
+        raise sec.Stopped()
+
+
 def solve_whole(design: Design, *, load: str = "oval", refine: int = 1, freqs_hz=None,
                 measure: str = "projection", patch_mm: float = PATCH_MM, fluid: str = "stokes", ties: bool = True,
-                memory_budget_bytes: float = MEMORY_BUDGET_BYTES) -> WholeResult:
+                memory_budget_bytes: float = MEMORY_BUDGET_BYTES,
+                should_stop: Callable[[], bool] | None = None) -> WholeResult:
     """Solve ``design`` as a continuum under ``load`` (``oval`` | ``point``) on meshes of
     levels 0..``refine``; the curve is the finest level's on ``freqs_hz`` (default
     :data:`DEFAULT_FREQS_HZ`). ``fluid``: ``stokes`` | ``void`` | ``locked``, ``ties``:
     smeared ties on or off (the limits of docs/model-notes.md). Raises SpecError (exit 2)
-    for an unknown load or a solve above ``memory_budget_bytes``."""
+    for an unknown load or a solve above ``memory_budget_bytes``. ``should_stop`` (a solve
+    in this process) is asked before each mesh is made and assembled and before every
+    frequency's LU; once it answers true the solve raises
+    :class:`pcprint.continuum.study.Stopped`, within one LU or one mesh's assembly."""
     if load not in LOADS:
         raise SpecError(f"unknown load {load!r}", file="--load", expected="oval or point")
     if int(refine) != refine or refine < 0:
@@ -381,16 +394,20 @@ def solve_whole(design: Design, *, load: str = "oval", refine: int = 1, freqs_hz
     freqs = np.asarray(DEFAULT_FREQS_HZ if freqs_hz is None else freqs_hz, float)
     if freqs.ndim != 1 or freqs.size < 2 or np.any(freqs <= 0) or np.any(np.diff(freqs) <= 0):
         raise SpecError("the frequencies must be at least two, positive and increasing", file="freqs_hz")
-    sections = [design_section(design, lv, fluid=fluid, ties=ties) for lv in range(refine + 1)]
+    sections = []
+    for lv in range(refine + 1):
+        _ask(should_stop)
+        sections.append(design_section(design, lv, fluid=fluid, ties=ties))
     check_memory(sections[-1], memory_budget_bytes)
     lumped = physics.respond(design, freqs)
     with sec.one_blas_thread():
         return _solve_levels(design, sections, lumped, freqs, load=load, refine=refine, measure=measure,
-                             patch_mm=patch_mm, fluid=fluid, ties=ties)
+                             patch_mm=patch_mm, fluid=fluid, ties=ties, should_stop=should_stop)
 
 
 def _solve_levels(design: Design, sections: Sequence[sec.Section], lumped, freqs: np.ndarray, *, load: str,
-                  refine: int, measure: str, patch_mm: float, fluid: str, ties: bool) -> WholeResult:
+                  refine: int, measure: str, patch_mm: float, fluid: str, ties: bool,
+                  should_stop: Callable[[], bool] | None = None) -> WholeResult:
     """The solves of :func:`solve_whole`, level by level, and their result."""
     corners: list[float | None] = []
     why = None
@@ -400,7 +417,9 @@ def _solve_levels(design: Design, sections: Sequence[sec.Section], lumped, freqs
     problem: Any = None
     solves = 0
     for lv, section in enumerate(sections):
-        problem = OvalProblem(section, design, measure) if load == "oval" else PointProblem(section, design, patch_mm)
+        _ask(should_stop)
+        problem = (OvalProblem(section, design, measure, should_stop=should_stop) if load == "oval"
+                   else PointProblem(section, design, patch_mm, should_stop=should_stop))
         if load == "point" and lv == 0:  # N from the coarsest mesh, kept on the finer ones
             ref = lumped.corner_hz or float(np.sqrt(freqs[0] * freqs[-1]))
             n_max = problem.choose_modes(ref)

@@ -26,9 +26,11 @@ from starlette.routing import Route
 from pcprint.errors import SpecError, require
 
 __lazy_modules__ = [
-    "pcprint.api", "pcprint.io.drc_formats", "pcprint.io.response_options", "pcprint.io.summaries",
+    "pcprint.api", "pcprint.continuum.study", "pcprint.io.drc_formats", "pcprint.io.response_options",
+    "pcprint.io.summaries",
 ]
 import pcprint.api as api
+import pcprint.continuum.study as continuum_study
 import pcprint.io.drc_formats as drc_formats
 import pcprint.io.response_options as response_options
 import pcprint.io.summaries as summaries
@@ -180,18 +182,31 @@ class Results:
     def whole(self, body: dict, gone: threading.Event | None = None) -> dict[str, Any]:
         """``pcprint response --model whole [--load L] [--refine N]`` for the page's design:
         refused (exit 2) before any work when this build has no whole-part model or the
-        mesh is over the solver's memory bound, as the command refuses it. A solve, once
-        started, runs to its end (seconds to a minute); one at a time."""
+        mesh is over the solver's memory bound, as the command refuses it. One solve at a
+        time (seconds to a minute); it stops (``{"superseded": true}``, nothing kept) within
+        one sparse LU once its client has gone (``gone`` set), a newer solve of its tab
+        (``PAGE:whole``) has arrived, or a response of a newer state of its page (``PAGE``):
+        a solve the page no longer shows does not hold the cores or the next solve."""
         opts = read_options(body, ("model", "load", "refine"))
         if opts["model"] != "whole":
             raise SpecError(f"{opts['model']!r}", file="--model", expected="whole (the lumped model is the page's curve)")
         api.whole_solver()  # the CLI's refusal when this build has none
         require("skfem", "scikit-fem", "fe", "the whole-part continuum solve", file="--model whole")
         design = self.studio.load(body, mesh=False)
+        tab = body.get("tab")
+        page = {"tab": f"{tab.removesuffix(':whole')}:response", "seq": body.get("seq")} if isinstance(tab, str) else {}
+
+        def should_stop() -> bool:
+            return (gone is not None and gone.is_set()) or self.studio.superseded(body) or self.studio.superseded(page)
+
         with self._whole_lock:
-            if self.studio.superseded(body) or (gone is not None and gone.is_set()):
+            if should_stop():
                 return {"superseded": True}
-            result = api.respond_whole([design], load=opts["load"], refine=opts["refine"], workers=0)["results"][0]
+            try:
+                result = api.respond_whole([design], load=opts["load"], refine=opts["refine"], workers=0,
+                                           should_stop=should_stop)["results"][0]
+            except continuum_study.Stopped:
+                return {"superseded": True}
         return {"whole": json.loads(json.dumps(result.to_dict(), default=float)),
                 "line": summaries.whole_line(design.name, result), "options": opts}
 
