@@ -767,3 +767,69 @@ def test_a_rebuild_does_not_wait_for_the_interval_and_it_is_drawn_once(tmp_path,
     assert code == 0, err
     assert data == (tmp_path / "3layer.json").read_bytes()
     assert json.loads(data)["response"]["corner_interval"]["corner_hz_ci95"] is not None
+
+
+# ---- the page's first requests answered before they come -----------------------------------
+def test_the_server_warms_up_in_a_thread_of_its_own_after_the_socket_listens(tmp_path, monkeypatch):
+    """``pcprint studio`` warms up (:func:`pcprint.studio.server.warm_up`) in a daemon
+    thread: the server is made, and can serve, while it runs, with the state the page
+    opens with."""
+    import threading
+
+    from pcprint.studio import run, server as studio_server
+
+    started, release = threading.Event(), threading.Event()
+    seen = []
+
+    def slow_warm_up(studio, state):
+        seen.append((studio, state, threading.current_thread()))
+        started.set()
+        release.wait(30)
+
+    monkeypatch.setattr(studio_server, "warm_up", slow_warm_up)
+    sock = run.bind("127.0.0.1", 0)
+    try:
+        assert sock.getsockname()[1] > 0
+        made = run.make_server(sock=sock, host="127.0.0.1", designs_dir=str(tmp_path), warm=True)
+        assert started.wait(30)
+        studio, state, thread = seen[0]
+        # made while the warm-up still runs: the start waits for none of it
+        assert thread.is_alive() and thread.daemon and thread is not threading.current_thread()
+        assert state == {"preset": "5layer"} and isinstance(studio, studio_server.Studio)
+        assert made.config.app is not None
+        release.set()
+        thread.join(10)
+        assert not thread.is_alive()
+        # without warm (the tests' servers): no thread
+        run.make_server(sock=sock, host="127.0.0.1", designs_dir=str(tmp_path))
+        assert len(seen) == 1
+    finally:
+        release.set()
+        sock.close()
+
+
+def test_warming_up_parses_the_first_state_and_lists_the_presets(tmp_path, monkeypatch):
+    from pcprint import library
+    from pcprint.spec import yamltree
+    from pcprint.studio import server as studio_server
+    from pcprint.studio.server import Studio, warm_up
+
+    st = Studio(designs_dir=tmp_path)
+    steps = []
+    monkeypatch.setattr(studio_server, "finish_loading", lambda: steps.append("imports"))
+    # (the list itself, every preset's response and rules, is the library's: tests/test_gallery.py)
+    monkeypatch.setattr(library, "list_presets", lambda dirs, broken: steps.append("presets") or [{"name": "x"}])
+    monkeypatch.setattr(yamltree, "_TREES", {})
+    real = yamltree._parse_tree
+    monkeypatch.setattr(yamltree, "_parse_tree", lambda text, name: steps.append(name) or real(text, name))
+    warm_up(st, {"preset": "3layer"})
+    assert steps[0] == "imports" and steps[-1] == "presets" and len(steps) >= 3
+    assert st.presets() == [{"name": "x"}] and steps.count("presets") == 1  # remembered
+    n = len(steps)
+    # the page's first response then composes no YAML: its tree was kept
+    r = st.response({**state("3layer"), "tab": "warm", "seq": 1})
+    assert r["name"] == "3layer" and len(steps) == n
+    # a first state that does not load is left for the page's own request to report
+    warm_up(Studio(designs_dir=tmp_path), {"preset": "no-such-preset"})
+    with pytest.raises(Exception, match="no preset 'no-such-preset'"):
+        Studio(designs_dir=tmp_path).response(state("no-such-preset"))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import socket
+import threading
 import webbrowser
 from typing import Callable, Sequence
 
@@ -30,8 +31,11 @@ def bind(host: str, port: int) -> socket.socket:
 
 
 def make_server(*, sock: socket.socket, host: str, designs_dir: str, initial: str | None = None,
-                preset_dirs: Sequence[str] = ()):
-    """The uvicorn server for the app on ``sock`` (run it with ``server.run(sockets=[sock])``)."""
+                preset_dirs: Sequence[str] = (), warm: bool = False):
+    """The uvicorn server for the app on ``sock`` (run it with ``server.run(sockets=[sock])``).
+    ``warm``: load the modules and answer the page's first requests in a thread of their own
+    now (:func:`pcprint.studio.server.warm_up`): ``sock`` already listens, so a page that
+    connects meanwhile waits in its queue, and the server's start waits for none of it."""
     uvicorn = require("uvicorn", "uvicorn", "studio", "pcprint studio")
     port = sock.getsockname()[1]
     studio = studio_server.Studio(designs_dir=designs_dir, initial=initial, preset_dirs=preset_dirs)
@@ -49,6 +53,9 @@ def make_server(*, sock: socket.socket, host: str, designs_dir: str, initial: st
         server.should_exit = True
 
     server.handle_exit = stop
+    if warm:
+        threading.Thread(target=studio_server.warm_up, args=(studio, state), name="pcprint-studio-warm-up",
+                         daemon=True).start()
     return server
 
 
@@ -62,7 +69,8 @@ def url(host: str, port: int) -> str:
 def serve(*, host: str, port: int, designs_dir: str, initial: str | None, preset_dirs: Sequence[str],
           open_browser: bool, say: Callable[[str], None]) -> None:
     sock = bind(host, port)
-    server = make_server(sock=sock, host=host, designs_dir=designs_dir, initial=initial, preset_dirs=preset_dirs)
+    server = make_server(sock=sock, host=host, designs_dir=designs_dir, initial=initial, preset_dirs=preset_dirs,
+                         warm=True)
     address = url(host, sock.getsockname()[1])
     say(f"pcprint studio: {address} (designs in {designs_dir}; Ctrl-C stops it)")
     if open_browser:

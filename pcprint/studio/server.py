@@ -1104,12 +1104,29 @@ def create_app(studio: Studio, *, host: str, port: int, initial_state: dict | No
         Mount("/static", app=StaticFiles(directory=str(STATIC)), name="static"),
     ]
     app = Starlette(routes=routes)
-    finish_loading()
     return Guard(app, host=host, port=port)
 
 
 def finish_loading() -> None:
     """Load now what this module imports lazily, and in turn what those modules import
-    lazily, until no module is left to load on first use: the request handlers run in a
-    thread pool, where a first use would make a request wait for the load."""
+    lazily, until no module is left to load on first use (the import lock makes a request
+    that needs a module being loaded wait for it, never load it twice)."""
     load_pending("pcprint")
+
+
+def warm_up(studio: Studio, initial_state: dict) -> None:
+    """What the page's first load asks for, done before it asks (:func:`pcprint.studio.run.serve`
+    runs this in a thread once the socket listens, so the server starts no later for it):
+    every lazy import loaded, then the response of the state the page opens with (its spec
+    parsed and kept, the resin data read, the model's first run), then the preset list (each
+    preset's response and rules, remembered). A failure here is left for the page's own
+    request to report."""
+    finish_loading()
+    try:
+        studio.response({"source": initial_state, "overrides": []})
+    except Exception:  # noqa: BLE001  (the page's request says what is wrong, as a message)
+        pass
+    try:
+        studio.presets()
+    except Exception:  # noqa: BLE001
+        pass
