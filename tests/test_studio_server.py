@@ -833,3 +833,30 @@ def test_warming_up_parses_the_first_state_and_lists_the_presets(tmp_path, monke
     warm_up(Studio(designs_dir=tmp_path), {"preset": "no-such-preset"})
     with pytest.raises(Exception, match="no preset 'no-such-preset'"):
         Studio(designs_dir=tmp_path).response(state("no-such-preset"))
+
+
+def test_the_preset_list_is_made_once_when_asked_for_twice_at_once(tmp_path, monkeypatch):
+    """The warm-up's preset list and the page's ask for it, at the same time: one list made,
+    both answered with it."""
+    import threading
+    import time
+
+    from pcprint import library
+    from pcprint.studio.server import Studio
+
+    made = []
+
+    def slow_list(dirs, broken):
+        made.append(1)
+        time.sleep(0.3)
+        return [{"name": f"made {len(made)}"}]
+
+    monkeypatch.setattr(library, "list_presets", slow_list)
+    st = Studio(designs_dir=tmp_path)
+    got = []
+    threads = [threading.Thread(target=lambda: got.append(st.presets())) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(10)
+    assert made == [1] and got == [[{"name": "made 1"}]] * 2

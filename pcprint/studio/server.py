@@ -287,6 +287,7 @@ class Studio:
         self._build_lock = threading.Lock()
         self._section_lock = threading.Lock()
         self._presets: tuple[Any, list[dict[str, Any]]] | None = None
+        self._presets_lock = threading.Lock()
         self._latest: dict[str, int] = {}
         self._latest_lock = threading.Lock()
 
@@ -723,9 +724,10 @@ class Studio:
             except OSError:
                 stamps.append((str(path), None, None))
         stamps = tuple(stamps)
-        kept = self._presets
-        if kept is None or kept[0] != stamps:
-            kept = self._presets = (stamps, library.list_presets(self.preset_dirs, broken="row"))
+        with self._presets_lock:  # a second ask while the list is made (the warm-up's) waits for it
+            kept = self._presets
+            if kept is None or kept[0] != stamps:
+                kept = self._presets = (stamps, library.list_presets(self.preset_dirs, broken="row"))
         return copy.deepcopy(kept[1])
 
     def design_for_target(self, body: dict, gone: threading.Event | None = None) -> dict[str, Any]:
