@@ -7,6 +7,7 @@ from the commands' own click options."""
 from __future__ import annotations
 
 import json
+import time
 
 import pytest
 
@@ -194,6 +195,18 @@ def test_whole_part_is_an_explicit_action_with_the_clis_line(browser, server, sh
     page.click("#whole-run")
     page.wait_for_function("document.getElementById('whole-line').textContent.includes('--refine')", timeout=SLOW_MS)
     assert text(page, "#whole-line") == "Error: --refine: 9 is not in the range 0<=x<=6 (an integer from 0 to 6)"
+    # a field change while a solve runs stops it (the server's solve ends within one LU) and says so
+    page.fill("#cli-refine", "2")
+    page.click("#whole-run")
+    page.wait_for_function("document.getElementById('whole-status').textContent.startsWith('solving')")
+    time.sleep(1.0)  # the solve has begun
+    n = responses(page)
+    page.fill('input[name="layers.0.gap_mm"]', "1.61")
+    page.dispatch_event('input[name="layers.0.gap_mm"]', "change")
+    wait_response(page, n)
+    page.wait_for_function("document.getElementById('whole-status').textContent.startsWith('stopped')", timeout=10000)
+    assert text(page, "#whole-status") == "stopped: the design changed; solve again"
+    assert text(page, "#whole-line") == ""
     assert page.errors == []
 
 

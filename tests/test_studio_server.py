@@ -270,26 +270,31 @@ def test_older_build_of_a_tab_is_dropped(tmp_path):
 
 
 # ---- the command ------------------------------------------------------------------------------
-def test_the_app_leaves_no_module_half_imported(tmp_path):
-    # the handlers run in a thread pool: once the app exists, every lazily imported module
-    # (the server's own and those they import lazily in turn) has run, so that no request
-    # waits for a first load. In a fresh interpreter, so that no earlier test has loaded them already.
+def test_the_warm_up_leaves_no_module_half_imported(tmp_path):
+    # making the app loads nothing more (the server listens sooner); the warm-up that
+    # `pcprint studio` runs once it listens (warm_up, whose first step this is) loads every
+    # lazily imported module (the server's own and those they import lazily in turn), so no
+    # request waits for a first load. In a fresh interpreter, so that no earlier test has
+    # loaded them already.
     import os
 
     import pcprint
 
     code = ("import json, sys\n"
             "from pcprint.lazy import pending\n"
-            "from pcprint.studio.server import Studio, create_app\n"
+            "from pcprint.studio.server import Studio, create_app, finish_loading\n"
             "before = [n for n in ('pcprint.api', 'pcprint.io.plots', 'pcprint.inverse') if n in sys.modules]\n"
             "lazy = pending()\n"
             "create_app(Studio(designs_dir=sys.argv[1]), host='127.0.0.1', port=8765)\n"
-            "print(json.dumps({'before': before, 'lazy': lazy, 'after': pending()}))\n")
+            "made = pending()\n"
+            "finish_loading()\n"
+            "print(json.dumps({'before': before, 'lazy': lazy, 'made': made, 'after': pending()}))\n")
     env = {**os.environ, "PYTHONPATH": str(Path(pcprint.__file__).resolve().parents[1])}
     proc = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True, env=env, check=True)
     seen = json.loads(proc.stdout)
     assert seen["before"] == []  # lazy until then
     assert {"pcprint.studio.server.api", "pcprint.studio.server.plots", "pcprint.studio.server.inverse"} <= set(seen["lazy"])
+    assert {"pcprint.studio.server.api", "pcprint.studio.server.plots", "pcprint.studio.server.inverse"} <= set(seen["made"])
     assert seen["after"] == []
 
 

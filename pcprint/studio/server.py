@@ -1120,14 +1120,16 @@ def warm_up(studio: Studio, initial_state: dict) -> None:
     """What the page's first load asks for, done before it asks (:func:`pcprint.studio.run.serve`
     runs this in a thread once the socket listens, so the server starts no later for it):
     every lazy import loaded, then the response of the state the page opens with (its spec
-    parsed and kept, the resin data read, the model's first run), then the preset list (each
-    preset's response and rules, remembered). A failure here is left for the page's own
-    request to report."""
+    parsed and kept, the resin data read, the model's first run), the results side's options
+    (the whole-part solver's finite elements imported), then the preset list (each preset's
+    response and rules, remembered). A failure here is left for the page's own request to
+    report."""
     finish_loading()
-    try:
-        studio.response({"source": initial_state, "overrides": []})
-    except Exception:  # noqa: BLE001  (the page's request says what is wrong, as a message)
-        pass
+    for first in (lambda: studio.response({"source": initial_state, "overrides": []}), studio_results.options):
+        try:
+            first()
+        except Exception:  # noqa: BLE001  (the page's request says what is wrong, as a message)
+            pass
     try:
         studio.presets()
     except Exception:  # noqa: BLE001

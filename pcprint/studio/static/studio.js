@@ -2,11 +2,19 @@
 // plot drawn here: a log axis, two curves and a band are a few lines, and SVG elements
 // carry their values for tests), the live verified part (three.js), the findings at their
 // fields, the outputs. Every number comes from the server, which calls pcprint.api.
-import * as THREE from 'three';
-import { OrbitControls } from '/static/vendor/OrbitControls.js';
-import { STLLoader } from '/static/vendor/STLLoader.js';
-
 performance.mark('studio:script');  // (the page's timeline, for bench/bench_studio.py)
+// three.js (700 kB: seconds of the page's main thread to compile and run on a loaded
+// machine) is loaded once the first curve is drawn, while the server builds the first part
+// (which the 3D view awaits it for): a static import would hold this whole script, and so
+// the first curve, until three.js is fetched and run
+let THREE, OrbitControls, STLLoader, threeAsked = null;
+function loadThree() {
+  threeAsked = threeAsked || Promise.all([import('three'), import('/static/vendor/OrbitControls.js'),
+    import('/static/vendor/STLLoader.js')]).then(([three, orbit, stl]) => {
+    THREE = three; OrbitControls = orbit.OrbitControls; STLLoader = stl.STLLoader;
+  });
+  return threeAsked;
+}
 const $ = (id) => document.getElementById(id);
 const CAVITY_COLOUR = 0x0096ff;
 // fields the form does not show as inputs: the version, the layers (a table), the resin
@@ -36,7 +44,11 @@ window.studio = S;
 async function api(path, body, signal) {
   const init = body === undefined ? { signal } : {
     method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body), signal };
-  const r = await fetch(path, init);
+  return answerOf(await fetch(path, init));
+}
+
+// a server's answer: its JSON (or bytes), or an Error with its message lines
+async function answerOf(r) {
   const ct = r.headers.get('content-type') || '';
   const data = ct.includes('json') ? await r.json() : await r.arrayBuffer();
   if (!r.ok) { const e = new Error((data.error || ['HTTP ' + r.status]).join('\n')); e.data = data; throw e; }
@@ -484,7 +496,10 @@ async function update() {
     S.lastGood = body;
     fillForm(r.spec);
     showFindings(r.findings);
-    if (S.responses === 1) performance.mark('studio:first-curve');
+    if (S.responses === 1) {
+      performance.mark('studio:first-curve');
+      setTimeout(() => loadThree().catch(() => {}), 0);  // (after the curve is painted; a failure shows at the first part)
+    }
     document.body.dataset.ready = '1';
     document.body.dataset.responses = String(S.responses);
     scheduleBuild();
@@ -670,7 +685,11 @@ async function build() {
     if (ctl !== S.buildCtl) return;
     // the 3D view (a WebGL context: costly in a browser drawing in software) is made when the
     // first part comes, so the first curve does not wait for it
-    if (!V.renderer) initView();
+    if (!V.renderer) {
+      await loadThree();
+      if (ctl !== S.buildCtl) return;
+      if (!V.renderer) initView();
+    }
     const g = setMesh('part', part, V.partMat);
     setMesh('fluid', fluid, V.fluidMat);
     g.computeBoundingBox();
@@ -709,8 +728,8 @@ async function build() {
 const R = { options: [], whole: null, printedCtl: null, printedTimer: null, printedKey: null, wholeCtl: null };
 S.printed = null;  // the as-printed answer for the current design (its curve is drawn)
 
-async function initResults() {
-  const r = await api('/api/response-options');
+async function initResults(asked) {
+  const r = await (asked || api('/api/response-options'));
   R.options = r.options; R.whole = r.whole;
   const box = $('cli-options');
   box.innerHTML = '';
@@ -892,7 +911,11 @@ async function runWhole() {
   $('whole-line').textContent = '';
   try {
     const r = await api('/api/whole', { ...body, tab: S.tab + ':whole', options: cliOptions(['model', 'load', 'refine']) }, ctl.signal);
-    if (r.superseded || ctl !== R.wholeCtl) return;
+    if (ctl !== R.wholeCtl) return;  // a newer solve was asked for: it says what it does
+    if (r.superseded) {  // the server stopped it: the page's design changed under it
+      $('whole-status').textContent = 'stopped: the design changed; solve again';
+      return;
+    }
     R.wholeKey = JSON.stringify([body.source, body.overrides]);
     $('whole-status').textContent = '';
     $('whole-line').textContent = r.line;
@@ -977,8 +1000,8 @@ async function download(kind) {
   } catch (err) { $('download-status').textContent = ''; showError(err); }
 }
 
-async function refreshDesigns() {
-  const list = await api('/api/designs');
+async function refreshDesigns(asked) {
+  const list = await (asked || api('/api/designs'));
   const sel = $('designs');
   sel.innerHTML = '<option value="">(open a saved design)</option>' + list.map((d) => `<option>${d.name}</option>`).join('');
 }
@@ -1004,9 +1027,9 @@ function load(source, label) {
 
 // the first design's response is asked for as soon as the page knows which design it opens
 // with, while the form's schema and the lists load (the first curve does not wait for them)
-function prefetch(source) {
+function prefetch(source, asked) {
   const body = { source, overrides: [] };
-  S.prefetch = { key: JSON.stringify(body), answer: api('/api/response', body) };
+  S.prefetch = { key: JSON.stringify(body), answer: asked ? asked.then(answerOf) : api('/api/response', body) };
   S.prefetch.answer.catch(() => {});  // (a failure is shown when update() reads it)
 }
 
@@ -1017,11 +1040,17 @@ function prefetched(body) {
 }
 
 async function init() {
-  const configAsked = api('/api/config');
-  configAsked.then((c) => prefetch(c.initial || { preset: '5layer' })).catch(() => {});
+  // the page's first response was asked for by index.html as it started (window.studioFirst)
+  const first = await (window.studioFirst || null);
+  const configAsked = first ? Promise.resolve(first.config) : api('/api/config');
+  if (first) prefetch(first.body.source, first.answer);
+  else configAsked.then((c) => prefetch(c.initial || { preset: '5layer' })).catch(() => {});
   // (the preset list - each preset's response and rules - fills its choices when it comes:
   // the first curve does not wait for it)
   const presetsAsked = api('/api/presets');
+  // asked for now, read in turn below: the first curve waits for no round trip after another
+  const resultsAsked = api('/api/response-options'), designsAsked = api('/api/designs');
+  resultsAsked.catch(() => {}); designsAsked.catch(() => {});
   const [config, schema, resins, designOptions] = await Promise.all([
     configAsked, api('/api/schema'), api('/api/resins'), api('/api/design-options')]);
   S.schema = schema; S.presets = []; S.resins = resins;
@@ -1097,7 +1126,7 @@ async function init() {
   };
   document.querySelectorAll('[data-download]').forEach((b) => { b.onclick = () => download(b.dataset.download); });
   buildTargetOptions(designOptions);
-  await initResults();
+  await initResults(resultsAsked);
   $('target-run').onclick = async () => {
     $('target-status').textContent = 'searching…';
     try {
@@ -1135,7 +1164,7 @@ async function init() {
   drop.addEventListener('dragover', (e) => { e.preventDefault(); drop.classList.add('over'); });
   drop.addEventListener('dragleave', () => drop.classList.remove('over'));
   drop.addEventListener('drop', (e) => { e.preventDefault(); drop.classList.remove('over'); if (e.dataTransfer.files[0]) compare(e.dataTransfer.files[0]); });
-  await refreshDesigns();
+  await refreshDesigns(designsAsked);
   const start = config.initial || { preset: '5layer' };
   load(start);
   fillPresets(await presetsAsked);
