@@ -7,8 +7,11 @@
 3. the page in Chromium (if playwright and chromium are installed), the server a process of
    its own (``pcprint studio``) with an empty cache folder:
 
+   * first curve from start: ``pcprint studio`` started and the page opened as soon as it
+     prints its address (as the command opens the browser), to the first curve drawn;
    * first curve: page load to the first curve drawn, cold (the first page after the server
-     started) and warm (the page reloaded once the server is idle); target <= 1 s;
+     started, once it is idle) and warm (the page reloaded once the server is idle); target
+     <= 1 s;
    * field change: a gap typed in to the new curve drawn (cold: the first change after the
      page loaded; warm: the median of the rest), each change from an idle server; target
      <= 150 ms;
@@ -31,6 +34,22 @@
    costs whatever the load.
 
     python bench/bench_studio.py [--repeat N] [--rounds R] [--baseline DIR] [--no-browser]
+
+Last measured (two cores shared with other work: load average 15 to 17, so every wall time
+is several times an idle machine's; the CPU times and the ratios are the figures to read),
+``--rounds 2 --changes 3 --repeat 3 --baseline`` the checkout before the warm-up and the
+page's early first request (medians, this / baseline):
+
+* first curve cold 1.98 / 3.85 s (0.51), the server's CPU for it 0.08 / 0.44 s (0.18: the
+  warm-up did the rest before the page came); warm 1.79 / 2.36 s (0.76);
+* field change warm 0.26 / 0.51 s (0.50), cold 0.43 / 0.58 s; the server's CPU 0.02 s of it,
+  the page's 0.09 s: the rest is waiting for the cores;
+* verified rebuild warm 1.49 / 1.94 s (0.77), cold 2.23 / 2.21 s;
+* from start (start_round alone, two rounds): address printed 0.75-0.94 / 5.7-8.9 s, first
+  curve 8.7-9.2 / 13.0-16.9 s (the modules load while the page does).
+
+Not met at that load: the first curve within 1 s and a field change within 150 ms; the
+server's own share of each (0.08 s, 0.02 s) is within them.
 """
 
 from __future__ import annotations
@@ -156,6 +175,7 @@ class Server:
     """``pcprint studio`` of checkout ``tree`` as a process, with an empty cache folder."""
 
     def __init__(self, tree: Path):
+        self.started = time.perf_counter()
         self.designs = tempfile.mkdtemp(prefix="pcprint-bench-designs-")
         self.cache = tempfile.mkdtemp(prefix="pcprint-bench-cache-")
         env = {**os.environ, "PYTHONPATH": str(tree), "PCPRINT_CACHE_DIR": self.cache}
@@ -255,6 +275,23 @@ def page_round(browser, tree: Path, changes: int, k: int) -> dict[str, list[floa
     return out
 
 
+def start_round(browser, tree: Path) -> dict[str, list[float]]:
+    """``pcprint studio`` of ``tree`` started, its page opened at once: the seconds from the
+    start to the address printed and to the first curve drawn."""
+    server = Server(tree)
+    listening = time.perf_counter() - server.started
+    ctx = browser.new_context(viewport={"width": 1500, "height": 950})
+    page = ctx.new_page()
+    try:
+        page.goto(server.address)
+        page.wait_for_function("Number(document.body.dataset.responses || 0) >= 1", timeout=120000, polling=10)
+        first = time.perf_counter() - server.started
+    finally:
+        ctx.close()
+        server.close()
+    return {"start: address printed": [listening], "start: first curve from start": [first]}
+
+
 TARGETS = {"first curve": 1.0, "field change": 0.15, "change over interval": 0.15, "rebuild": 1.5}
 
 
@@ -276,7 +313,7 @@ def pages(trees: dict[str, Path], rounds: int, changes: int) -> None:
         try:
             for k in range(rounds):
                 for name, tree in trees.items():  # interleaved: both see the same load
-                    for key, values in page_round(browser, tree, changes, k).items():
+                    for key, values in [*start_round(browser, tree).items(), *page_round(browser, tree, changes, k).items()]:
                         got[name].setdefault(key, []).extend(values)
         finally:
             browser.close()
