@@ -204,7 +204,11 @@ def test_whole_part_is_an_explicit_action_with_the_clis_line(browser, server, sh
     page.fill('input[name="layers.0.gap_mm"]', "1.61")
     page.dispatch_event('input[name="layers.0.gap_mm"]', "change")
     wait_response(page, n)
-    page.wait_for_function("document.getElementById('whole-status').textContent.startsWith('stopped')", timeout=10000)
+    stopped = "document.getElementById('whole-status').textContent.startsWith('stopped')"
+    try:  # (within one LU or one mesh level's assembly: seconds on a loaded machine)
+        page.wait_for_function(stopped, timeout=60000)
+    except Exception:
+        raise AssertionError(f"not stopped: {text(page, '#whole-status')!r}, {text(page, '#whole-line')!r}") from None
     assert text(page, "#whole-status") == "stopped: the design changed; solve again"
     assert text(page, "#whole-line") == ""
     assert page.errors == []

@@ -909,6 +909,7 @@ async function runWhole() {
   const body = state();
   $('whole-status').textContent = 'solving the whole part… (seconds to a minute)';
   $('whole-line').textContent = '';
+  R.wholeKey = null;  // (no line shown now: a field change has no earlier solve to put aside)
   try {
     const r = await api('/api/whole', { ...body, tab: S.tab + ':whole', options: cliOptions(['model', 'load', 'refine']) }, ctl.signal);
     if (ctl !== R.wholeCtl) return;  // a newer solve was asked for: it says what it does
