@@ -270,26 +270,31 @@ def test_older_build_of_a_tab_is_dropped(tmp_path):
 
 
 # ---- the command ------------------------------------------------------------------------------
-def test_the_app_leaves_no_module_half_imported(tmp_path):
-    # the handlers run in a thread pool: once the app exists, every lazily imported module
-    # (the server's own and those they import lazily in turn) has run, so that no request
-    # waits for a first load. In a fresh interpreter, so that no earlier test has loaded them already.
+def test_the_warm_up_leaves_no_module_half_imported(tmp_path):
+    # making the app loads nothing more (the server listens sooner); the warm-up that
+    # `pcprint studio` runs once it listens (warm_up, whose first step this is) loads every
+    # lazily imported module (the server's own and those they import lazily in turn), so no
+    # request waits for a first load. In a fresh interpreter, so that no earlier test has
+    # loaded them already.
     import os
 
     import pcprint
 
     code = ("import json, sys\n"
             "from pcprint.lazy import pending\n"
-            "from pcprint.studio.server import Studio, create_app\n"
+            "from pcprint.studio.server import Studio, create_app, finish_loading\n"
             "before = [n for n in ('pcprint.api', 'pcprint.io.plots', 'pcprint.inverse') if n in sys.modules]\n"
             "lazy = pending()\n"
             "create_app(Studio(designs_dir=sys.argv[1]), host='127.0.0.1', port=8765)\n"
-            "print(json.dumps({'before': before, 'lazy': lazy, 'after': pending()}))\n")
+            "made = pending()\n"
+            "finish_loading()\n"
+            "print(json.dumps({'before': before, 'lazy': lazy, 'made': made, 'after': pending()}))\n")
     env = {**os.environ, "PYTHONPATH": str(Path(pcprint.__file__).resolve().parents[1])}
     proc = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True, env=env, check=True)
     seen = json.loads(proc.stdout)
     assert seen["before"] == []  # lazy until then
     assert {"pcprint.studio.server.api", "pcprint.studio.server.plots", "pcprint.studio.server.inverse"} <= set(seen["lazy"])
+    assert {"pcprint.studio.server.api", "pcprint.studio.server.plots", "pcprint.studio.server.inverse"} <= set(seen["made"])
     assert seen["after"] == []
 
 
@@ -515,6 +520,109 @@ def test_interval_of_an_older_state_is_dropped(tmp_path):
     assert st.interval({**state("3layer"), "tab": "t", "seq": 4})["corner_interval"]["corner_hz_ci95"] is not None
 
 
+def spy_on_stops(monkeypatch):
+    """The Monte Carlo's asks of ``should_stop`` in this process (the server's thread too):
+    ``(time, stopped)`` each."""
+    import time
+
+    from pcprint.calibrate import uncertainty
+
+    asks = []
+    real = uncertainty._ask
+
+    def ask(should_stop):
+        try:
+            real(should_stop)
+        except uncertainty.Stopped:
+            asks.append((time.monotonic(), True))
+            raise
+        asks.append((time.monotonic(), False))
+
+    monkeypatch.setattr(uncertainty, "_ask", ask)
+    return asks
+
+
+def long_interval(url, tab, seq, gap, out):
+    """An interval of 50000 draws (tens of seconds to its end) in a thread, its answer in ``out``."""
+    import threading
+
+    body = {**state("5layer", f"layers.0.gap_mm={gap}"), "tab": f"{tab}:interval", "seq": seq,
+            "options": {"samples": 50000}}
+    thread = threading.Thread(target=lambda: out.append(post(url, "/api/interval", body)), daemon=True)
+    thread.start()
+    return thread
+
+
+def wait_for(asks, n=1, limit_s=30.0):
+    import time
+
+    end = time.monotonic() + limit_s
+    while len(asks) < n and time.monotonic() < end:
+        time.sleep(0.01)
+    assert len(asks) >= n, "the interval never started drawing"
+
+
+@pytest.mark.parametrize("newer", ["response", "interval"])
+def test_a_superseded_interval_stops_within_a_batch_and_the_newer_request_answers(server, monkeypatch, newer):
+    """A field change (the response of a newer state of the page) or a newer interval of the
+    same tab stops the running Monte Carlo within one batch of draws: it answers superseded,
+    nothing of it runs on, and the newer request answers."""
+    import time
+
+    url, _ = server
+    asks = spy_on_stops(monkeypatch)
+    tab = f"stop-{newer}"
+    out = []
+    thread = long_interval(url, tab, 1, 1.5013 if newer == "response" else 1.5017, out)
+    wait_for(asks, 2)
+    t0 = time.monotonic()
+    if newer == "response":
+        status, r = post(url, "/api/response", {**state("5layer", "layers.0.gap_mm=1.51"), "tab": tab, "seq": 2})
+        assert status == 200 and r["corner_hz"] > 0
+    else:
+        status, r = post(url, "/api/interval", {**state("5layer", "layers.0.gap_mm=1.51"), "tab": f"{tab}:interval",
+                                                "seq": 2, "options": {"samples": 100}})
+        assert status == 200 and r["corner_interval"]["samples"] == 100 and r["corner_interval"]["corner_hz_ci95"]
+    thread.join(10)
+    assert out == [(200, {"superseded": True})]
+    stopped = [t for t, s in asks if s]
+    assert len(stopped) == 1 and stopped[0] - t0 < 5.0
+    n = len(asks)
+    time.sleep(0.3)
+    assert len(asks) == n  # nothing of it runs on
+    # the older state's interval, asked again, is drawn in full (a stopped run is not remembered)
+    status, r = post(url, "/api/interval", {**state("5layer", "layers.0.gap_mm=1.51"), "options": {"samples": 100}})
+    assert status == 200 and r["corner_interval"]["used"] == 100
+
+
+def test_an_interval_whose_client_has_gone_stops(server, monkeypatch):
+    import time
+
+    url, _ = server
+    asks = spy_on_stops(monkeypatch)
+    body = json.dumps({**state("5layer", "layers.0.gap_mm=1.5021"), "tab": "gone:interval", "seq": 1,
+                       "options": {"samples": 50000}}).encode()
+    host, port = url.split("//")[1].split(":")
+    sock = socket.create_connection((host, int(port)), timeout=10)
+    sock.sendall(b"POST /api/interval HTTP/1.1\r\nHost: " + f"{host}:{port}".encode() +
+                 b"\r\nContent-Type: application/json\r\nContent-Length: " + str(len(body)).encode() +
+                 b"\r\n\r\n" + body)
+    wait_for(asks, 2)
+    t0 = time.monotonic()
+    sock.close()  # the page has gone (or aborted the request)
+    end = t0 + 10
+    while not any(s for _, s in asks) and time.monotonic() < end:
+        time.sleep(0.01)
+    stopped = [t for t, s in asks if s]
+    assert len(stopped) == 1 and stopped[0] - t0 < 5.0
+    n = len(asks)
+    time.sleep(0.3)
+    assert len(asks) == n
+    # the server goes on
+    status, r = post(url, "/api/response", state("5layer"))
+    assert status == 200
+
+
 @pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
 def test_a_clean_stop_logs_nothing_alarming(tmp_path, sig):
     import os
@@ -664,3 +772,96 @@ def test_a_rebuild_does_not_wait_for_the_interval_and_it_is_drawn_once(tmp_path,
     assert code == 0, err
     assert data == (tmp_path / "3layer.json").read_bytes()
     assert json.loads(data)["response"]["corner_interval"]["corner_hz_ci95"] is not None
+
+
+# ---- the page's first requests answered before they come -----------------------------------
+def test_the_server_warms_up_in_a_thread_of_its_own_after_the_socket_listens(tmp_path, monkeypatch):
+    """``pcprint studio`` warms up (:func:`pcprint.studio.server.warm_up`) in a daemon
+    thread: the server is made, and can serve, while it runs, with the state the page
+    opens with."""
+    import threading
+
+    from pcprint.studio import run, server as studio_server
+
+    started, release = threading.Event(), threading.Event()
+    seen = []
+
+    def slow_warm_up(studio, state):
+        seen.append((studio, state, threading.current_thread()))
+        started.set()
+        release.wait(30)
+
+    monkeypatch.setattr(studio_server, "warm_up", slow_warm_up)
+    sock = run.bind("127.0.0.1", 0)
+    try:
+        assert sock.getsockname()[1] > 0
+        made = run.make_server(sock=sock, host="127.0.0.1", designs_dir=str(tmp_path), warm=True)
+        assert started.wait(30)
+        studio, state, thread = seen[0]
+        # made while the warm-up still runs: the start waits for none of it
+        assert thread.is_alive() and thread.daemon and thread is not threading.current_thread()
+        assert state == {"preset": "5layer"} and isinstance(studio, studio_server.Studio)
+        assert made.config.app is not None
+        release.set()
+        thread.join(10)
+        assert not thread.is_alive()
+        # without warm (the tests' servers): no thread
+        run.make_server(sock=sock, host="127.0.0.1", designs_dir=str(tmp_path))
+        assert len(seen) == 1
+    finally:
+        release.set()
+        sock.close()
+
+
+def test_warming_up_parses_the_first_state_and_lists_the_presets(tmp_path, monkeypatch):
+    from pcprint import library
+    from pcprint.spec import yamltree
+    from pcprint.studio import server as studio_server
+    from pcprint.studio.server import Studio, warm_up
+
+    st = Studio(designs_dir=tmp_path)
+    steps = []
+    monkeypatch.setattr(studio_server, "finish_loading", lambda: steps.append("imports"))
+    # (the list itself, every preset's response and rules, is the library's: tests/test_gallery.py)
+    monkeypatch.setattr(library, "list_presets", lambda dirs, broken: steps.append("presets") or [{"name": "x"}])
+    monkeypatch.setattr(yamltree, "_TREES", {})
+    real = yamltree._parse_tree
+    monkeypatch.setattr(yamltree, "_parse_tree", lambda text, name: steps.append(name) or real(text, name))
+    warm_up(st, {"preset": "3layer"})
+    assert steps[0] == "imports" and steps[-1] == "presets" and len(steps) >= 3
+    assert st.presets() == [{"name": "x"}] and steps.count("presets") == 1  # remembered
+    n = len(steps)
+    # the page's first response then composes no YAML: its tree was kept
+    r = st.response({**state("3layer"), "tab": "warm", "seq": 1})
+    assert r["name"] == "3layer" and len(steps) == n
+    # a first state that does not load is left for the page's own request to report
+    warm_up(Studio(designs_dir=tmp_path), {"preset": "no-such-preset"})
+    with pytest.raises(Exception, match="no preset 'no-such-preset'"):
+        Studio(designs_dir=tmp_path).response(state("no-such-preset"))
+
+
+def test_the_preset_list_is_made_once_when_asked_for_twice_at_once(tmp_path, monkeypatch):
+    """The warm-up's preset list and the page's ask for it, at the same time: one list made,
+    both answered with it."""
+    import threading
+    import time
+
+    from pcprint import library
+    from pcprint.studio.server import Studio
+
+    made = []
+
+    def slow_list(dirs, broken):
+        made.append(1)
+        time.sleep(0.3)
+        return [{"name": f"made {len(made)}"}]
+
+    monkeypatch.setattr(library, "list_presets", slow_list)
+    st = Studio(designs_dir=tmp_path)
+    got = []
+    threads = [threading.Thread(target=lambda: got.append(st.presets())) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(10)
+    assert made == [1] and got == [[{"name": "made 1"}]] * 2

@@ -287,6 +287,7 @@ class Studio:
         self._build_lock = threading.Lock()
         self._section_lock = threading.Lock()
         self._presets: tuple[Any, list[dict[str, Any]]] | None = None
+        self._presets_lock = threading.Lock()
         self._latest: dict[str, int] = {}
         self._latest_lock = threading.Lock()
 
@@ -358,7 +359,10 @@ class Studio:
     # ---- the endpoints' work (synchronous, run in the thread pool) -------------------------
     def response(self, body: dict) -> dict[str, Any]:
         """Validation and the frequency response: no mesh is built (``mesh=False``: the
-        tessellation rules are skipped, as in ``pcprint response``)."""
+        tessellation rules are skipped, as in ``pcprint response``). A response names a new
+        state of its tab (``tab``, ``seq``): an interval of an older state stops
+        (:meth:`interval`)."""
+        self.announce({"tab": f"{body.get('tab')}:response", "seq": body.get("seq")})
         design = self.load(body, mesh=False)
         resp = api.respond(design)
         rep = api.report(design, response=resp)
@@ -395,11 +399,15 @@ class Studio:
             "temperature_line": summaries.temperature_line(rep),
         }
 
-    def interval(self, body: dict) -> dict[str, Any]:
+    def interval(self, body: dict, gone: threading.Event | None = None) -> dict[str, Any]:
         """The -3 dB point's 95 % interval under the resin's stated uncertainty and the
         printer's tolerance (what ``pcprint response --json`` reports as
         ``response.corner_interval``, and its summary line). A Monte Carlo run: the page asks
-        for it after the response, so a response update does not wait for it."""
+        for it after the response, so a response update does not wait for it; the run stops
+        within one batch of draws (``{"superseded": true}``, nothing remembered) once its
+        client has gone (``gone`` set), a newer interval of its tab (``PAGE:interval``) has
+        arrived, or a response of a newer state of its page (``PAGE``): the next field
+        change's response does not share the two cores with it."""
         design = self.load(body, mesh=False)
         if self.superseded(body):
             return {"superseded": True}
@@ -410,18 +418,29 @@ class Studio:
         given = {**{k: body[k] for k in ("samples", "seed") if k in body}, **given}
         opts = studio_results.read_options({"options": given}, ("samples", "seed", "no_model_form"))
         samples, seed = opts["samples"], opts["seed"]
-        ci = self._corner_interval(design, samples=samples, seed=seed, model_form=not opts["no_model_form"])
+        page = body.get("tab")
+        page = {"tab": f"{page.removesuffix(':interval')}:response", "seq": body.get("seq")} if isinstance(page, str) else {}
+
+        def should_stop() -> bool:
+            return (gone is not None and gone.is_set()) or self.superseded(body) or self.superseded(page)
+
+        try:
+            ci = self._corner_interval(design, samples=samples, seed=seed, model_form=not opts["no_model_form"],
+                                       should_stop=should_stop)
+        except uncertainty.Stopped:
+            return {"superseded": True}
         return {"corner_interval": json.loads(json.dumps(ci, default=float)), "line": summaries.interval_line(ci),
                 "options": opts}
 
     @staticmethod
     def _corner_interval(design, *, samples: int | None = None, seed: int = 0,
-                         model_form: bool = True) -> dict[str, Any]:
+                         model_form: bool = True, should_stop=None) -> dict[str, Any]:
         """``response.corner_interval`` as ``pcprint response`` and ``pcprint build
         --report`` compute it (remembered per design by
         :func:`pcprint.calibrate.uncertainty.corner_interval`: asked again, it is not drawn again)."""
         return uncertainty.corner_interval(design, samples=samples, seed=seed,
-                                           nominal_corner_hz=api.respond(design).corner_hz, model_form=model_form)
+                                           nominal_corner_hz=api.respond(design).corner_hz, model_form=model_form,
+                                           should_stop=should_stop)
 
     def _key(self, body: dict) -> str:
         src = body.get("source")
@@ -705,9 +724,10 @@ class Studio:
             except OSError:
                 stamps.append((str(path), None, None))
         stamps = tuple(stamps)
-        kept = self._presets
-        if kept is None or kept[0] != stamps:
-            kept = self._presets = (stamps, library.list_presets(self.preset_dirs, broken="row"))
+        with self._presets_lock:  # a second ask while the list is made (the warm-up's) waits for it
+            kept = self._presets
+            if kept is None or kept[0] != stamps:
+                kept = self._presets = (stamps, library.list_presets(self.preset_dirs, broken="row"))
         return copy.deepcopy(kept[1])
 
     def design_for_target(self, body: dict, gone: threading.Event | None = None) -> dict[str, Any]:
@@ -1071,7 +1091,7 @@ def create_app(studio: Studio, *, host: str, port: int, initial_state: dict | No
         Route("/api/designs", json_endpoint(lambda b: studio.designs())),
         Route("/api/response", json_endpoint(studio.response), methods=["POST"]),
         Route("/api/build", json_endpoint(studio.build, announce=True, cancellable=True), methods=["POST"]),
-        Route("/api/interval", json_endpoint(studio.interval, announce=True), methods=["POST"]),
+        Route("/api/interval", json_endpoint(studio.interval, announce=True, cancellable=True), methods=["POST"]),
         Route("/api/mesh/{key:str}/{which:str}", _answered(mesh)),
         Route("/api/section/{key:str}", _answered(section)),
         Route("/api/cap/{key:str}", _answered(cap)),
@@ -1086,12 +1106,31 @@ def create_app(studio: Studio, *, host: str, port: int, initial_state: dict | No
         Mount("/static", app=StaticFiles(directory=str(STATIC)), name="static"),
     ]
     app = Starlette(routes=routes)
-    finish_loading()
     return Guard(app, host=host, port=port)
 
 
 def finish_loading() -> None:
     """Load now what this module imports lazily, and in turn what those modules import
-    lazily, until no module is left to load on first use: the request handlers run in a
-    thread pool, where a first use would make a request wait for the load."""
+    lazily, until no module is left to load on first use (the import lock makes a request
+    that needs a module being loaded wait for it, never load it twice)."""
     load_pending("pcprint")
+
+
+def warm_up(studio: Studio, initial_state: dict) -> None:
+    """What the page's first load asks for, done before it asks (:func:`pcprint.studio.run.serve`
+    runs this in a thread once the socket listens, so the server starts no later for it):
+    every lazy import loaded, then the response of the state the page opens with (its spec
+    parsed and kept, the resin data read, the model's first run), the results side's options
+    (the whole-part solver's finite elements imported), then the preset list (each preset's
+    response and rules, remembered). A failure here is left for the page's own request to
+    report."""
+    finish_loading()
+    for first in (lambda: studio.response({"source": initial_state, "overrides": []}), studio_results.options):
+        try:
+            first()
+        except Exception:  # noqa: BLE001  (the page's request says what is wrong, as a message)
+            pass
+    try:
+        studio.presets()
+    except Exception:  # noqa: BLE001
+        pass
