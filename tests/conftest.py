@@ -80,3 +80,22 @@ def built_part():
         return _BUILT[n_layers]
 
     return get
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist's ``--dist loadgroup`` (the default run's, pyproject.toml), the
+    tests of a module that use a module-scoped fixture (a design search, a built set of
+    files, a server) go to one worker, so the fixture is made once, not once per worker;
+    every other test goes to whichever worker is free. A test's own ``xdist_group`` mark
+    wins. (First, before xdist reads the marks; ``loadgroup`` is xdist's own flag on a worker.)"""
+    if not getattr(config.option, "loadgroup", False):
+        return
+    for item in items:
+        if item.get_closest_marker("xdist_group") is not None:
+            continue
+        defs = getattr(item, "_fixtureinfo", None)
+        scopes = {d.scope for name in getattr(defs, "names_closure", ())
+                  for d in (defs.name2fixturedefs.get(name) or ())}
+        if "module" in scopes:
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))

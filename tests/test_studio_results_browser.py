@@ -13,6 +13,11 @@ import pytest
 from test_studio_browser import (SLOW_MS, browser, cli_json, open_page, responses, server, shots,  # noqa: F401
                                  wait_response)
 
+#: every test here drives Chromium over a server that computes (tens of seconds each on 2
+#: cores), as tests/test_studio_browser.py does: slow, so the default run leaves them out; CI
+#: runs them (.ci/run, with PCPRINT_REQUIRE_BROWSER=1)
+pytestmark = pytest.mark.slow
+
 
 def text(page, selector) -> str:
     return page.text_content(selector) or ""
@@ -129,7 +134,7 @@ def test_a_resins_layer_height_conflict_offers_the_allowed_height(browser, serve
     assert page.errors == []
 
 
-@pytest.mark.slow  # a build, a slice and the as-printed interval's slices on the server, and the CLI's
+# a build, a slice and the as-printed interval's slices on the server, and the CLI's
 def test_as_printed_corner_and_slice_verdicts_are_the_clis(browser, server, shots):
     url, _ = server
     page = open_page(browser, url)
@@ -171,7 +176,7 @@ def test_as_printed_corner_and_slice_verdicts_are_the_clis(browser, server, shot
     assert page.errors == []
 
 
-@pytest.mark.slow  # one whole-part solve at the coarsest level, and the CLI's
+# one whole-part solve at the coarsest level, and the CLI's
 def test_whole_part_is_an_explicit_action_with_the_clis_line(browser, server, shots):
     url, _ = server
     page = open_page(browser, url)
