@@ -98,4 +98,4 @@ def pytest_collection_modifyitems(config, items):
         scopes = {d.scope for name in getattr(defs, "names_closure", ())
                   for d in (defs.name2fixturedefs.get(name) or ())}
         if "module" in scopes:
-            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0].rsplit("/", 1)[-1]))
