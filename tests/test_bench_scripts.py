@@ -26,7 +26,6 @@ BENCH = Path(__file__).resolve().parent.parent / "bench"
     ("bench_spec.py", [], "ratio"),
     ("bench_resins.py", ["--repeat", "1"], "ratio shipped / ruamel"),
     ("bench_layers.py", ["--layers", "5,400", "--repeat", "1"], "ratio dense/now"),
-    ("bench_resins.py", ["--repeat", "1"], "ratio shipped / ruamel"),
     ("bench_presets.py", ["--repeat", "1"], "build every printable preset"),
     ("bench_continuum.py", ["--refine", "0"], "convergence"),
     ("bench_calibrate.py", ["--draws", "20", "--loop", "5"], "ratio loop / batch:"),
