@@ -46,18 +46,21 @@ GRADED_SHARE = 0.35
 #: the point load's frequencies: 13 points 50 Hz - 12 kHz (a corner needs only its bracket;
 #: Brent's method finds it between two of them); the oval load keeps the solver's 16
 POINT_FREQS_HZ = tuple(float(f) for f in np.geomspace(50.0, 12000.0, 13))
-#: the lumped conventions every design is answered under: name -> overrides
+#: the lumped conventions every design is answered under: name -> overrides. Each names
+#: model.radius, so a rerun answers what the committed sample did; "default" is the
+#: default when the sample was run (model.radius: lamella_mid, the paper's convention)
+_LM = "model.radius=lamella_mid"
 CONVENTIONS = {
-    "default": (),
+    "default": (_LM,),
     "gap_mid": ("model.radius=gap_mid",),
-    "sealed": ("model.squeeze_film=sealed-ends",),
+    "sealed": (_LM, "model.squeeze_film=sealed-ends"),
     "gap_mid_sealed": ("model.radius=gap_mid", "model.squeeze_film=sealed-ends"),
-    "cavity_span": ("model.mechanical_length=cavity_span",),
+    "cavity_span": (_LM, "model.mechanical_length=cavity_span"),
     "gap_mid_cavity_span": ("model.radius=gap_mid", "model.mechanical_length=cavity_span"),
-    "sealed_cavity_span": ("model.squeeze_film=sealed-ends", "model.mechanical_length=cavity_span"),
+    "sealed_cavity_span": (_LM, "model.squeeze_film=sealed-ends", "model.mechanical_length=cavity_span"),
     "gap_mid_sealed_cavity_span": ("model.radius=gap_mid", "model.squeeze_film=sealed-ends",
                                    "model.mechanical_length=cavity_span"),
-    "fluid_inertance": ("model.fluid_inertance=true",),
+    "fluid_inertance": (_LM, "model.fluid_inertance=true"),
 }
 
 

@@ -22,6 +22,9 @@ import numpy as np
 
 PRESET = "3layer"
 SEED = 20210512  # the paper's publication date
+#: the model's radius convention the points are made with (the default since the whole-part
+#: solve supported it; the file made with lamella_mid, the paper's, had its corner at 1270 Hz)
+RADIUS = "gap_mid"
 AMP_GAIN_V_PER_C = 1e9  # the paper's charge amplifier
 #: specimen: (viscosity override in Pa s, cable sensitivity in C/m)
 SPECIMENS = {"A": (4.5, 2.0e-4), "B": (4.1, 1.6e-4), "C": (5.0, 2.5e-4)}
@@ -50,7 +53,7 @@ def rows():
     w = 2.0 * math.pi * f
     out = []
     for name, (mu, sens) in SPECIMENS.items():
-        design = api.load(PRESET, [f"fluid.viscosity_pa_s={mu}"], mesh=False)
+        design = api.load(PRESET, [f"fluid.viscosity_pa_s={mu}", f"model.radius={RADIUS}"], mesh=False)
         t = np.abs(api.respond(design, freq_hz=f).transmittance)
         accel = np.minimum(DISP_M * w**2, ACCEL_MAX_M_S2)
         disp = accel / w**2
@@ -66,7 +69,7 @@ def rows():
 def csv_text() -> str:
     lines = [
         "# SYNTHETIC DATA, NOT A MEASUREMENT: made by examples/make_synthetic.py from the pcprint model",
-        f"# preset {PRESET}; specimens (fluid.viscosity_pa_s, cable sensitivity C/m): "
+        f"# preset {PRESET}, model.radius {RADIUS}; specimens (fluid.viscosity_pa_s, cable sensitivity C/m): "
         + "; ".join(f"{k} ({mu:g} Pa s, {s:g} C/m)" for k, (mu, s) in SPECIMENS.items()),
         f"# charge amplifier gain {AMP_GAIN_V_PER_C:g} V/C (pcprint compare --amp-gain 1e9);"
         f" shaker {DISP_M:g} m amplitude up to {ACCEL_MAX_M_S2:g} m/s^2",

@@ -170,7 +170,7 @@ class ModelOptions:
     """The conventions of docs/model.md section 3; defaults are docs/model.md's defaults."""
 
     formulas: str = "corrected"  # "corrected" | "paper" (comparison only)
-    radius: str = "lamella_mid"  # "lamella_mid" | "gap_mid" (gap mid-radius for B and K_M)
+    radius: str = "gap_mid"  # "gap_mid" (gap mid-radius for B, K_M and M_f; the whole part supports it) | "lamella_mid" (the paper's)
     area: str = "per_layer"  # "per_layer" | "common"
     lamella_mass: str = "series"  # "series" | "node" | "none"
     fluid_inertance: bool = False

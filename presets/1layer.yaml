@@ -57,5 +57,5 @@ expect:
   cavities: 1                       # one sealed cavity per layer
   fluid_ml: [1.096, 1.118]          # computed 1.107 mL (analytic, ties subtracted), +-1%:
                                     # exact geometry, so a missing tie (+2%) shows
-  corner_hz: [850.8, 1040]          # computed 945.3 Hz (docs/model.md defaults), +-10%
+  corner_hz: [1246, 1522]           # computed 1384 Hz (docs/model.md defaults), +-10%
   rules: pass                       # clean Form 2 design-rule check

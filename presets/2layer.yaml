@@ -57,6 +57,8 @@ expect:
   cavities: 2                       # one sealed cavity per layer
   fluid_ml: [2.863, 2.921]          # computed 2.892 mL (analytic, ties subtracted), +-1%:
                                     # exact geometry, so a missing tie (+2%) shows
-  corner_hz: [1047, 1300]           # computed 1164 Hz, -10%, up to the paper's ~1.3 kHz
-                                    # (Fig. 6: the tested 2-layer part, below the 3-layer one)
+  corner_hz: [1401, 1712]           # computed 1556 Hz (docs/model.md defaults), +-10%; below
+                                    # the 3-layer part, as in the paper (Fig. 6), which measured
+                                    # ~1.3 kHz: 1556 Hz is 20 % above it; ~1.3 kHz is inside
+                                    # the 95 % interval 889-2662 Hz (pcprint response)
   rules: pass                       # clean Form 2 design-rule check

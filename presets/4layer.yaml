@@ -57,5 +57,5 @@ expect:
   cavities: 4                       # one sealed cavity per layer
   fluid_ml: [8.414, 8.584]          # computed 8.499 mL (analytic, ties subtracted), +-1%:
                                     # exact geometry, so a missing tie (+2%) shows
-  corner_hz: [1203, 1470]           # computed 1336 Hz (docs/model.md defaults), +-10%
+  corner_hz: [1507, 1842]           # computed 1675 Hz (docs/model.md defaults), +-10%
   rules: pass                       # clean Form 2 design-rule check

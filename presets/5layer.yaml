@@ -57,5 +57,5 @@ expect:
   cavities: 5                       # one sealed cavity per layer
   fluid_ml: [12.2, 12.44]           # computed 12.32 mL (analytic, ties subtracted), +-1%:
                                     # exact geometry, so a missing tie (+2%) shows
-  corner_hz: [1245, 1522]           # computed 1383 Hz (docs/model.md defaults), +-10%
+  corner_hz: [1534, 1875]           # computed 1705 Hz (docs/model.md defaults), +-10%
   rules: pass                       # clean Form 2 design-rule check

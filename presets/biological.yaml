@@ -57,6 +57,6 @@ meta:
 expect:
   cavities: 30                      # one sealed cavity per layer
   fluid_ml: [7.173e-05, 7.317e-05]  # computed 7.245e-05 mL (analytic: 72 nL), +-1%
-  corner_hz: [184.8, 225.8]         # computed 205.3 Hz, +-10%; inside 5 Hz-1 kHz, where the
+  corner_hz: [209.1, 255.6]         # computed 232.4 Hz, +-10%; inside 5 Hz-1 kHz, where the
                                     # paper's biological pass band rises (Fig. 2a)
   rules: fail                       # micron walls and gaps break the Form 2 rules

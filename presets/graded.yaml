@@ -51,5 +51,5 @@ expect:
   cavities: 4                       # one sealed cavity per layer
   fluid_ml: [10.25, 10.46]          # computed 10.35 mL (analytic, ties subtracted), +-1%:
                                     # exact geometry, so a missing tie (+2%) shows
-  corner_hz: [1218, 1489]           # computed 1354 Hz (docs/model.md defaults), +-10%
+  corner_hz: [1483, 1813]           # computed 1648 Hz (docs/model.md defaults), +-10%
   rules: pass                       # clean Form 2 design-rule check

@@ -48,5 +48,5 @@ expect:
   cavities: 1                       # one sealed cavity per layer
   fluid_ml: [0.4897, 0.4996]        # computed 0.4946 mL (analytic, ties subtracted), +-1%:
                                     # exact geometry, so a missing tie (+2%) shows
-  corner_hz: [1175, 1436]           # computed 1306 Hz (docs/model.md defaults), +-10%
+  corner_hz: [1424, 1741]           # computed 1583 Hz (docs/model.md defaults), +-10%
   rules: pass                       # clean Form 2 design-rule check

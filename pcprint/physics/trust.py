@@ -156,7 +156,7 @@ def _sampled(design: Design) -> str | None:
     if not (math.isclose(design.lamella.modulus_pa, WHOLE_PART_MATERIAL["modulus_pa"], rel_tol=1e-6)
             and math.isclose(design.fluid.viscosity_pa_s, WHOLE_PART_MATERIAL["viscosity_pa_s"], rel_tol=1e-6)):
         return "the sample has the paper's materials only (E 5.5 MPa, viscosity 4.5 Pa s)"
-    if replace(design.model, radius="lamella_mid") != type(design.model)(core=design.model.core):
+    if design.model != type(design.model)(core=design.model.core, radius=design.model.radius):
         return "the sample has the default conventions only (but model.radius)"
     if design.ties is None:
         return "the sample has tied parts only"

@@ -706,7 +706,7 @@ _CORE_MODEL = Block(
 _MODEL = Block(
     (
         Field("formulas", Enum(("corrected", "paper")), "Element formulas: the corrected, dimensionally consistent forms of docs/model.md, or the paper's printed forms (comparison only).", None, _default(ModelOptions, "formulas")),
-        Field("radius", Enum(("lamella_mid", "gap_mid")), "Radius R used for every element of a layer: the lamella mid-surface, or the gap mid-radius for B and K_M.", None, _default(ModelOptions, "radius")),
+        Field("radius", Enum(("lamella_mid", "gap_mid")), "Radius R of a layer's fluid elements: the gap mid-radius for B, K_M and M_f (the default, which the whole-part solve supports), or the lamella mid-surface for every element (the paper's model; its presets' corners 12-32 % lower).", None, _default(ModelOptions, "radius")),
         Field("area", Enum(("per_layer", "common")), "Area A: per layer (2*pi*R_i*L) or one common area for all elements.", None, _default(ModelOptions, "area")),
         Field("lamella_mass", Enum(("series", "node", "none")), "Where the lamella mass sits: in the series branch (paper), on the lamella node to ground, or nowhere.", None, _default(ModelOptions, "lamella_mass")),
         Field("fluid_inertance", Boolean(), "Add the fluid inertance M_f to the series branch.", None, _default(ModelOptions, "fluid_inertance")),
