@@ -264,7 +264,7 @@ def test_an_odd_specimen_is_named_in_a_warning_and_the_json(tmp_path):
     median = float(np.median([p["mean_db"] for p in out["per_specimen"]]))
     assert (o["statistic"], o["value_db"], o["median_db"], o["limit_db"]) == (
         "mean_db", out["per_specimen"][0]["mean_db"], median, 3.0)
-    assert ("warning: specimen A: mean deviation +11.46 dB, more than 3 dB from the specimens' median -2.05 dB "
+    assert ("warning: specimen A: mean deviation +13.68 dB, more than 3 dB from the specimens' median -1.68 dB "
             "(check its mounting, cable and data)") in res.stderr.splitlines()
     # with the mains masked nobody is odd
     res = cli_in(ROOT, "compare", "3layer", str(EXAMPLE.relative_to(ROOT)), "--amp-gain", "1e9", "--mains", "60",
@@ -283,15 +283,16 @@ def test_resamples_without_a_crossing_are_counted_in_the_summary(tmp_path, model
     assert [o["specimen"] for o in out["outliers"]] == ["C"]
 
 
-def test_too_little_data_prints_no_interval(tmp_path, model_db):
-    sel = np.argsort(np.abs(FREQ - 1270))[:3]
+def test_too_little_data_prints_no_interval(tmp_path, design, model_db):
+    corner = api.respond(design).corner_hz  # the default model's (gap_mid: 1631 Hz)
+    sel = np.argsort(np.abs(FREQ - corner))[:3]
     p = tmp_path / "few.csv"
     p.write_text("freq_hz,transmittance_db\n"
                  + "".join(f"{float(FREQ[i])!r},{float(model_db[i])!r}\n" for i in sorted(sel)))
     res = cli_in(tmp_path, "compare", "3layer", "few.csv", "--json")
     mc = json.loads(res.stdout)["measured_corner_hz"]
     assert mc["ci95"] is None and mc["value"] is not None
-    assert (f"-3 dB point: model 1270 Hz, measured {mc['value']:.4g} Hz (no interval: 1 specimen and 3 points within "
+    assert (f"-3 dB point: model {corner:.4g} Hz, measured {mc['value']:.4g} Hz (no interval: 1 specimen and 3 points within "
             "a factor 1.5 of the crossing (a bootstrap needs at least 3 specimens or 10 points there); bootstrap "
             "over points, 1000 resamples, seed 0)") in res.stderr.splitlines()
 
@@ -329,7 +330,7 @@ def test_the_summary_gives_each_cable_sensitivity_the_fit_implies(tmp_path):
     assert lines[4].endswith("  cable [C/m]")
     for line, r in zip(lines[5:8], out["data"]["normalisation"]["per_specimen"]):
         assert line.split()[0] == r["specimen"] and line.split()[-1] == f"{10 ** (-r['scale_db'] / 20):.2e}"
-    assert [line.split()[-1] for line in lines[5:8]] == ["2.01e-04", "1.54e-04", "2.65e-04"]  # made with 2.0, 1.6, 2.5
+    assert [line.split()[-1] for line in lines[5:8]] == ["2.01e-04", "1.55e-04", "2.64e-04"]  # made with 2.0, 1.6, 2.5
 
 
 def test_under_model_normalisation_an_odd_shape_is_named_by_its_rms(tmp_path, model_db):

@@ -74,6 +74,9 @@ def test_fit_recovers_known_values_within_two_sigma(d3, free):
 def test_modulus_and_viscosity_together_are_not_identifiable(d3):
     """With the masses in, E and mu separate only a little: the correlation is reported
     (0.98-0.995 on 20-3000 Hz) and the fit says it is not identifiable, naming what to fix."""
+    # the paper's model (lamella_mid), where this range was measured; under the default
+    # gap_mid the pair correlates a little less (+0.977), still past 0.95
+    d3 = dataclasses.replace(d3, model=dataclasses.replace(d3.model, radius="lamella_mid"))
     data = _synthetic(d3, {"fluid.viscosity_pa_s": 6.0}, 0)
     res = api.fit(d3, ["fluid.viscosity_pa_s", "lamella_material.modulus_pa"], FREQ, data)
     r = res.correlation[0][1]
@@ -397,17 +400,19 @@ def test_a_value_the_offsets_absorb_is_said_so(d3):
 
 def test_the_verdict_names_the_first_given_value_first(tmp_path, d3):
     """Whatever the order of --free, the pair is named in that order and the second is the
-    one to fix; on the shipped raw example (offsets fitted) E and mu still correlate > 0.95."""
+    one to fix; on the shipped raw example with its level taken as exact (--offsets none)
+    E and mu correlate > 0.95 (+0.98; with the offsets fitted, under the default gap_mid,
+    +0.895: identifiable)."""
     from pathlib import Path
 
     repo = Path(__file__).resolve().parent.parent
     for a, b in (("fluid.viscosity_pa_s", "lamella_material.modulus_pa"),
                  ("lamella_material.modulus_pa", "fluid.viscosity_pa_s")):
         res = cli_in(repo, "fit", "3layer", "examples/shaker-3layer-synthetic.csv", "--amp-gain", "1e9", "--mains",
-                     "60", "--free", a, "--free", b)
+                     "60", "--free", a, "--free", b, "--offsets", "none")
         assert res.exit_code == 1
         (line,) = res.stderr.splitlines()
-        assert line.startswith(f"not identifiable: {a} and {b} correlate at +0.96")
+        assert line.startswith(f"not identifiable: {a} and {b} correlate at +0.98")
         assert line.endswith(f"only their ratio; fix one of them (drop --free {b}, or set it with --set {b}=VALUE)")
 
 
@@ -424,8 +429,8 @@ def test_fitted_values_carry_no_digits_far_below_their_error(tmp_path):
                  "--free", "fluid.viscosity_pa_s", "-o", "fitted.yaml", "--json")
     assert res.exit_code == 0, res.stderr
     par = json.loads(res.stdout)["fit"]["parameters"][0]
-    assert par["value"] == 4.46423 and repr(par["value"]) == "4.46423"
-    assert "viscosity_pa_s: 4.46423  # fitted" in (tmp_path / "fitted.yaml").read_text()
+    assert par["value"] == 4.4761 and repr(par["value"]) == "4.4761"  # gap_mid, the default
+    assert "viscosity_pa_s: 4.4761  # fitted" in (tmp_path / "fitted.yaml").read_text()
 
 
 def test_fit_plot_shows_the_fitted_model_with_its_interval(tmp_path, monkeypatch):
@@ -451,8 +456,8 @@ def test_fit_plot_shows_the_fitted_model_with_its_interval(tmp_path, monkeypatch
     ax = seen["fig"].axes[0]
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert labels[0] == "fitted model, 95 % interval (from the fit's standard errors)"
-    assert "fitted model: fluid.viscosity_pa_s = 4.464 ± 0.051" in labels
-    assert "specimen C: 57 points, shifted -1.35 dB, its fitted offset" in labels
+    assert "fitted model: fluid.viscosity_pa_s = 4.476 ± 0.051" in labels
+    assert "specimen C: 57 points, shifted -1.62 dB, its fitted offset" in labels
 
     from pcprint import api
     d = api.load("3layer", mesh=False)
@@ -466,5 +471,7 @@ def test_fit_plot_shows_the_fitted_model_with_its_interval(tmp_path, monkeypatch
     assert band["fitted_db"] == pytest.approx(model_db([r.design], f)[0])
     assert band["hi_db"] - band["fitted_db"] == pytest.approx(1.959964 * np.abs(up - dn) / 2, rel=0.02, abs=1e-6)
 
-    bad = cli_in(tmp_path, *args, "--free", "lamella_material.modulus_pa", "--plot", "no.png")
+    # E and mu with the level taken as exact: not identifiable (with offsets fitted, under the
+    # default gap_mid, they are: +0.895)
+    bad = cli_in(tmp_path, *args, "--free", "lamella_material.modulus_pa", "--offsets", "none", "--plot", "no.png")
     assert bad.exit_code == 1 and not (tmp_path / "no.png").exists()  # not identifiable: nothing written
