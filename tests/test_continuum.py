@@ -32,7 +32,9 @@ def test_squeeze_film_fe_agrees_with_the_sealed_ends_closed_form(R):
 
 
 def test_validate_reports_every_layer_and_the_core():
-    rep = validate(api.load("2layer"), refine=0)
+    # the paper's radius (lamella_mid), where the film's sealed factor is 1.17 and 1.42; at the
+    # default gap_mid it is 1.09 and 1.28 (docs/model-notes.md, Sealed ends)
+    rep = validate(api.load("2layer", ["model.radius=lamella_mid"]), refine=0)
     assert [la["layer"] for la in rep["layers"]] == [1, 2]
     for la in rep["layers"]:
         assert la["B_lumped"] == pytest.approx(la["B_open_ends"], rel=1e-12)  # default: open-ends
@@ -120,13 +122,15 @@ def test_ties_as_holes_in_the_film():
 
 def test_elasticity_fe_is_the_validated_values_in_the_model():
     """`model.elasticity: fe` puts exactly the continuum check's K_L and core values into the
-    network: the corners of docs/model-notes.md's "FE both" column, and the elements equal
-    `pcprint validate`'s clamped K_L and 3D core."""
+    network: the corners of docs/model-notes.md's "FE both" column (computed under the paper's
+    lamella_mid, named here), and the elements equal `pcprint validate`'s clamped K_L and 3D
+    core."""
     from pcprint.physics import network_elements
 
     for preset, squeeze, corner in (("2layer", "open-ends", 1262.9), ("3layer", "open-ends", 1379.7),
                                     ("3layer", "sealed-ends", 1189.4)):
-        d = api.load(preset, [f"model.squeeze_film={squeeze}", "model.elasticity=fe"], mesh=False)
+        d = api.load(preset, [f"model.squeeze_film={squeeze}", "model.elasticity=fe", "model.radius=lamella_mid"],
+                     mesh=False)
         r = api.respond(d)
         assert r.corner_hz == pytest.approx(corner, abs=0.06)
         assert r.report_sections()["model"]["elasticity"] == "fe"
@@ -136,14 +140,15 @@ def test_elasticity_fe_is_the_validated_values_in_the_model():
     for la, v in zip(net.layers(), check["layers"]):
         assert la["K_L"] == pytest.approx(v["K_L_per_area_fe_clamped_pa_per_m"] * la["A_m2"], rel=1e-9)
     assert net.core()["K_pc"] == pytest.approx(float(check["core"]["set_fe_core"].split("=")[1]), rel=1e-5)
-    # the lumped default is untouched
-    assert api.respond(api.load("3layer")).corner_hz == pytest.approx(1270.2, abs=0.06)
+    # the lumped default (gap_mid) is untouched
+    assert api.respond(api.load("3layer")).corner_hz == pytest.approx(1631.2, abs=0.06)
 
 
 def test_validate_says_what_each_difference_does_to_the_corner():
     """The table a reader can decode (named columns with units, a legend) and the -3 dB
     point under each film/elasticity choice, equal to the model run with those --set
-    options (the 3-layer preset: 1270 Hz open ends, 1090 sealed, 1189 sealed + FE)."""
+    options (the 3-layer preset under the default gap_mid: 1631 Hz open ends, 1543 sealed,
+    1650 sealed + FE; under lamella_mid 1270, 1090, 1189)."""
     from click.testing import CliRunner
 
     from pcprint.cli import main
@@ -166,7 +171,7 @@ def test_validate_says_what_each_difference_does_to_the_corner():
         assert by[label]["differs"] == sets
     assert [round(by[k]["corner_hz"]) for k in ("open-ends film, lumped elasticity",
                                                  "sealed-ends film, lumped elasticity",
-                                                 "sealed-ends film, FE elasticity")] == [1270, 1090, 1189]
-    assert by["sealed-ends film, lumped elasticity"]["change_pct"] == pytest.approx(100 * (1090.0 / 1270 - 1), abs=0.1)
+                                                 "sealed-ends film, FE elasticity")] == [1631, 1543, 1650]
+    assert by["sealed-ends film, lumped elasticity"]["change_pct"] == pytest.approx(100 * (1543.46 / 1631.22 - 1), abs=0.1)
     line = next(ln for ln in err if ln.strip().startswith("sealed-ends film, lumped elasticity"))
-    assert "-14.2 %  --set model.squeeze_film=sealed-ends" in line
+    assert "-5.4 %  --set model.squeeze_film=sealed-ends" in line

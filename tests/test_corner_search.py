@@ -25,9 +25,11 @@ pos = dict(allow_nan=False, allow_infinity=False)
 
 def test_corner_below_the_grid_is_found():
     """Issue 10: static level -11.5 dB, so the curve must cross; it does at 0.028917 Hz,
-    below the default grid (from 0.1 Hz), where pcprint used to report null."""
+    below the default grid (from 0.1 Hz), where pcprint used to report null. Under the paper's
+    radius (lamella_mid), where it was found."""
     d = make_design(3, 0.3)
-    d = dataclasses.replace(d, lamella=Material(1e5, 1150.0, 0.45), fluid=Fluid(50.0, 1100.0))
+    d = dataclasses.replace(d, lamella=Material(1e5, 1150.0, 0.45), fluid=Fluid(50.0, 1100.0),
+                            model=dataclasses.replace(d.model, radius="lamella_mid"))
     r = respond(d)
     assert r.static_db == pytest.approx(-11.49, abs=0.01)
     assert r.corner_hz == pytest.approx(0.028917, rel=1e-4)
@@ -55,8 +57,9 @@ def test_corner_below_the_grid_from_the_cli(override):
 
 def test_narrow_resonance_is_not_stepped_over():
     """3layer with 1 mPa s: the first crossing is 1072 Hz, on a pole with zeta = 0.0012,
-    narrower than the 60-per-decade grid (it used to report 2027 Hz)."""
-    r = respond(api.load("3layer", overrides=["fluid.viscosity_pa_s=1e-3"]))
+    narrower than the 60-per-decade grid (it used to report 2027 Hz). Under the paper's radius
+    (lamella_mid), where it was found."""
+    r = respond(api.load("3layer", overrides=["fluid.viscosity_pa_s=1e-3", "model.radius=lamella_mid"]))
     assert r.corner_hz == pytest.approx(1072, abs=1.0)
     near = [x for x in r.resonances if abs(x["f_n_hz"] / r.corner_hz - 1) < 0.01]
     assert near and near[0]["zeta"] == pytest.approx(0.0012, abs=0.0002)
@@ -144,10 +147,11 @@ def test_poles_and_zeros_give_the_magnitude(d):
 
 def test_stage_corners_are_each_stages_own_first_crossing():
     """Issue 10: stage_corner_hz gave 983, 6.2, 7.0 Hz for 3layer (a K/(2 pi B) scale);
-    each stage's own first crossing is 945, 162, 43 Hz. Stage 1 is the 1-layer part."""
+    each stage's own first crossing is 1384, 185, 53 Hz under the default gap_mid (945, 162,
+    43 Hz under lamella_mid). Stage 1 is the 1-layer part."""
     r = respond(api.load("3layer"))
     sc = r.report_sections()["response"]["stage_corner_hz"]
-    np.testing.assert_allclose(sc, [945.33, 161.82, 42.99], rtol=1e-3)
+    np.testing.assert_allclose(sc, [1384.00, 184.54, 52.89], rtol=1e-3)
     assert sc[0] == pytest.approx(respond(api.load("1layer")).corner_hz, rel=1e-8)
     net = network_elements(api.load("3layer")).batch
     for i, c in enumerate(sc):

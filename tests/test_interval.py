@@ -138,6 +138,8 @@ def _exposure_rows(e_dp=-0.064, e_ratio=-0.082):
 
 
 def test_the_printed_interval_is_centred_on_the_printed_part(d3):
+    # the paper's radius (lamella_mid), whose CAD corner 1270 Hz the printed 1143.2 Hz was sliced from
+    d3 = api.load("3layer", ["model.radius=lamella_mid"], mesh=False)
     cad = U.corner_interval(d3, samples=2000)
     printed = U.corner_interval(d3, samples=2000, as_printed={"corner_hz": 1143.2, "exposure_elasticities": _exposure_rows()})
     assert printed["centre"] == "as-printed" and cad["centre"] == "cad"

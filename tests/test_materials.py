@@ -18,8 +18,8 @@ def test_set_resin_on_a_preset_with_explicit_materials_changes_the_corner():
     soft = api.load("3layer", ["resin=elastic50a"], mesh=False)
     assert soft.lamella.modulus_pa == 1.6e6 and soft.fluid.density_kg_m3 == 1000.0
     assert soft.print.resin == "FLELCL01"
-    assert api.respond(base).corner_hz == pytest.approx(1270.2, rel=1e-3)
-    assert api.respond(soft).corner_hz == pytest.approx(453.1, rel=1e-3)
+    assert api.respond(base).corner_hz == pytest.approx(1631.2, rel=1e-3)  # the default gap_mid
+    assert api.respond(soft).corner_hz == pytest.approx(688.6, rel=1e-3)
     assert set(soft.resin_fields) == {"lamella_material.modulus_pa", "lamella_material.density_kg_m3",
                                       "lamella_material.poisson_ratio", "fluid.viscosity_pa_s",
                                       "fluid.density_kg_m3", "fluid.reference_temperature_c",
@@ -52,7 +52,7 @@ def test_vary_resin_gives_distinct_rows(tmp_path):
     assert res.exit_code == 0, res.output
     rows = json.loads(res.stdout)["rows"]
     corners = [r["corner_hz"] for r in rows]
-    assert corners[0] == pytest.approx(1270.2, rel=1e-3) and corners[1] == pytest.approx(453.1, rel=1e-3)
+    assert corners[0] == pytest.approx(1631.2, rel=1e-3) and corners[1] == pytest.approx(688.6, rel=1e-3)
 
 
 # ---- unit slips ----------------------------------------------------------------------------

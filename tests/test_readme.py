@@ -165,7 +165,7 @@ def test_the_python_api_example_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     exec(compile(block, "README.md", "exec"), {})
     stopped, corner, fluid = capsys.readouterr().out.split()
-    assert stopped == "None" and int(corner) == 1336 and float(fluid) == pytest.approx(8.5, abs=0.01)
+    assert stopped == "None" and int(corner) == 1675 and float(fluid) == pytest.approx(8.5, abs=0.01)
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["pc4.json", "pc4.stl"]
     assert (tmp_path / "out" / "pc4.stl").read_bytes().startswith(b"pcprint binary STL")
 

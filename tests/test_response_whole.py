@@ -56,7 +56,7 @@ def test_the_report_gains_whole_and_the_solve_gets_its_own_grid_unless_one_is_gi
     assert res.exit_code == 0, res.stderr
     (rep,) = json.loads(res.stdout)
     assert rep["whole"] == {"corner_hz": 1169.0, "marker": 1}
-    assert rep["response"]["corner_hz"] == pytest.approx(945.33, abs=0.01)  # the lumped report is unchanged
+    assert rep["response"]["corner_hz"] == pytest.approx(1384.00, abs=0.01)  # the lumped report (gap_mid) is unchanged
     assert calls == [(1, "oval", 0, None, 0)]  # one SPEC: in this process, on the whole-part model's grid
     assert ("1layer: whole part, oval load (refine 0): -3 dB point 1169 Hz; lumped model 945.3 Hz "
             "(lumped -19.1 % of the whole part's)") in res.stderr.splitlines()
@@ -92,5 +92,6 @@ def test_model_whole_end_to_end_on_the_one_layer_part(tmp_path):
     f, mag = np.array(w["curve"]["freq_hz"]), np.array(w["curve"]["magnitude"])
     below, above = np.flatnonzero(f < w["corner_hz"])[-1], np.flatnonzero(f > w["corner_hz"])[0]
     assert np.all(mag[:below + 1] < 1 / np.sqrt(2)) and mag[above] > 1 / np.sqrt(2)  # the first rise through it
-    assert any(line.startswith("1layer: whole part, oval load (refine 0): -3 dB point 1169 Hz; lumped model 945.3 Hz "
-                               "(lumped -19.") for line in res.stderr.splitlines())
+    # under the default gap_mid (lamella_mid: 945.3 Hz, -19.1 %)
+    assert any(line.startswith("1layer: whole part, oval load (refine 0): -3 dB point 1169 Hz; lumped model 1384 Hz "
+                               "(lumped +18.") for line in res.stderr.splitlines())

@@ -139,7 +139,7 @@ def test_page_preset_gap_finding_section_and_canvas(browser, server, shots):
     url, _ = server
     page = open_page(browser, url)
     page.screenshot(path=str(shots / "1-open.png"))
-    assert page.text_content("#corner") == "1383 Hz"  # the 5-layer preset
+    assert page.text_content("#corner") == "1705 Hz"  # the 5-layer preset (the default gap_mid)
 
     # pick a preset
     n = responses(page)

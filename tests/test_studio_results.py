@@ -279,7 +279,7 @@ def test_whole_part_is_the_clis(server):
     assert status == 200, r
     code, out, err = cli("response", "1layer", "--model", "whole", "--refine", "0")
     assert code == 0 and r["line"] in err.splitlines()
-    assert r["line"].startswith("1layer: whole part, oval load (refine 0): -3 dB point 1169 Hz; lumped model 945.3 Hz")
+    assert r["line"].startswith("1layer: whole part, oval load (refine 0): -3 dB point 1169 Hz; lumped model 1384 Hz")
     assert r["options"] == {"model": "whole", "load": "oval", "refine": 0}
 
 

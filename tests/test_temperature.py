@@ -42,9 +42,9 @@ def test_the_corner_at_skin_temperature_is_the_corner_of_the_thinner_fluid():
     at22 = api.respond(api.load("3layer", mesh=False)).corner_hz
     d33 = api.load("3layer", ["fluid.temperature_c=33"], mesh=False)
     same = api.load("3layer", [f"fluid.viscosity_pa_s={mu_at(4.5, 33.0)!r}"], mesh=False)
-    assert at22 == pytest.approx(1270.2, rel=1e-3)
+    assert at22 == pytest.approx(1631.2, rel=1e-3)  # the default gap_mid
     assert api.respond(d33).corner_hz == pytest.approx(api.respond(same).corner_hz, rel=1e-9)
-    assert api.respond(d33).corner_hz == pytest.approx(1728.2, rel=1e-3)
+    assert api.respond(d33).corner_hz == pytest.approx(1895.1, rel=1e-3)
 
 
 def test_response_temperature_option_reports_what_it_used(tmp_path):
@@ -56,7 +56,7 @@ def test_response_temperature_option_reports_what_it_used(tmp_path):
     assert t["viscosity_reference_pa_s"] == 4.5
     assert t["viscosity_pa_s"] == pytest.approx(mu_at(4.5, 33.0), rel=1e-12)
     assert (t["activation_energy_j_mol"], t["activation_energy_source"]) == (51600.0, "default")
-    assert rep["response"]["corner_hz"] == pytest.approx(1728.2, rel=1e-3)
+    assert rep["response"]["corner_hz"] == pytest.approx(1895.1, rel=1e-3)  # the default gap_mid
     assert rep["overrides"] == ["fluid.temperature_c=33.0"]  # the same as --set, given last
     line = [ln for ln in r.stderr.splitlines() if ln.startswith("fluid at 33 degC")]
     assert line == ["fluid at 33 degC: viscosity 2.114 Pa s used (4.5 Pa s at 22 degC; Arrhenius, Ea 51.6 kJ/mol "
@@ -112,7 +112,7 @@ def test_sweep_varies_the_temperature(tmp_path):
     assert [row["value"] for row in rows] == [15, 22, 33, 40]
     corners = [row["corner_hz"] for row in rows]
     assert corners == sorted(corners)  # warmer, thinner, a higher corner
-    assert corners[1] == pytest.approx(1270.2, rel=1e-3) and corners[2] == pytest.approx(1728.2, rel=1e-3)
+    assert corners[1] == pytest.approx(1631.2, rel=1e-3) and corners[2] == pytest.approx(1895.1, rel=1e-3)
     want = [api.respond(api.load("3layer", [f"fluid.viscosity_pa_s={mu_at(4.5, t)!r}"], mesh=False)).corner_hz
             for t in (15, 40)]
     assert [corners[0], corners[3]] == pytest.approx(want, rel=1e-9)
@@ -160,7 +160,7 @@ def test_design_and_build_at_skin_temperature(tmp_path):
     assert r.exit_code == 0, r.output
     rep = json.loads((tmp_path / "p.json").read_text(encoding="utf-8"))
     assert rep["temperature"]["temperature_c"] == 33.0
-    assert rep["response"]["corner_hz"] == pytest.approx(1728.2, rel=1e-3)
+    assert rep["response"]["corner_hz"] == pytest.approx(1895.1, rel=1e-3)  # the default gap_mid
 
 
 def test_resins_show_clear_gives_the_published_working_curve(tmp_path):

@@ -12,9 +12,11 @@ from pcprint import api
 from pcprint.calibrate.uncertainty import corner_interval, corner_interval_hz, robust_spreads
 from pcprint.physics import trust
 
-# the short single-layer part a bare corner search returned for 600 Hz
+# the short single-layer part a bare corner search returned for 600 Hz, under the paper's
+# radius convention (lamella_mid), where its numbers below were measured (at the default
+# gap_mid its film's sealed-ends factor, read at the gap's mid radius, passes 2.0)
 SHORT = ["layers={count: 1, gap_mm: 1.5, wall_mm: 0.4}", "core.radius_mm=2.12", "length_mm=5.1",
-         "ties.diameter_mm=0.39"]
+         "ties.diameter_mm=0.39", "model.radius=lamella_mid"]
 
 
 def _d(ref="3layer", *sets):
@@ -48,10 +50,14 @@ def test_a_short_single_layer_part_is_outside_with_each_number():
 
 
 def test_minimal_is_outside_on_length():
-    """Its one gap's B sealed / open, 1.89, is within the 2.0 every gap is held to."""
+    """Its one gap's B sealed / open, 1.50 at the default gap_mid (1.89 under lamella_mid),
+    is within the 2.0 every gap is held to."""
     got = trust.assess(_d("minimal"))
     assert got["failed"] == ["long_cylinder"]
-    assert got["checks"]["sealed_ends"]["numbers"][0]["value"] == pytest.approx(1.890, abs=1e-3)
+    assert got["checks"]["sealed_ends"]["numbers"][0]["value"] == pytest.approx(1.504, abs=1e-3)
+    paper = trust.assess(_d("minimal", "model.radius=lamella_mid"))
+    assert paper["failed"] == ["long_cylinder"]
+    assert paper["checks"]["sealed_ends"]["numbers"][0]["value"] == pytest.approx(1.890, abs=1e-3)
 
 
 def test_the_sealed_ends_number_is_the_models_own_b_ratio():
@@ -116,7 +122,7 @@ def test_the_short_part_is_far_less_robust_to_the_printer():
     assert inside["parts"]["printer"]["spread_pct"] < 10.0
     assert short["parts"]["printer"]["spread_pct"] > 5 * inside["parts"]["printer"]["spread_pct"]
     lo, hi = corner_interval_hz(_d("3layer"))
-    assert lo < 1270.2 < hi
+    assert lo < api.respond(_d("3layer")).corner_hz < hi
 
 
 def test_a_design_the_printer_cannot_make_has_no_printer_part():

@@ -42,6 +42,11 @@ def _d(ref, *sets):
     return api.load(ref, list(sets), mesh=False)
 
 
+#: the paper's radius convention (the default before gap_mid): the tests that read the
+#: table's lamella_mid row name it
+LM = "model.radius=lamella_mid"
+
+
 # ---- the whole_part_corner check -------------------------------------------------------------
 @pytest.mark.parametrize("core_mm, passes", [(3.25, False), (4.0, True)])
 def test_the_whole_part_corner_check_bites_at_a_core_of_0_36_of_the_outer_radius(core_mm, passes):
@@ -69,12 +74,16 @@ def test_the_whole_part_corner_check_is_not_judged_where_the_sample_has_no_desig
 
 
 def test_the_printed_presets_of_three_or_more_layers_are_outside_for_the_oval_corner():
-    verdicts = {name: trust.assess(_d(name), effects=False) for name in
-                ("1layer", "2layer", "3layer", "4layer", "5layer", "graded", "minimal", "biological")}
+    """Under the default gap_mid the sealed-ends factors are read at the gap's mid radius:
+    4layer's outermost 1.98 passes 2.0 (2.21 under lamella_mid, which fails it)."""
+    names = ("1layer", "2layer", "3layer", "4layer", "5layer", "graded", "minimal", "biological")
+    verdicts = {name: trust.assess(_d(name), effects=False) for name in names}
     assert {k: v["failed"] for k, v in verdicts.items()} == {
-        "1layer": [], "2layer": [], "3layer": ["whole_part_corner"], "4layer": ["sealed_ends", "whole_part_corner"],
+        "1layer": [], "2layer": [], "3layer": ["whole_part_corner"], "4layer": ["whole_part_corner"],
         "5layer": ["sealed_ends", "whole_part_corner"], "graded": ["sealed_ends", "whole_part_corner"],
         "minimal": ["long_cylinder"], "biological": []}
+    paper = {name: trust.assess(_d(name, LM), effects=False)["failed"] for name in names}
+    assert paper == {**{k: v["failed"] for k, v in verdicts.items()}, "4layer": ["sealed_ends", "whole_part_corner"]}
     line = trust.summary_line(trust.assess(_d("3layer")))
     assert line.startswith("model trust region: OUTSIDE (whole_part_corner); ")
     assert "whole_part_corner 0.308 >= 0.36 FAIL" in line
@@ -83,11 +92,13 @@ def test_the_printed_presets_of_three_or_more_layers_are_outside_for_the_oval_co
 
 # ---- sealed ends: every gap ------------------------------------------------------------------
 def test_the_sealed_ends_check_reads_every_gap_not_only_the_innermost():
-    """The 5-layer preset: B sealed / open grows outward (1.17 ... 2.76); the check's number
-    is the largest, the model's own factor of the outermost gap, and fails the 2.0 limit
-    that the innermost alone (1.17) would pass."""
-    d = _d("5layer")
-    sealed = network_elements(_d("5layer", "model.squeeze_film=sealed-ends")).layers()
+    """The 5-layer preset under lamella_mid (docs/model-notes.md, Sealed ends): B sealed / open
+    grows outward (1.17 ... 2.76); the check's number is the largest, the model's own factor
+    of the outermost gap, and fails the 2.0 limit that the innermost alone (1.17) would pass.
+    Under the default gap_mid the factors are 1.09 ... 2.48, and fail it too."""
+    assert trust.ratios(_d("5layer"))["sealed_ends"] == pytest.approx(2.4774, abs=1e-4)
+    d = _d("5layer", LM)
+    sealed = network_elements(_d("5layer", LM, "model.squeeze_film=sealed-ends")).layers()
     factors = [la["B_sealed_over_open"] for la in sealed]
     assert trust.sealed_factors(d) == pytest.approx(factors, rel=1e-12)
     assert factors[0] < 1.25 < 2.0 < factors[-1]
@@ -99,13 +110,14 @@ def test_the_sealed_ends_check_reads_every_gap_not_only_the_innermost():
 
 # ---- the whole_part statement ------------------------------------------------------------------
 def test_each_group_gets_its_rows_numbers(table):
-    one = trust.whole_part(_d("1layer"))
+    one = trust.whole_part(_d("1layer", LM))
     assert (one["sampled"], one["group"], one["designs"], one["counterpart"]) == (True, "1", 10, True)
     assert one["expected_difference_pct"] == {"median": -20.0, "low": -40.0, "high": -10.0}
     assert one["statement"] == ("lumped corner -40 to -10 % of the whole part's (median -20 %; 8 of 10 sampled "
                                 "1-layer designs whose film passes thin_film have one)")
     assert trust.whole_part(_d("1layer", "model.radius=gap_mid"))["expected_difference_pct"] == {
         "median": 5.0, "low": -20.0, "high": 25.0}
+    assert trust.whole_part(_d("1layer"))["expected_difference_pct"]["median"] == 5.0  # the default: gap_mid
     deep = trust.whole_part(_d("3layer"))
     assert (deep["group"], deep["counterpart"], deep["designs"]) == ("deep", False, 20)
     assert deep["statement"] == ("expected to have no high-pass -3 dB point: 18 of 20 sampled stacks of 2 to 5 "
@@ -134,7 +146,7 @@ def test_a_design_the_sample_does_not_cover_is_not_promised_anything(name, overr
 def test_the_model_form_part_is_the_nominal_times_the_whole_over_lumped_range(table):
     """1 layer, lumped -40 to -10 % of the whole part: the whole part's corner is 1/0.9 to
     1/0.6 times the lumped one."""
-    got = U.model_form_part(_d("1layer"), 1000.0)
+    got = U.model_form_part(_d("1layer", LM), 1000.0)
     assert got["factor"] == pytest.approx([1.0 / 0.9, 1.0 / 0.6], rel=1e-12)
     assert got["corner_hz_ci95"] == pytest.approx([1000.0 / 0.9, 1000.0 / 0.6], rel=1e-12)
     assert got["spread_pct"] == pytest.approx(100.0 * (1.0 / 0.6 - 1.0 / 0.9), rel=1e-12)
@@ -163,12 +175,12 @@ def test_the_total_is_the_hull_of_the_interval_and_the_interval_times_the_factor
     """Resin and printer: 800-1200 Hz about 1000 Hz. 1 layer, factor 1.11-1.67: the total
     is 800 (the lumped interval's own end) to 1200 / 0.6 = 2000 Hz. 2 layers under gap_mid,
     factor 0.909-1.111: 727.3-1333.3 Hz."""
-    got = U.with_model_form(_interval(800.0, 1200.0, 1000.0), _d("1layer"))
+    got = U.with_model_form(_interval(800.0, 1200.0, 1000.0), _d("1layer", LM))
     assert got["corner_hz_ci95"] == pytest.approx([800.0, 2000.0], rel=1e-12)
     assert got["spread_pct"] == pytest.approx(120.0, rel=1e-12)
     assert got["without_model_form"] == {"corner_hz_ci95": [800.0, 1200.0], "spread_pct": pytest.approx(40.0)}
     assert got["model_form"] is True and got["parts"]["model_form"]["factor"] == pytest.approx([1 / 0.9, 1 / 0.6])
-    two = U.with_model_form(_interval(800.0, 1200.0, 1000.0), _d("2layer", "model.radius=gap_mid"))
+    two = U.with_model_form(_interval(800.0, 1200.0, 1000.0), _d("2layer"))  # the default: gap_mid
     assert two["corner_hz_ci95"] == pytest.approx([800.0 / 1.1, 1200.0 / 0.9], rel=1e-12)
 
 
@@ -190,7 +202,13 @@ def test_the_response_line_and_json_carry_it_and_no_model_form_leaves_it_out(tmp
     ci = json.loads(res.stdout)[0]["response"]["corner_interval"]
     lo, hi = ci["parts"]["model_form"]["factor"]
     wlo, whi = ci["without_model_form"]["corner_hz_ci95"]
-    assert ci["corner_hz_ci95"] == pytest.approx([wlo, whi * hi], rel=1e-12)  # lo > 1: the lumped end stays
+    assert lo < 1 < hi  # the default gap_mid: the factor straddles 1, both ends move out
+    assert ci["corner_hz_ci95"] == pytest.approx([wlo * lo, whi * hi], rel=1e-12)
+    paper = json.loads(cli_in(tmp_path, "response", "1layer", "--samples", "200", "--json", "--set", LM).stdout)
+    pci = paper[0]["response"]["corner_interval"]
+    plo, phi = pci["parts"]["model_form"]["factor"]
+    pwlo, pwhi = pci["without_model_form"]["corner_hz_ci95"]
+    assert 1 < plo and pci["corner_hz_ci95"] == pytest.approx([pwlo, pwhi * phi], rel=1e-12)  # the lumped end stays
     line = next(x for x in res.stderr.splitlines() if x.startswith("-3 dB point 95 % interval"))
     assert "and the model form): " in line and f"model form: the whole part's corner (oval load) {lo:.2f}-{hi:.2f} x" in line
     res = cli_in(tmp_path, "response", "1layer", "--samples", "200", "--json", "--no-model-form")
