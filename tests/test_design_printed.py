@@ -53,7 +53,10 @@ def _assert_agree(design, corner_pct, kept_abs=0.003, shifts=True):
 
 @pytest.mark.parametrize("preset", ["1layer", "minimal"])
 def test_closed_form_agrees_with_the_full_slice_on_presets(preset):
-    _assert_agree(api.load(preset), PRESET_CORNER_PCT)
+    # under lamella_mid, where the slicer's shift of the minimal part is -5 % or more (-4.6 %
+    # under the default gap_mid); the agreement holds under both
+    _assert_agree(api.load(preset, ["model.radius=lamella_mid"]), PRESET_CORNER_PCT)
+    _assert_agree(api.load(preset), PRESET_CORNER_PCT, shifts=False)
 
 
 @pytest.mark.slow

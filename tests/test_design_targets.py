@@ -22,6 +22,18 @@ from pcprint.physics import respond_many
 from pcprint.physics import trust
 from pcprint.physics.response import DBDROP
 
+
+def _paper_spec(tmp_path, preset):
+    """The preset as a spec file under the paper's radius convention (model.radius:
+    lamella_mid, the default before gap_mid), for the searches whose ranges and bounds were
+    measured under it."""
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "presets" / f"{preset}.yaml").read_text(encoding="utf-8")
+    path = tmp_path / f"{preset}-lamella-mid.yaml"
+    path.write_text(text + "\nmodel:\n  radius: lamella_mid\n", encoding="utf-8")
+    return str(path)
+
 SAMPLES = 150
 
 
@@ -179,7 +191,8 @@ def test_a_target_in_a_gap_of_the_reachable_corners_names_no_range_holding_it(tm
     # --trust any: the two intervals are the model's over the length; the trust region's
     # long-cavity check cuts off the short lengths that make the upper one
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1500", "-o", "w.yaml", "--samples", "50", "--trust", "any",
-               "--free", "length_mm=5..40", "--set", "layers.0.wall_mm=0.8", "--set", "fluid.viscosity_pa_s=5")
+               "--free", "length_mm=5..40", "--set", "layers.0.wall_mm=0.8", "--set", "fluid.viscosity_pa_s=5",
+               "--from", _paper_spec(tmp_path, "3layer"))
     assert r.exit_code == 1, r.output
     msg = r.stderr.strip()
     m = re.search(r"\n  nearest reachable target found below: ([0-9.]+) Hz, .*\n"
@@ -218,12 +231,12 @@ def test_comments_on_what_the_search_changed_are_dropped(tmp_path):
 
 
 def test_comments_stay_when_their_block_is_untouched(tmp_path):
-    # 1150 Hz from the 2-layer part: its core radii inside the trust region reach about
-    # 1100..1180 Hz (a thinner core makes the gap's film too thick for its radius:
+    # 1150 Hz from the 2-layer part under lamella_mid: its core radii inside the trust region
+    # reach about 1100..1180 Hz (1436..1576 Hz under the default gap_mid) (a thinner core makes the gap's film too thick for its radius:
     # trust:thin_film; a 3-layer part this long has no core radius inside both long_cylinder
     # and whole_part_corner)
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1150", "-o", "k.yaml", "--samples", "50", "--stopband", "none",
-               "--free", "core.radius_mm=1.6..8", "--from", "2layer")
+               "--free", "core.radius_mm=1.6..8", "--from", _paper_spec(tmp_path, "2layer"))
     assert r.exit_code == 0, r.output
     text = (tmp_path / "k.yaml").read_text()
     assert "z = 5.5, 10, 14.5 mm" in text and "each layer is a 2 mm fluid gap" in text
@@ -303,8 +316,10 @@ def test_an_end_bounded_by_the_trust_region_names_its_check(tmp_path):
     """Only the core radius free, no stop band: a thinner core lowers the corner until the
     fluid gap is too thick for its radius (H / R_gap above 0.45). Inside the trust region
     (the default) that is the lower end, named as the trust check, and the ends hold
-    (just inside succeeds); --trust any reaches the target past it."""
-    args = ("--stopband", "none", "--free", "core.radius_mm=1.6..8", "--samples", "50", "--from", "2layer")
+    (just inside succeeds); --trust any reaches the target past it. Under lamella_mid (under
+    the default gap_mid the lower end is a core radius of 5 mm, trust:long_cylinder_radius)."""
+    args = ("--stopband", "none", "--free", "core.radius_mm=1.6..8", "--samples", "50", "--from",
+            _paper_spec(tmp_path, "2layer"))
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1000", "-o", "t.yaml", "--json", *args)
     assert r.exit_code == 1, r.output
     msg = r.stderr.strip()
@@ -363,7 +378,7 @@ def test_max_spread_and_robust_hold_the_printers_part_of_the_corner_interval(tmp
 
 def test_a_spread_no_candidate_meets_is_exit_1_naming_the_narrowest(tmp_path):
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1150", "-o", "n.yaml", "--samples", "50", "--stopband", "none",
-               "--free", "core.radius_mm=1.6..8", "--max-spread-pct", "1", "--from", "2layer")
+               "--free", "core.radius_mm=1.6..8", "--max-spread-pct", "1", "--from", _paper_spec(tmp_path, "2layer"))
     assert r.exit_code == 1, r.output
     msg = r.stderr.strip()
     assert len(msg.splitlines()) == 1

@@ -4,6 +4,7 @@ corner's 95 % interval under the resin's and the printer's uncertainty."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -155,7 +156,11 @@ def test_design_searches_inside_by_default_and_any_leaves_it(tmp_path):
 
 
 def test_a_target_beyond_the_trust_region_names_the_way_out(tmp_path):
-    res = cli_in(tmp_path, "design", "--corner-hz", "1500", "-o", "x.yaml", "--from", "1layer", "--samples", "100",
+    # under lamella_mid (under the default gap_mid the 1-layer family's top end, 1244 Hz, is
+    # bound by the stop band)
+    paper = tmp_path / "1layer-lamella-mid.yaml"
+    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "1layer.yaml").read_text() + "\nmodel:\n  radius: lamella_mid\n")
+    res = cli_in(tmp_path, "design", "--corner-hz", "1500", "-o", "x.yaml", "--from", str(paper), "--samples", "100",
                  "--free", "length_mm=5..40", "--free", "ties.diameter_mm=0.2..1.5")
     assert res.exit_code == 1
     assert "trust:" in res.stderr or "--trust any" in res.stderr
@@ -192,8 +197,11 @@ def test_inside_a_winner_the_fe_check_finds_outside_gives_way_to_the_next(tmp_pa
     # the CAD search at the rules' edge: what this test was written for; two layers, since a
     # 3-layer part this long has no core radius inside both long_cylinder and whole_part_corner
     # (the 2-layer family reaches 1097-1179 Hz inside on its core radius alone)
+    # (under lamella_mid; the default gap_mid's reach is 1436-1576 Hz)
+    paper = tmp_path / "2layer-lamella-mid.yaml"
+    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "2layer.yaml").read_text() + "\nmodel:\n  radius: lamella_mid\n")
     kw = dict(corner_hz=1150, stopband=["none"], free=["core.radius_mm=1.6..8"], samples=50, top=2, geometry="cad",
-              margin_pct=0, from_spec="2layer")
+              margin_pct=0, from_spec=str(paper))
     res = api.design(output=str(tmp_path / "a.yaml"), **kw)
     out = res.to_dict()
     assert len(calls) == 2 and out["trust"]["verdict"] == "inside"
