@@ -47,7 +47,7 @@ mesh:
 
 meta:
   title: "2-layer printed corpuscle"
-  description: "One of the two designs the paper vibration-tested (Fig. 6, left): -3 dB near 1.3 kHz, below the 3-layer part."
+  description: "One of the two designs the paper vibration-tested (Fig. 6, left): measured -3 dB near 1.3 kHz, below the 3-layer part."
   source: "Barrett-Snyder et al. 2021, Table 1 (3D-printed design); Fig. 3 (photograph, 2 layers) and Fig. 6 (left, vibration test)"
   tags: [paper, printable]
 

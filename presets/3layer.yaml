@@ -47,7 +47,7 @@ mesh:
 
 meta:
   title: "3-layer printed corpuscle"
-  description: "One of the two designs the paper vibration-tested (Fig. 6, right): -3 dB near 1.3 kHz, above the 2-layer part."
+  description: "One of the two designs the paper vibration-tested (Fig. 6, right): measured -3 dB near 1.3 kHz, above the 2-layer part."
   source: "Barrett-Snyder et al. 2021, Table 1 (3D-printed design); Fig. 6 (right, vibration test)"
   tags: [paper, printable]
 
