@@ -5,6 +5,7 @@ fail (the mutation is named in the test's docstring)."""
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from pathlib import Path
@@ -42,6 +43,45 @@ def test_every_preset_corner_is_pinned_to_its_documented_value():
     assert set(doc) == set(PRESETS)
     for name in PRESETS:
         assert respond(api.load(name)).corner_hz == pytest.approx(doc[name], rel=1e-3), name
+
+
+#: every preset's -3 dB point under the paper's radius convention (model.radius:
+#: lamella_mid), the default until the whole-part solve supported gap_mid
+#: (docs/model-notes.md, The arbiter sample, "The conventions")
+PAPER_CORNERS_HZ = {"1layer": 945.3, "2layer": 1163.7, "3layer": 1270.2, "4layer": 1336.4, "5layer": 1383.3,
+                    "graded": 1353.8, "minimal": 1305.5, "biological": 205.3}
+
+
+def test_the_default_radius_is_gap_mid_and_reported():
+    """Mutation: the default back to lamella_mid (every preset's corner 12-32 % lower)."""
+    assert ModelOptions().radius == "gap_mid"
+    assert {api.load(name, mesh=False).model.radius for name in PRESETS} == {"gap_mid"}
+    from conftest import cli_in
+
+    res = cli_in(REPO, "response", "3layer", "--json", "--no-model-form", "--samples", "10")
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)[0]["model"]["radius"] == "gap_mid"
+
+
+def test_lamella_mid_gives_the_papers_model_back(tmp_path):
+    """The paper's model stays reachable: `--set model.radius=lamella_mid`, or a `model:`
+    block in the spec, reproduces every preset's corner of the old default to 0.1 Hz (the
+    table's rounding), and the report says which convention ran."""
+    got = {name: respond(api.load(name, ["model.radius=lamella_mid"], mesh=False)).corner_hz for name in PRESETS}
+    assert set(got) == set(PAPER_CORNERS_HZ)
+    for name, hz in PAPER_CORNERS_HZ.items():
+        assert got[name] == pytest.approx(hz, abs=0.06), name
+        assert respond(api.load(name, mesh=False)).corner_hz > 1.1 * hz  # the default is another model
+    spec = tmp_path / "paper.yaml"
+    spec.write_text((REPO / "presets" / "3layer.yaml").read_text(encoding="utf-8") + "\nmodel: {radius: lamella_mid}\n",
+                    encoding="utf-8")
+    from conftest import cli_in
+
+    res = cli_in(tmp_path, "response", "paper.yaml", "--json", "--no-model-form", "--samples", "10")
+    assert res.exit_code == 0, res.output
+    (rep,) = json.loads(res.stdout)
+    assert rep["model"]["radius"] == "lamella_mid"
+    assert rep["response"]["corner_hz"] == pytest.approx(1270.2, abs=1.0)
 
 
 # ---------------------------------------------------------------------------------------
