@@ -221,7 +221,7 @@ def test_flexible_entry_gives_the_3layer_corner():
     # every material field came from the library, the viscosity's temperature law too
     assert lib == explicit and len(lib.resin_fields) == 8
     assert api.respond(lib).corner_hz == api.respond(explicit).corner_hz
-    assert 1143 <= api.respond(lib).corner_hz <= 1397  # the preset's expected range
+    assert 1468 <= api.respond(lib).corner_hz <= 1794  # the preset's expected range (presets/3layer.yaml)
 
 
 # ---- the rules ----------------------------------------------------------------------------
