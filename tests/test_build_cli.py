@@ -58,7 +58,9 @@ def test_report_carries_model_and_design_rule_check(tmp_path):
     assert res.exit_code == 0, res.output
     rep = json.loads(res.stdout)
     # the same numbers `pcprint response` gives: the build report embeds the model
-    assert 1000 < rep["response"]["corner_hz"] < 1600
+    from pcprint import api
+
+    assert rep["response"]["corner_hz"] == pytest.approx(api.respond(api.load("3layer", mesh=False)).corner_hz, rel=1e-9)
     assert {"corner_hz", "reference", "static_db", "peak_db", "peak_hz", "upper_corner_hz", "resonances"} <= set(rep["response"])
     assert [set(layer) >= {"K_L", "B", "K_M", "M"} for layer in rep["layers"]] == [True] * 3
     assert rep["drc"]["passed"] is True and rep["drc"]["mesh_checked"] is True

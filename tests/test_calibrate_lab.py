@@ -181,7 +181,10 @@ print: {orientation: axis-vertical, layer_height_mm: 0.05}
 
 def test_round_trip_gives_a_narrower_interval(tmp_path):
     folder = write_lab(tmp_path, [filled_sheet(tmp_path)])
-    shipped = api.parse(SPEC, "labpart.yaml", mesh=False)
+    # under the paper's radius (lamella_mid), where the halving was measured (under the
+    # default gap_mid the resin part's width goes 70.7 -> 35.7 %, just over half)
+    paper = ["model.radius=lamella_mid"]
+    shipped = api.parse(SPEC, "labpart.yaml", paper, mesh=False)
     before = uncertainty.corner_interval(shipped, samples=300)
     with datapath.using(api.open_lab([str(folder)])):
         entry = resins.get("flexible80a")
@@ -192,7 +195,7 @@ def test_round_trip_gives_a_narrower_interval(tmp_path):
         prof = printers.load_profile("form2")
         assert prof.limit("dimensional_tolerance_pct").confidence == "M"
         assert prof.value("wall_supported_min") == TRUTH["wall_min_mm"]
-        measured = api.parse(SPEC, "labpart.yaml", mesh=False)
+        measured = api.parse(SPEC, "labpart.yaml", paper, mesh=False)
         after = uncertainty.corner_interval(measured, samples=300)
     assert math.isclose(params.get_value(measured, "lamella_material.modulus_pa"), entry.modulus_pa)
     rows = {r["path"]: r for r in after["sources"]["resin_values"]}

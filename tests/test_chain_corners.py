@@ -175,7 +175,8 @@ def test_a_peak_just_above_the_level_between_grid_samples_is_found():
     band ~5 % wide (between two of 24 samples a decade): the pole-free search refines every
     local maximum above 0.8 of the level and finds the crossing; no frequency below it reaches
     the level (dense check), and it is a crossing (below, then at the level)."""
-    d = api.load("3layer", overrides=["layers.count=200", "layers.gap_mm=2", "layers.wall_mm=1"])
+    # under the paper's radius (lamella_mid), where this draw was found
+    d = api.load("3layer", overrides=["layers.count=200", "layers.gap_mm=2", "layers.wall_mm=1", "model.radius=lamella_mid"])
     spreads, _ = uncertainty.robust_spreads(d)
     draws, _, _ = uncertainty.sample_designs(d, spreads, 107, 0)
     one = network_elements_batch([draws[106]])

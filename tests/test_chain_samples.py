@@ -91,7 +91,8 @@ def test_a_batch_of_draws_has_the_corners_of_each_draw_alone():
     np.testing.assert_array_equal(batch, [resp.chain_corners(net.take([i]), GRID)[0] for i in range(len(draws))])
 
 
-#: the interval (400 draws, seed 5) as the per-draw search gave it: [total, resin, printer] ends
+#: the interval (400 draws, seed 5) as the per-draw search gave it: [total, resin, printer] ends,
+#: under model.radius: lamella_mid
 PER_DRAW_ENDS = {
     "3layer": [[854.337320450506, 1846.5745279967025], [856.178870551047, 1846.5745279967025],
                [1229.2005324982301, 1307.2540071756778]],
@@ -104,7 +105,8 @@ PER_DRAW_ENDS = {
 
 @pytest.mark.parametrize("preset", sorted(PER_DRAW_ENDS))
 def test_the_interval_has_the_per_draw_searchs_ends(preset):
-    ci = uncertainty._corner_interval(api.load(preset, mesh=False), samples=400, seed=5)
+    # the ends were recorded under the paper's radius (lamella_mid)
+    ci = uncertainty._corner_interval(api.load(preset, ["model.radius=lamella_mid"], mesh=False), samples=400, seed=5)
     got = [ci["corner_hz_ci95"], ci["parts"]["resin"]["corner_hz_ci95"], ci["parts"]["printer"]["corner_hz_ci95"]]
     np.testing.assert_allclose(got, PER_DRAW_ENDS[preset], rtol=4 * resp.CORNER_RTOL, atol=0)
     assert ci["used"] == 400 and ci["dropped"] == 0
