@@ -19,8 +19,10 @@ Choices docs/model.md leaves open, and where this module goes beyond it:
   sqrt(K_pc/M_c) does not move with the layer count; the tie-derived K_M keeps its
   stiffness per area (K_M / A of its own layer). Every K, B and M is then proportional
   to the one area, so any common choice gives the same T (a common factor cancels).
-* ``radius: gap_mid`` moves B, K_M and the fluid inertance M_f (the fluid elements) to
-  the gap mid-radius; K_L and M stay on the lamella mid-surface.
+* ``radius: gap_mid`` (the default) puts B, K_M and the fluid inertance M_f (the fluid
+  elements) at the gap mid-radius; K_L and M stay on the lamella mid-surface.
+  ``radius: lamella_mid`` (the paper's model) puts every element at the lamella
+  mid-surface.
 * ``formulas: paper`` changes only K_L (R for R^2) and B (H for H^3); the paper gives no
   core formulas, so the core is the same tube in both variants.
 * ties present *and* a matrix modulus: the ties are used (the matrix is for designs
