@@ -138,13 +138,19 @@ def test_design_searches_inside_by_default_and_any_leaves_it(tmp_path):
     # 200 samples it happens to be inside, and at 900 Hz too once the stop band is held
     # across the printer's spread: --trust any would show nothing; 1200 Hz is beyond the
     # reach inside since every gap's sealed ends are checked)
+    # under lamella_mid, where these were found (under the default gap_mid the least-diameter
+    # design at 700 Hz is inside the region too)
+    paper = tmp_path / "3layer-lamella-mid.yaml"
+    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "3layer.yaml").read_text()
+                     + "\nmodel:\n  radius: lamella_mid\n")
     res = cli_in(tmp_path, "design", "--corner-hz", "700", "-o", "a.yaml", "--json", "--trust", "any",
-                 "--samples", "200")
+                 "--samples", "200", "--from", str(paper))
     assert res.exit_code == 0, res.output
     out = first = json.loads(res.stdout)
     assert out["trust_mode"] == "any" and out["trust"]["verdict"] == "outside"
     assert "model trust region: OUTSIDE" in res.stderr
-    res = cli_in(tmp_path, "design", "--corner-hz", "700", "-o", "i.yaml", "--json", "--samples", "200")
+    res = cli_in(tmp_path, "design", "--corner-hz", "700", "-o", "i.yaml", "--json", "--samples", "200",
+                 "--from", str(paper))
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["trust_mode"] == "inside" and out["trust"]["verdict"] == "inside", out["trust"]["failed"]
