@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+from pathlib import Path
 
 from conftest import cli_in
 
@@ -14,7 +15,12 @@ def _significant(text: str) -> int:
 
 
 def test_the_pareto_csv_has_no_float_noise(tmp_path):
-    res = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1200", "--from", "3layer",
+    # the 3-layer family under lamella_mid, where 1200 Hz is reached (under the default gap_mid
+    # these ranges reach 1423 Hz and up)
+    paper = tmp_path / "3layer-lamella-mid.yaml"
+    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "3layer.yaml").read_text()
+                     + "\nmodel:\n  radius: lamella_mid\n")
+    res = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1200", "--from", str(paper),
                  "--free", "layers.count=1..6",
                  "--free", "gap_mm=0.5..3", "--set", "core.bore_diameter_mm=3", "-o", "pc1200.yaml",
                  "--pareto", "pareto.csv", "--samples", "100", "--trust", "any", "-q")

@@ -303,7 +303,8 @@ def test_core_terms_are_derived_then_overridable():
 # element formulas and the tie-derived K_M
 # ---------------------------------------------------------------------------------------
 def test_layer_elements_match_model_formulas():
-    d = make_design(2)
+    # every element at the lamella mid-surface: the paper's radius (lamella_mid)
+    d = make_design(2, model=ModelOptions(radius="lamella_mid"))
     lay = network_elements(d).layers()[1]
     L, T, H = 20e-3, 1e-3, 2e-3
     R = (4 + 2 + 1 + 2 + 0.5) * 1e-3
@@ -314,7 +315,7 @@ def test_layer_elements_match_model_formulas():
     assert lay["B"] == pytest.approx(12 * 4.5 * L * L * A / (math.pi**2 * H**3 * F), rel=1e-12)
     assert lay["M"] == pytest.approx(1150 * T * A, rel=1e-12)
     assert lay["M_f"] == 0.0 and lay["K_bending"] == 0.0
-    on = dataclasses.replace(d, model=ModelOptions(fluid_inertance=True, lamella_bending=True))
+    on = dataclasses.replace(d, model=ModelOptions(fluid_inertance=True, lamella_bending=True, radius="lamella_mid"))
     lay_on = network_elements(on).layers()[1]
     assert lay_on["M_f"] == pytest.approx(1.2 * 1100 * A * L * L / (math.pi**2 * H * F), rel=1e-12)
     lam = math.pi * R / L

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from pcprint import api
 from pcprint.cli import main
 
 
@@ -41,7 +42,7 @@ def test_response_json_has_the_public_keys(tmp_path):
     for key in ("corner_hz", "reference", "static_db", "peak_db", "peak_hz", "upper_corner_hz", "resonances"):
         assert key in r
     assert r["reference"] == "|T| = 1 (locked-fluid limit); -3 dB = 1/sqrt(2)"
-    assert 1000 < r["corner_hz"] < 1600
+    assert r["corner_hz"] == pytest.approx(api.respond(api.load("3layer", mesh=False)).corner_hz, rel=1e-6)
     assert r["grid"] == {"fmin_hz": 1.0, "fmax_hz": 1e5, "points": 121, "spacing": "log"}
     assert [la["layer"] for la in rep["layers"]] == [1, 2, 3]
     assert all({"K_L", "B", "K_M", "M"} <= set(la) for la in rep["layers"])
@@ -126,7 +127,8 @@ def test_grid_at_the_limits_gives_finite_numbers(tmp_path):
     res = run("response", "3layer", "--fmin", "1e-6", "--fmax", "1e9", "--points", "200", "--json", cwd=tmp_path)
     assert res.exit_code == 0, res.output
     r = json.loads(res.stdout)[0]["response"]
-    assert 1000 < r["corner_hz"] < 1600 and r["peak_db"] < 0 and 1e3 < r["peak_hz"] < 1e4
+    assert r["corner_hz"] == pytest.approx(api.respond(api.load("3layer", mesh=False)).corner_hz, rel=1e-6)
+    assert r["peak_db"] < 0 and 1e3 < r["peak_hz"] < 1e4
     # as words: "resonance" holds "nan", "information" holds "inf"
     assert not re.search(r"\b(inf|nan)\b", res.stderr, re.I) and "Warning" not in res.stderr
 

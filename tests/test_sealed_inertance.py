@@ -77,14 +77,14 @@ def test_inertance_over_resistance_is_the_poiseuille_ratio_in_both_fields():
 def test_sealed_inertance_lowers_the_corner_against_open_inertance():
     """With sealed ends and fluid inertance the corner of 3layer is 759.1 Hz (it was
     806.8 Hz while only B followed the sealed field)."""
-    r = api.respond(_design("3layer", "model.squeeze_film=sealed-ends"))
-    assert r.corner_hz == pytest.approx(759.1, rel=2e-4)
+    r = api.respond(_design("3layer", "model.squeeze_film=sealed-ends", "model.radius=lamella_mid"))
+    assert r.corner_hz == pytest.approx(759.1, rel=2e-4)  # under lamella_mid, where it was recorded
 
 
 def test_inertance_radius_follows_gap_mid():
     """``radius: gap_mid`` moves M_f to the gap's mid radius: M_f(gap_mid)/M_f(lamella_mid)
     is the area ratio R_g/R_l over the F ratio (the film's own 1/H is the same)."""
-    lam = _design("3layer")
+    lam = _design("3layer", "model.radius=lamella_mid")
     gap = dataclasses.replace(lam, model=dataclasses.replace(lam.model, radius="gap_mid"))
     for la, a, b in zip(lam.layers, network_elements(lam).layers(), network_elements(gap).layers()):
         L = lam.length_mm * 1e-3

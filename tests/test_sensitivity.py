@@ -84,11 +84,12 @@ def test_cli_global_without_salib_or_with_it(tmp_path):
 
 def test_cli_json_has_the_tool_versions_and_the_documented_elasticities(tmp_path):
     """`tool` at the top level (as build's report); the numbers README and
-    docs/calibration.md quote: the corner goes about as E^0.78 mu^-0.56 for the 3-layer
-    preset, exactly E/mu for the biological one (no masses)."""
+    docs/calibration.md quote: the corner goes about as E^0.66 mu^-0.31 for the 3-layer
+    preset under the default gap_mid (E^0.78 mu^-0.56 under lamella_mid), exactly E/mu for
+    the biological one (no masses)."""
     from pcprint.versions import versions
 
-    for preset, e_mod, e_visc in (("3layer", 0.78, -0.56), ("biological", 1.00, -1.00)):
+    for preset, e_mod, e_visc in (("3layer", 0.66, -0.31), ("biological", 1.00, -1.00)):
         out = json.loads(cli_in(tmp_path, "sensitivity", preset, "--json").stdout)
         assert out["tool"] == versions()
         e = {r["path"]: r["corner_elasticity"] for r in out["sensitivity"]["elasticities"]}

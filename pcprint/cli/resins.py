@@ -80,7 +80,7 @@ def format_entry(d: dict) -> str:
 @guard
 def command(ctx: click.Context, printer: str | None, layer_height_mm: float | None, as_json: bool) -> None:
     """List the resin library: name, Formlabs code, lamella modulus E, fluid viscosity mu
-    (the same resin uncured), E/mu (the corner rises with it: about E^0.8 mu^-0.56 with
+    (the same resin uncured), E/mu (the corner rises with it: about E^0.66 mu^-0.31 with
     the masses, pcprint sensitivity), printers and layer heights.
 
     A spec uses an entry with `resin: NAME` (docs/resins.md). [P]/[S]/[I]/[U]: the value's
