@@ -65,9 +65,10 @@ def test_sealed_ends_factor_limits():
 
 
 def test_open_ends_is_model_md_and_sealed_scales_only_b():
-    d = make_design(3)
+    # at the lamella mid-surface radius: the paper's convention (lamella_mid)
+    d = make_design(3, model=ModelOptions(radius="lamella_mid"))
     a = network_elements(d).layers()
-    b = network_elements(make_design(3, model=ModelOptions(squeeze_film="sealed-ends"))).layers()
+    b = network_elements(make_design(3, model=ModelOptions(squeeze_film="sealed-ends", radius="lamella_mid"))).layers()
     for la, lb, layer in zip(a, b, d.layers):
         assert la["B_sealed_over_open"] == 1.0
         r = layer.lamella_mid_radius_mm * 1e-3
@@ -80,13 +81,13 @@ def test_open_ends_is_model_md_and_sealed_scales_only_b():
 
 def test_sealed_ends_effect_on_the_printed_presets():
     """Issue 10: sealed resistance 7-18 % higher for the inner gap and 2.3-3x for the
-    fifth; the printed corners 9-15 % lower (the table in docs/model-notes.md)."""
+    fifth; the printed corners 9-15 % lower (the table in docs/model-notes.md, under lamella_mid)."""
     for name, inner, outer, drop in (("2layer", 1.171, 1.415, 0.125), ("3layer", 1.171, 1.765, 0.142),
                                      ("5layer", 1.171, 2.765, 0.169)):
-        d = api.load(name, overrides=["model.squeeze_film=sealed-ends"])
+        d = api.load(name, overrides=["model.squeeze_film=sealed-ends", "model.radius=lamella_mid"])
         la = network_elements(d).layers()
         assert la[0]["B_sealed_over_open"] == pytest.approx(inner, abs=2e-3)
         assert la[-1]["B_sealed_over_open"] == pytest.approx(outer, abs=2e-3)
-        c_open = respond(api.load(name)).corner_hz
+        c_open = respond(api.load(name, overrides=["model.radius=lamella_mid"])).corner_hz
         assert 1 - respond(d).corner_hz / c_open == pytest.approx(drop, abs=2e-3)
         assert respond(d).report_sections()["model"]["squeeze_film"] == "sealed-ends"
