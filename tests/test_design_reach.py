@@ -30,6 +30,18 @@ def _base(*overrides: str):
 NOT_ON_FORM2 = {r.name for r in resins.all_resins() if not r.accepts("form2")}
 
 
+def _paper_spec(tmp_path, preset):
+    """The preset as a spec file under the paper's radius convention (model.radius:
+    lamella_mid, the default before gap_mid), for the searches whose ranges and bounds were
+    measured under it."""
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "presets" / f"{preset}.yaml").read_text(encoding="utf-8")
+    path = tmp_path / f"{preset}-lamella-mid.yaml"
+    path.write_text(text + "\nmodel:\n  radius: lamella_mid\n", encoding="utf-8")
+    return str(path)
+
+
 def _left_out_but_not_on_form2(sp) -> list:
     """``sp.left_out`` less the resins the Form 2 does not run, each of which must be left
     out of a form2 search saying so."""
@@ -127,8 +139,10 @@ ELASTIC = ("--corner-hz", "700", "--from", "3layer", "--free", "resin=elastic50a
 def test_elastic50a_is_designed_at_01_mm_from_a_005_mm_from_spec(tmp_path):
     """The old search left Elastic 50A out of a 0.05 mm --from spec (exit 2 when named). Now
     it is searched at 0.1 mm and the spec written says so: it loads back at 0.1 mm, on its
-    grid, passing every rule, on target (the model run on the written spec)."""
-    r = cli_in(tmp_path, "design", *ELASTIC, "-o", "e.yaml", "--json")
+    grid, passing every rule, on target (the model run on the written spec). Under lamella_mid,
+    where 700 Hz was chosen."""
+    args = [_paper_spec(tmp_path, "3layer") if a == "3layer" else a for a in ELASTIC]
+    r = cli_in(tmp_path, "design", *args, "-o", "e.yaml", "--json")
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
     assert out["values"]["resin"] == "elastic50a" and out["layer_height_mm"] == 0.1
@@ -152,7 +166,8 @@ def test_elastic50a_is_designed_at_01_mm_from_a_005_mm_from_spec(tmp_path):
 def test_elastic50a_on_the_printed_part_is_exposed_and_sliced_at_01_mm(tmp_path):
     """--geometry printed (the default): the search's closed form and the winner's full slice
     run at the resin's own 0.1 mm, and the printed part is on target."""
-    args = [a for a in ELASTIC if a not in ("--geometry", "cad")]
+    # under lamella_mid, where 700 Hz was chosen
+    args = [_paper_spec(tmp_path, "3layer") if a == "3layer" else a for a in ELASTIC if a not in ("--geometry", "cad")]
     r = cli_in(tmp_path, "design", *args, "-o", "p.yaml", "--json")
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
@@ -174,8 +189,11 @@ def _lines(stderr: str) -> list[str]:
 
 @pytest.mark.slow
 def test_out_of_reach_is_a_few_short_lines_naming_the_resins_left_out_and_the_flags(tmp_path):
+    # under lamella_mid (under the default gap_mid the lowest end is bound by length_mm's
+    # upper end too, and the flags name it)
     r = cli_in(tmp_path, "design", "--corner-hz", "1", *RANGES, "--free", "resin",
-               "--set", "print.layer_height_mm=0.05", "--samples", "60", "-o", "x.yaml", "--json")
+               "--set", "print.layer_height_mm=0.05", "--samples", "60", "-o", "x.yaml", "--json",
+               "--from", _paper_spec(tmp_path, "3layer"))
     assert r.exit_code == 1, r.output
     lines = _lines(r.stderr)
     assert all(len(ln) <= 100 for ln in lines), [ln for ln in lines if len(ln) > 100]

@@ -278,8 +278,9 @@ def test_match_keeps_working_and_meets_a_stop_band(tmp_path):
 
 @pytest.mark.slow
 def test_margin_pct_keeps_every_free_size_clear_of_every_rule_by_m_percent(tmp_path):
+    # under lamella_mid, where 1200 Hz was chosen
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1200", "-o", "m.yaml", "--samples", "100", "--json", "-q",
-               "--margin-pct", "5")
+               "--margin-pct", "5", "--from", _paper_spec(tmp_path, "3layer"))
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
     assert out["margin_pct"] == 5.0 and out["binding"]

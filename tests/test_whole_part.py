@@ -407,8 +407,8 @@ def test_deep_limit_lumped_and_whole_corners_agree():
     (|T| = 0.100 a decade below its corner) and its corner is the closed form k_c/(2 pi b)
     (Michell's core stiffness k_c, Reynolds' open-ends film b = 12 mu L^2/(pi^2 H^3 F) at the
     film's mid radius) to 2 % (measured -1.4 % at h = 0.5 mm, -2.3 % at 1 mm: mesh-limited);
-    so is the lumped model's with ``model.radius: gap_mid`` (-2.0 %). The default ``radius:
-    lamella_mid`` takes the film's and the core's areas at the lamella's mid radius, R + H +
+    so is the lumped model's with ``model.radius: gap_mid`` (the default, -2.0 %). The paper's
+    ``radius: lamella_mid`` takes the film's and the core's areas at the lamella's mid radius, R + H +
     t/2: its corner is lower than gap_mid's by 3.6 % here (-5.5 % from the whole part), twice
     that at twice the thickness: the convention, first order in the layer's thickness, is the
     lumped model's only difference in this limit (docs/model-notes.md, "The deep limit")."""
@@ -418,8 +418,9 @@ def test_deep_limit_lumped_and_whole_corners_agree():
 
     over = ["ties=none", "layers.gap_mm=0.05", "layers.wall_mm=0.05", "length_mm=60"]
     freqs = np.geomspace(1e-3, 10.0, 200)
-    lumped = api.respond(api.load("1layer", over, mesh=False), freqs).corner_hz
+    lumped = api.respond(api.load("1layer", over + ["model.radius=lamella_mid"], mesh=False), freqs).corner_hz
     gap_mid = api.respond(api.load("1layer", over + ["model.radius=gap_mid"], mesh=False), freqs).corner_hz
+    assert api.respond(api.load("1layer", over, mesh=False), freqs).corner_hz == gap_mid  # the default
     design = api.load("1layer", over, mesh=False)
     T = _open_film_part(design, 0.5e-3)
     whole_hz = math.exp(optimize.brentq(lambda lf: abs(T(math.exp(lf))) - whole.LEVEL, math.log(lumped / 3),
