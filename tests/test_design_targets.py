@@ -308,7 +308,7 @@ def test_margin_pct_keeps_every_free_size_clear_of_every_rule_by_m_percent(tmp_p
     # without the margin the same target sits at the limits (the whole family: inside the
     # trust region the 1200 Hz winner is held off them by the region's own edge)
     r0 = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1200", "--trust", "any",
-                "-o", "m0.yaml", "--samples", "100", "--json", "-q")
+                "-o", "m0.yaml", "--samples", "100", "--json", "-q", "--from", _paper_spec(tmp_path, "3layer"))
     assert r0.exit_code == 0, r0.output
     assert any(m["margin_pct"] is not None and m["margin_pct"] < 1.0 for m in json.loads(r0.stdout)["binding_margins"])
 
