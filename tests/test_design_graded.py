@@ -37,7 +37,13 @@ def test_the_profile_is_spread_as_the_loader_spreads_it_and_written_back(tmp_pat
 
 @pytest.mark.slow
 def test_design_from_graded_writes_a_graded_spec(tmp_path):
-    r = cli_in(tmp_path, "design", "--corner-hz", "1300", "--from", "graded", "--set", "layers.count=4",
+    # under lamella_mid, where 1300 Hz was chosen (under the default gap_mid its winner's gaps are uniform)
+    from pathlib import Path
+
+    paper = tmp_path / "graded-lamella-mid.yaml"
+    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "graded.yaml").read_text()
+                     + "\nmodel:\n  radius: lamella_mid\n")
+    r = cli_in(tmp_path, "design", "--corner-hz", "1300", "--from", str(paper), "--set", "layers.count=4",
                "--samples", "100", "--stopband", "none", "--trust", "any", "--geometry", "cad", "--margin-pct", "0",
                "-o", "g.yaml")
     assert r.exit_code == 0, r.output

@@ -177,7 +177,14 @@ def test_margin_zero_holds_the_nominal_only_and_an_unheld_target_names_the_flag(
     assert "printer_spread" not in json.loads(r0.stdout)["curve"]
     # 300 Hz is at the low end of the reach: its best keeps 20.1 dB as printed, 19.1 dB at
     # the worse end of the spread, and nothing on target keeps more
-    r = cli_in(tmp_path, "design", "--corner-hz", "300", "--samples", "100", "-o", "low.yaml")
+    # under lamella_mid, where 300 Hz is inside the reach (under the default gap_mid it starts
+    # at 305 Hz)
+    from pathlib import Path
+
+    paper = tmp_path / "3layer-lamella-mid.yaml"
+    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "3layer.yaml").read_text()
+                     + "\nmodel:\n  radius: lamella_mid\n")
+    r = cli_in(tmp_path, "design", "--corner-hz", "300", "--samples", "100", "-o", "low.yaml", "--from", str(paper))
     assert r.exit_code == 1 and not (tmp_path / "low.yaml").exists()
     msg = r.stderr.strip().splitlines()[-1]
     assert msg.startswith("Error: no printable design on target found holds the stop band (20 dB at a tenth of the "

@@ -112,7 +112,7 @@ def test_every_readme_command_runs(tmp_path):
     for produced in ("out/3layer.stl", "out/3layer.json", "out/pc.3mf", "out/fluid.stl", "designs/my3layer.yaml",
                      "out/pc.stl", "out/drc.xml", "out/r.csv", "out/r.png", "out/compare.png", "out/mu.png",
                      "out/3layer.png", "out/spec.schema.json", "designs/pc500.yaml", "designs/bio-like.yaml",
-                     "out/match.png", "designs/pc1100.yaml", "out/pareto.csv", "out/compare-3layer.png",
+                     "out/match.png", "designs/pc1600.yaml", "out/pareto.csv", "out/compare-3layer.png",
                      "out/fitted.yaml", "out/fit.png"):
         assert (tmp_path / produced).is_file(), produced
     assert not (tmp_path / "out" / "biological.stl").exists()  # refused: nothing written
