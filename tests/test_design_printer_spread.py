@@ -176,8 +176,8 @@ def test_margin_zero_holds_the_nominal_only_and_an_unheld_target_names_the_flag(
     r0 = _design(tmp_path, "600", "--margin-pct", "0", "-q")
     assert r0.exit_code == 0, r0.output
     assert "printer_spread" not in json.loads(r0.stdout)["curve"]
-    # 300 Hz is below the reach held across the spread: its best keeps 20.1 dB as printed,
-    # 19.1 dB at the worse end of the spread, and nothing on target keeps more
+    # 300 Hz is below the reach held across the spread (the lowest target whose design holds the
+    # stop band at the worse end of the printer's spread is above it)
     r = cli_in(tmp_path, "design", "--corner-hz", "300", "--samples", "100", "-o", "low.yaml")
     assert r.exit_code == 1 and not (tmp_path / "low.yaml").exists()
     lines = r.stderr.strip().splitlines()

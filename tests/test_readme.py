@@ -112,7 +112,7 @@ def test_every_readme_command_runs(tmp_path):
     for produced in ("out/3layer.stl", "out/3layer.json", "out/pc.3mf", "out/fluid.stl", "designs/my3layer.yaml",
                      "out/pc.stl", "out/drc.xml", "out/r.csv", "out/r.png", "out/compare.png", "out/mu.png",
                      "out/3layer.png", "out/spec.schema.json", "designs/pc500.yaml", "designs/bio-like.yaml",
-                     "out/match.png", "designs/pc1100.yaml", "out/pareto.csv", "out/compare-3layer.png",
+                     "out/match.png", "designs/pc1600.yaml", "out/pareto.csv", "out/compare-3layer.png",
                      "out/fitted.yaml", "out/fit.png"):
         assert (tmp_path / produced).is_file(), produced
     assert not (tmp_path / "out" / "biological.stl").exists()  # refused: nothing written
@@ -165,7 +165,7 @@ def test_the_python_api_example_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     exec(compile(block, "README.md", "exec"), {})
     stopped, corner, fluid = capsys.readouterr().out.split()
-    assert stopped == "None" and int(corner) == 1336 and float(fluid) == pytest.approx(8.5, abs=0.01)
+    assert stopped == "None" and int(corner) == 1675 and float(fluid) == pytest.approx(8.5, abs=0.01)
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["pc4.json", "pc4.stl"]
     assert (tmp_path / "out" / "pc4.stl").read_bytes().startswith(b"pcprint binary STL")
 

@@ -4,6 +4,7 @@ corner's 95 % interval under the resin's and the printer's uncertainty."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -12,9 +13,11 @@ from pcprint import api
 from pcprint.calibrate.uncertainty import corner_interval, corner_interval_hz, robust_spreads
 from pcprint.physics import trust
 
-# the short single-layer part a bare corner search returned for 600 Hz
+# the short single-layer part a bare corner search returned for 600 Hz, under the paper's
+# radius convention (lamella_mid), where its numbers below were measured (at the default
+# gap_mid its film's sealed-ends factor, read at the gap's mid radius, passes 2.0)
 SHORT = ["layers={count: 1, gap_mm: 1.5, wall_mm: 0.4}", "core.radius_mm=2.12", "length_mm=5.1",
-         "ties.diameter_mm=0.39"]
+         "ties.diameter_mm=0.39", "model.radius=lamella_mid"]
 
 
 def _d(ref="3layer", *sets):
@@ -48,10 +51,14 @@ def test_a_short_single_layer_part_is_outside_with_each_number():
 
 
 def test_minimal_is_outside_on_length():
-    """Its one gap's B sealed / open, 1.89, is within the 2.0 every gap is held to."""
+    """Its one gap's B sealed / open, 1.50 at the default gap_mid (1.89 under lamella_mid),
+    is within the 2.0 every gap is held to."""
     got = trust.assess(_d("minimal"))
     assert got["failed"] == ["long_cylinder"]
-    assert got["checks"]["sealed_ends"]["numbers"][0]["value"] == pytest.approx(1.890, abs=1e-3)
+    assert got["checks"]["sealed_ends"]["numbers"][0]["value"] == pytest.approx(1.504, abs=1e-3)
+    paper = trust.assess(_d("minimal", "model.radius=lamella_mid"))
+    assert paper["failed"] == ["long_cylinder"]
+    assert paper["checks"]["sealed_ends"]["numbers"][0]["value"] == pytest.approx(1.890, abs=1e-3)
 
 
 def test_the_sealed_ends_number_is_the_models_own_b_ratio():
@@ -116,7 +123,7 @@ def test_the_short_part_is_far_less_robust_to_the_printer():
     assert inside["parts"]["printer"]["spread_pct"] < 10.0
     assert short["parts"]["printer"]["spread_pct"] > 5 * inside["parts"]["printer"]["spread_pct"]
     lo, hi = corner_interval_hz(_d("3layer"))
-    assert lo < 1270.2 < hi
+    assert lo < api.respond(_d("3layer")).corner_hz < hi
 
 
 def test_a_design_the_printer_cannot_make_has_no_printer_part():
@@ -131,13 +138,19 @@ def test_design_searches_inside_by_default_and_any_leaves_it(tmp_path):
     # 200 samples it happens to be inside, and at 900 Hz too once the stop band is held
     # across the printer's spread: --trust any would show nothing; 1200 Hz is beyond the
     # reach inside since every gap's sealed ends are checked)
+    # under lamella_mid, where these were found (under the default gap_mid the least-diameter
+    # design at 700 Hz is inside the region too)
+    paper = tmp_path / "3layer-lamella-mid.yaml"
+    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "3layer.yaml").read_text()
+                     + "\nmodel:\n  radius: lamella_mid\n")
     res = cli_in(tmp_path, "design", "--corner-hz", "700", "-o", "a.yaml", "--json", "--trust", "any",
-                 "--samples", "200")
+                 "--samples", "200", "--from", str(paper))
     assert res.exit_code == 0, res.output
     out = first = json.loads(res.stdout)
     assert out["trust_mode"] == "any" and out["trust"]["verdict"] == "outside"
     assert "model trust region: OUTSIDE" in res.stderr
-    res = cli_in(tmp_path, "design", "--corner-hz", "700", "-o", "i.yaml", "--json", "--samples", "200")
+    res = cli_in(tmp_path, "design", "--corner-hz", "700", "-o", "i.yaml", "--json", "--samples", "200",
+                 "--from", str(paper))
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["trust_mode"] == "inside" and out["trust"]["verdict"] == "inside", out["trust"]["failed"]
@@ -149,7 +162,11 @@ def test_design_searches_inside_by_default_and_any_leaves_it(tmp_path):
 
 
 def test_a_target_beyond_the_trust_region_names_the_way_out(tmp_path):
-    res = cli_in(tmp_path, "design", "--corner-hz", "1500", "-o", "x.yaml", "--from", "1layer", "--samples", "100",
+    # under lamella_mid (under the default gap_mid the 1-layer family's top end, 1244 Hz, is
+    # bound by the stop band)
+    paper = tmp_path / "1layer-lamella-mid.yaml"
+    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "1layer.yaml").read_text() + "\nmodel:\n  radius: lamella_mid\n")
+    res = cli_in(tmp_path, "design", "--corner-hz", "1500", "-o", "x.yaml", "--from", str(paper), "--samples", "100",
                  "--free", "length_mm=5..40", "--free", "ties.diameter_mm=0.2..1.5")
     assert res.exit_code == 1
     assert "trust:" in res.stderr or "--trust any" in res.stderr
@@ -186,8 +203,11 @@ def test_inside_a_winner_the_fe_check_finds_outside_gives_way_to_the_next(tmp_pa
     # the CAD search at the rules' edge: what this test was written for; two layers, since a
     # 3-layer part this long has no core radius inside both long_cylinder and whole_part_corner
     # (the 2-layer family reaches 1097-1179 Hz inside on its core radius alone)
+    # (under lamella_mid; the default gap_mid's reach is 1436-1576 Hz)
+    paper = tmp_path / "2layer-lamella-mid.yaml"
+    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "2layer.yaml").read_text() + "\nmodel:\n  radius: lamella_mid\n")
     kw = dict(corner_hz=1150, stopband=["none"], free=["core.radius_mm=1.6..8"], samples=50, top=2, geometry="cad",
-              margin_pct=0, from_spec="2layer")
+              margin_pct=0, from_spec=str(paper))
     res = api.design(output=str(tmp_path / "a.yaml"), **kw)
     out = res.to_dict()
     assert len(calls) == 2 and out["trust"]["verdict"] == "inside"
