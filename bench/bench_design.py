@@ -307,7 +307,7 @@ def main() -> None:
                     help="part 5: a checkout of the code to compare with (its default design, as a fresh process); "
                          "alone, part 5 for 300,600,1200,match")
     args = ap.parse_args()
-    if args.baseline and not args.spread:  # --baseline alone: part 5 for the four targets
+    if args.baseline and not args.spread:  # --baseline alone: part 5 for its four targets
         args.spread = "300,600,1200,match"
     if args.spread:
         spread(args.spread.split(","), args.samples, args.baseline)

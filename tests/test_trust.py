@@ -163,13 +163,16 @@ def test_design_searches_inside_by_default_and_any_leaves_it(tmp_path):
 
 def test_a_target_beyond_the_trust_region_names_the_way_out(tmp_path):
     # under lamella_mid (under the default gap_mid the 1-layer family's top end, 1244 Hz, is
-    # bound by the stop band)
+    # bound by the stop band), the constraints on the nominal printed part (--margin-pct 0:
+    # held across the printer's spread the top end is bound by the stop band there too)
     paper = tmp_path / "1layer-lamella-mid.yaml"
     paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "1layer.yaml").read_text() + "\nmodel:\n  radius: lamella_mid\n")
     res = cli_in(tmp_path, "design", "--corner-hz", "1500", "-o", "x.yaml", "--from", str(paper), "--samples", "100",
-                 "--free", "length_mm=5..40", "--free", "ties.diameter_mm=0.2..1.5")
+                 "--free", "length_mm=5..40", "--free", "ties.diameter_mm=0.2..1.5", "--margin-pct", "0")
     assert res.exit_code == 1
-    assert "trust:" in res.stderr or "--trust any" in res.stderr
+    text = " ".join(res.stderr.split())
+    assert "bound by the model's trust region (trust:long_cylinder_radius)" in text, text
+    assert "to widen it: --trust any (designs outside the lumped model's trust region)" in text, text
 
 
 def test_an_fe_design_draws_with_the_closed_forms_scaled_to_its_fe_corner():
