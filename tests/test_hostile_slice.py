@@ -159,6 +159,22 @@ def test_a_layer_height_the_printer_does_not_make_fails_the_rules(tmp_path):
     assert res.exit_code == 0 and "print.layer_height" not in res.stderr, res.stderr
 
 
+
+def test_a_layer_of_many_penetration_depths_has_a_finite_dose(tmp_path):
+    """At a 10 mm layer (forced past the rules) the window dose is about 1e58 Ec, past single
+    precision: the walk keeps its dose in double there, and every dose it reports is finite."""
+    (tmp_path / "deep.yaml").write_text(json.dumps({  # JSON is YAML: one open layer whose middle is in the span
+        "pcprint": 1, "name": "deep", "length_mm": 26.0, "end_cap_mm": 1.0,
+        "core": {"radius_mm": 0.02, "bore_diameter_mm": 0}, "layers": {"count": 1, "gap_mm": 1.0, "wall_mm": 1.0},
+        "lamella_material": {"modulus_pa": 5.5e6, "density_kg_m3": 1150, "poisson_ratio": 0.45},
+        "fluid": {"viscosity_pa_s": 4.5, "density_kg_m3": 1100}, "ties": "none",
+        "print": {"orientation": "axis-vertical", "layer_height_mm": 0.05, "resin": "FLFL8001"}}))
+    res = cli(tmp_path, "slice", "deep.yaml", "--layer-height", "10", "--force", "--json", "-o", "l.zip")
+    assert res.exit_code == 0 and "error print.layer_height" in res.stderr, res.stderr  # forced: sliced anyway
+    cavities = json.loads(res.stdout)["cavities"]
+    assert cavities and all(0 < c["max_dose_over_ec"] < 1e300 for c in cavities), cavities
+    assert not re.search(r"\b(inf|nan)\b", res.stdout + res.stderr, re.I)
+
 # ---- 5. special and empty targets name the option --------------------------------------------------
 @pytest.mark.parametrize("kind, line", [
     ("", "Error: pcprint slice: Invalid value for '--png-dir': an empty folder name (expected a folder name) "

@@ -60,6 +60,9 @@ CACHE_BYTES = 300_000_000
 SHARED_BYTES = 300_000_000
 #: a run of identical layers is steady once the dose changes by less than this x Ec a layer
 STEADY_TOL = 1e-4
+#: the window dose (mJ/cm2) from which the walk keeps its dose in double precision: float32
+#: ends at 3.4e38, and the dose, its exposure and their products need headroom
+FLOAT32_DOSE_MAX = 1e30
 
 
 @dataclass
@@ -396,11 +399,15 @@ class _LayerWalk:
         self.t_layer = model.layer_transmission
         self.t_half = math.sqrt(self.t_layer)
         self.px_area = model.pixel_mm ** 2
+        # the dose in single precision, as fast and exact enough for the working curve, unless
+        # the window dose would pass its range (a layer of many penetration depths: E0 = Ec
+        # exp(ratio h / Dp) is about 1e58 Ec at 10 mm); then in double
+        self.dtype = np.float32 if model.surface_exposure_mj_cm2 < FLOAT32_DOSE_MAX else np.float64
 
     def run(self, on_layer: Callable[[int, int], None] | None) -> None:
         b = self.bands
         z0, z1 = b.z_span
-        dose = np.zeros(b.n_pixels, dtype=np.float32)  # at the top of the layer, in band order
+        dose = np.zeros(b.n_pixels, dtype=self.dtype)  # at the top of the layer, in band order
         steady_tol = STEADY_TOL * self.ec
         prev_key, prev_span, run_diff, steady, rec = None, None, None, False, None
         above_cs, above_key = None, None
@@ -421,12 +428,12 @@ class _LayerWalk:
             # it is then within STEADY_TOL / (1 - t) x Ec of its limit).
             if not (key == prev_key and in_span == prev_span and steady):
                 if key == prev_key and run_diff is None:
-                    new = dose * np.float32(self.t_layer) + expo
+                    new = dose * self.dtype(self.t_layer) + expo
                     run_diff = float(np.abs(new - dose).max())
                     dose = new
                 else:
                     run_diff = run_diff * self.t_layer if key == prev_key else None
-                    dose *= np.float32(self.t_layer)
+                    dose *= self.dtype(self.t_layer)
                     dose += expo
                 steady = run_diff is not None and run_diff < steady_tol
                 rec = self._measure(dose, parts, in_span)
@@ -477,7 +484,7 @@ class _LayerWalk:
                 self.cache.pop(next(iter(self.cache)))
             b, m = self.bands, self.model
             mask, blurred = self._light(key, polys)
-            expo = (m.surface_exposure_mj_cm2 * blurred).astype(np.float32).ravel()[b.order]
+            expo = (m.surface_exposure_mj_cm2 * blurred).astype(self.dtype).ravel()[b.order]
             self.cache[key] = (mask, expo, b.mask_parts(mask.ravel()[b.order]))
             if self.cache_size is None:
                 self.cache_size = int(max(2, min(CACHED_LAYERS, CACHE_BYTES // _nbytes(self.cache[key]))))
