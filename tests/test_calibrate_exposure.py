@@ -155,7 +155,9 @@ def test_the_lab_folder_carries_dp_and_ratio_to_the_as_printed_corner(tmp_path, 
     truth_model = dataclasses.replace(shipped_model, penetration_depth_mm=TRUTH_DP_MM, cure_depth_ratio=TRUTH_RATIO)
     truth_corner = corner(fast.as_printed(design, truth_model)[0])
     assert abs(lab_corner / truth_corner - 1) < 0.005
-    assert abs(shipped_corner / truth_corner - 1) > 0.03  # (the placeholders were 4 % off)
+    # and the placeholders' corner is off by four times the fit's precision and more (2.7 % under
+    # the default model.radius gap_mid, 4 % under lamella_mid)
+    assert abs(shipped_corner / truth_corner - 1) > 0.02
     # the interval draws the measured spreads, not the tags' 50 % (U) and 20 % (I)
     old = {r["constant"]: r for r in before}
     assert old["penetration_depth_mm"]["percent"] == 50.0 and old["cure_depth_ratio"]["percent"] == 20.0

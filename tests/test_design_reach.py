@@ -335,7 +335,10 @@ def test_a_target_just_inside_a_held_end_is_reached_and_outside_is_exit_1(tmp_pa
     band held at the spread's worse end), 0.5 % below the least end and ABOVE_HIGH above the
     greatest are exit 1 stating the same range; both ends say they hold, and are the same
     whatever --seed and from either side."""
-    s = ("--seed", str(seed), "--samples", "60")
+    # under lamella_mid, where the test was measured (under the default gap_mid the greatest
+    # end of these ranges, after its eight tightenings, still does not hold at the spread's
+    # worse end, and the message says so)
+    s = ("--seed", str(seed), "--samples", "60", "--from", _paper_spec(tmp_path, "3layer"))
     r = cli_in(tmp_path, "design", "--corner-hz", "1", *HELD, *s, "-o", "e.yaml", "--json")
     assert r.exit_code == 1, r.output
     ends = _ends_of(r.stdout)

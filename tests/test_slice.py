@@ -307,6 +307,12 @@ def test_build_as_printed_puts_the_printed_corner_in_the_report(tmp_path):
     assert f"as printed: -3 dB point " in res.stderr and f"moved {a['moved_pct']:+.2f} %" in res.stderr
 
 
+def _preset_text(name: str) -> str:
+    from pathlib import Path
+
+    return (Path(__file__).resolve().parents[1] / "presets" / f"{name}.yaml").read_text(encoding="utf-8")
+
+
 @pytest.mark.slow
 def test_design_refuses_a_winner_whose_cavity_cures_shut(monkeypatch, tmp_path):
     calls = []
@@ -320,7 +326,12 @@ def test_design_refuses_a_winner_whose_cavity_cures_shut(monkeypatch, tmp_path):
         return out
 
     monkeypatch.setattr(api, "as_printed", first_shut)
-    res = api.design(output=str(tmp_path / "d.yaml"), corner_hz=1000.0, samples=50, as_printed_check=True)
+    # the 3layer preset under the paper's radius convention (model.radius: lamella_mid), where
+    # this search has a second candidate on target to give way to
+    paper = tmp_path / "3layer-lamella-mid.yaml"
+    paper.write_text(_preset_text("3layer") + "\nmodel:\n  radius: lamella_mid\n", encoding="utf-8")
+    res = api.design(output=str(tmp_path / "d.yaml"), from_spec=str(paper), corner_hz=1000.0, samples=50,
+                     as_printed_check=True)
     assert len(calls) == 2
     assert res.rejected_by_mesh[0]["rules"] == ["slice.cavity_open"]
     out = res.to_dict()
