@@ -50,6 +50,16 @@ page's early first request (medians, this / baseline):
 
 Not met at that load: the first curve within 1 s and a field change within 150 ms; the
 server's own share of each (0.08 s, 0.02 s) is within them.
+
+Measured again on a quiet machine (load average 1 to 3, the bench's own), the same options,
+the baseline the checkout before the stoppable interval and the warm-up (this / baseline):
+
+* first curve cold 0.52 / 0.81 s (0.64), warm 0.43 / 0.46 s: within 1 s;
+* field change warm 0.083 / 0.109 s (0.76), and typed while the interval is drawn 0.083 /
+  0.173 s (0.48): within 150 ms; the page's first change (cold) 0.355 / 0.198 s (1.80: the
+  page's CPU 0.63 / 0.33 s, three.js being set up after the first curve): not within it;
+* verified rebuild warm 0.71 / 0.73 s, cold 0.93 / 0.79 s: within 1.5 s;
+* a response through the server 17.0 ms, the same api call in-process 12.2 ms.
 """
 
 from __future__ import annotations
