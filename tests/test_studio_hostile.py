@@ -246,22 +246,30 @@ def test_layer_count_change_saves_and_downloads_as_the_cli_reads_it(quick, tmp_p
 
 
 # ---- work for a client that has gone ------------------------------------------------------------
-def _send_and_leave(url, path, body):
+def _send_and_leave(url, path, body, left: threading.Event | None = None):
     host, port = url.split("//")[1].split(":")
     data = json.dumps(body).encode()
     with socket.create_connection((host, int(port))) as s:
         s.sendall(f"POST {path} HTTP/1.1\r\nHost: {host}:{port}\r\nContent-Type: application/json\r\n"
                   f"Content-Length: {len(data)}\r\n\r\n".encode() + data)
         time.sleep(0.2)  # the work has started
+    if left is not None:
+        left.set()
 
 
-def _probe(monkeypatch, module, name):
-    """Wrap ``module.name`` (the real function): record the stages it passed and how it ended."""
+def _probe(monkeypatch, module, name, hold: threading.Event | None = None):
+    """Wrap ``module.name`` (the real function): record the stages it passed and how it ended.
+    With ``hold``, its first stage waits until ``hold`` is set and half a second more (the
+    server's time to see the client gone), so that a quick piece of work, on a quick machine,
+    is still running when the client has left."""
     real = getattr(module, name)
     seen = {"stages": [], "ended": None, "done": threading.Event()}
 
     def wrapped(*a, on_stage=None, **kw):
         def stage(n):
+            if hold is not None and not seen["stages"]:
+                hold.wait(30)
+                time.sleep(0.5)
             seen["stages"].append(n)
             if on_stage is not None:
                 on_stage(n)
@@ -345,12 +353,12 @@ def test_build_stops_when_the_client_leaves(quick, monkeypatch):
     from pcprint import api
 
     url, _ = quick
-    seen = _probe(monkeypatch, api, "make")
-    _send_and_leave(url, "/api/build", state("4layer", "layers.0.gap_mm=1.65"))
+    left = threading.Event()
+    seen = _probe(monkeypatch, api, "make", hold=left)  # its first stage waits for the client to leave
+    _send_and_leave(url, "/api/build", state("4layer", "layers.0.gap_mm=1.65"), left)
     assert seen["done"].wait(60)
-    # stopped at a stage after the client left (which one depends on how long the stages
-    # before it took: the report's interval alone takes a second or more on a loaded machine)
-    assert seen["ended"] == "Gone", seen
+    # stopped at the next stage after the client left, not built to the end
+    assert seen["ended"] == "Gone" and "outputs" not in seen["stages"], seen
     status, r = post(url, "/api/build", state("4layer", "layers.0.gap_mm=1.65"))  # a later client gets it built
     assert status == 200 and r["passed"]
 
