@@ -71,7 +71,7 @@ def test_the_sealed_ends_number_is_the_models_own_b_ratio():
 
 def test_violations_are_the_cheap_failures():
     assert trust.violations(_d("1layer")) == []
-    assert trust.violations(_d("3layer")) == ["whole_part_corner"]
+    assert trust.violations(_d("3layer")) == ["whole_part_corner", "whole_part_layers"]
     assert trust.violations(_d("3layer", *SHORT)) == ["thin_film", "long_cylinder_radius", "long_cylinder_gap",
                                                       "sealed_ends"]
 

@@ -55,22 +55,42 @@ def test_the_whole_part_corner_check_bites_at_a_core_of_0_36_of_the_outer_radius
     4 / 10 = 0.4 (inside)."""
     d = make_design(n_layers=2, core_radius_mm=core_mm, bore_diameter_mm=2.0)
     c = trust.assess(d, effects=False)["checks"]["whole_part_corner"]
-    (n,) = c["numbers"]
+    n, layers = c["numbers"]
     assert n["value"] == pytest.approx(core_mm / (core_mm + 6.0), rel=1e-12)
     assert (n["limit"], n["kind"], c["passed"]) == (0.36, "at least", passes)
+    assert (layers["value"], layers["limit"], layers["kind"], layers["passed"]) == (2, 2, "at most", True)
     assert ("whole_part_corner" in trust.violations(d)) is not passes
     assert trust.whole_part_group(d) == ("2" if passes else "deep")
 
 
 def test_the_whole_part_corner_check_is_not_judged_where_the_sample_has_no_designs():
-    """The biological design (30 layers, core / outer 0.096) and a 10 mm part are outside the
-    sample's ranges: the check is not evaluated (no verdict from it), and says why."""
-    for d, why in ((_d("biological"), "layers 30 is outside the sampled 1-5"),
-                   (_d("3layer", "length_mm=10"), "length_mm 10 is outside the sampled 15-30")):
-        c = trust.assess(d, effects=False)["checks"]["whole_part_corner"]
-        assert c["passed"] is None and c["numbers"] == []
-        assert c["note"] == f"not evaluated: not sampled ({why})"
-        assert "whole_part_corner" not in trust.violations(d)
+    """The biological design (30 layers, core / outer 0.096, no ties) and a 10 mm part are
+    outside the sample's ranges: the core ratio is not evaluated (no verdict from it), and
+    says why; the tied 10 mm part is still judged by its layer count (3: outside), the
+    untied biological one not at all."""
+    bio = trust.assess(_d("biological"), effects=False)["checks"]["whole_part_corner"]
+    assert bio["passed"] is None and bio["numbers"] == []
+    assert bio["note"] == "not evaluated: not sampled (layers 30 is outside the sampled 1-5)"
+    assert not {"whole_part_corner", "whole_part_layers"} & set(trust.violations(_d("biological")))
+    short = _d("3layer", "length_mm=10")
+    c = trust.assess(short, effects=False)["checks"]["whole_part_corner"]
+    assert c["passed"] is False and [(n["value"], n["limit"], n["kind"]) for n in c["numbers"]] == [(3, 2, "at most")]
+    assert c["note"] == ("the layer count only; core radius / outer radius not evaluated: not sampled "
+                         "(length_mm 10 is outside the sampled 15-30)")
+    assert "whole_part_corner" not in trust.violations(short) and "whole_part_layers" in trust.violations(short)
+
+
+def test_a_stack_of_three_or_more_layers_is_outside_wherever_the_part_is_tied():
+    """The layer count of the whole_part_corner check: two layers pass, three and four fail,
+    inside the sample's ranges (0.8 mm walls, 1.2 mm gaps on a 5 mm core: the core ratio 0.38
+    to 0.56 passes) and outside them (0.45 mm walls: the layer count alone is judged)."""
+    for n, passes in ((2, True), (3, False), (4, False)):
+        for wall, judged in ((0.8, 2), (0.45, 1)):
+            d = make_design(n_layers=n, gap_mm=1.2, wall_mm=wall, core_radius_mm=5.0, bore_diameter_mm=2.0)
+            c = trust.assess(d, effects=False)["checks"]["whole_part_corner"]
+            assert len(c["numbers"]) == judged and all(x["passed"] for x in c["numbers"][:-1]), (n, wall, c)
+            assert c["numbers"][-1]["value"] == n and c["passed"] is passes, (n, wall, c)
+            assert ("whole_part_layers" in trust.violations(d)) is not passes
 
 
 def test_the_printed_presets_of_three_or_more_layers_are_outside_for_the_oval_corner():
@@ -86,7 +106,7 @@ def test_the_printed_presets_of_three_or_more_layers_are_outside_for_the_oval_co
     assert paper == {**{k: v["failed"] for k, v in verdicts.items()}, "4layer": ["sealed_ends", "whole_part_corner"]}
     line = trust.summary_line(trust.assess(_d("3layer")))
     assert line.startswith("model trust region: OUTSIDE (whole_part_corner); ")
-    assert "whole_part_corner 0.308 >= 0.36 FAIL" in line
+    assert "whole_part_corner 0.308 >= 0.36, 3 <= 2 FAIL" in line
     assert line.endswith("so the lumped corner has no counterpart")
 
 

@@ -21,11 +21,15 @@ Each assumption of docs/model.md is checked by one number against a threshold
 * ``whole_part_corner`` - the whole part has a -3 dB point under the oval load for the
   lumped corner to stand for: core radius over outer radius at least 0.36 (of the arbiter
   sample's 2- to 5-layer designs, 18 of 36 above it have one, 4 of 76 below it; above it
-  15 of 19 two-layer designs, but only 3 of 17 with three or four layers, so the verdict of
-  a 3+ layer design that passes says it is expected to have none). Judged only
-  inside the sample's ranges (``WHOLE_PART_RANGES``, the paper's materials, the default
-  conventions but ``model.radius``); elsewhere not evaluated. No alternative option removes
-  it: ``pcprint response --model whole`` solves the part.
+  15 of 19 two-layer designs, but only 3 of 17 with three or four layers), and at most two
+  layers: a stack of three or more rises through 1/sqrt(2) only on a resonance's flank near
+  10 kHz (14 of the 17 that pass the core ratio; also off the sample's ranges, e.g. 0.45 mm
+  walls on a 3.77 mm core: 2 layers 1742 Hz against the lumped 1632, 3 and 4 layers a flank
+  at 11 kHz). The core ratio is judged only inside the sample's ranges
+  (``WHOLE_PART_RANGES``, the paper's materials, the default conventions but
+  ``model.radius``); the layer count for every tied part (the printable family; a part
+  without ties, as the biological one, is not judged by it). No alternative option removes it:
+  ``pcprint response --model whole`` solves the part.
 * ``fe_elasticity`` - the closed-form core stiffness against the finite-element one
   (``pcprint validate``): K_pc(fe) / K_pc(lumped), evaluated only when asked for (``fe=True``)
   or when the design uses ``model.elasticity: fe``, and the optional extra is installed.
@@ -67,6 +71,7 @@ THRESHOLDS: dict[str, tuple[str, float]] = {
     "sealed_ends": ("max", 2.0),         # B sealed / B open, every gap
     "fe_elasticity": ("max", 1.25),      # K_pc(fe) / K_pc(lumped), and at least 1/1.25
     "whole_part_corner": ("min", 0.36),  # core radius / outer radius (within the arbiter sample's ranges)
+    "whole_part_layers": ("max", 2),     # layers (everywhere: stacks of three or more have no oval corner)
 }
 
 ORDER = ("thin_film", "membrane", "long_cylinder", "sealed_ends", "whole_part_corner", "fe_elasticity")
@@ -107,6 +112,7 @@ _WHAT = {
     "long_cylinder_gap": "cavity long against its gap: cavity span / widest gap",
     "sealed_ends": "end caps within the sampled effect on the film: B sealed-ends / B open-ends, every gap",
     "whole_part_corner": "the whole part has an oval -3 dB point: core radius / outer radius",
+    "whole_part_layers": "the whole part has an oval -3 dB point: layers",
     "fe_elasticity": "closed-form core stiffness: K_pc finite elements / K_pc closed form",
 }
 
@@ -129,6 +135,7 @@ def ratios(design: Design) -> dict[str, float]:
     }
     out["sealed_ends"] = max(sealed_factors(design))
     out["whole_part_corner"] = design.core_radius_mm / design.outer_radius_mm
+    out["whole_part_layers"] = len(layers)
     return out
 
 
@@ -212,8 +219,10 @@ def violations(design: Design) -> list[str]:
     """The checks ``design`` fails, cheap ones only (the search's filter: ``design --trust inside``)."""
     r = ratios(design)
     keys = ["thin_film", "membrane", "long_cylinder_radius", "long_cylinder_gap", "sealed_ends"]
-    if _sampled(design) is None:  # the whole part's corner: judged only where the sample says
+    if _sampled(design) is None:  # the whole part's corner: the core ratio judged only where the sample says
         keys.append("whole_part_corner")
+    if design.ties is not None:  # and the layer count for every tied (printable) part
+        keys.append("whole_part_layers")
     return [k for k in keys if not _passes(k, r[k])]
 
 
@@ -311,9 +320,13 @@ def assess(design: Design, *, fe: bool = False, effects: bool = True, corner_hz:
     add("sealed_ends", ["sealed_ends"], alt(squeeze_film=other_sq), f"model.squeeze_film={other_sq}")
     why = _sampled(design)
     if why is None:
-        add("whole_part_corner", ["whole_part_corner"], None, "pcprint response --model whole",
-            note="the arbiter sample's stacks below it have no high-pass -3 dB point under the oval load "
-                 "(docs/model-notes.md, The arbiter sample)")
+        add("whole_part_corner", ["whole_part_corner", "whole_part_layers"], None, "pcprint response --model whole",
+            note="the arbiter sample's stacks below the core ratio, and its stacks of three or more layers above "
+                 "it but 3 of 17, have no high-pass -3 dB point under the oval load (docs/model-notes.md, The "
+                 "arbiter sample)")
+    elif design.ties is not None:
+        add("whole_part_corner", ["whole_part_layers"], None, "pcprint response --model whole",
+            note=f"the layer count only; core radius / outer radius not evaluated: not sampled ({why})")
     else:
         checks["whole_part_corner"] = {"passed": None, "numbers": [], "corner_shift": None,
                                        "alternative": "pcprint response --model whole",
