@@ -490,7 +490,11 @@ def _end_lines(label: str, e: ReachEnd, tol: str) -> list[str]:
     """One end: its target, the design that serves it (its -3 dB point and values) and what
     bounds it."""
     est = " (an estimate: the search did not prove it a local optimum)" if e.estimate else ""
-    bounds = [f"the model's trust region ({b})" if b.startswith("trust:") else b for b in e.bound_by]
+    checks = [b for b in e.bound_by if b.startswith("trust:")]
+    bounds = [b for b in e.bound_by if not b.startswith("trust:")]
+    if checks:  # the trust region once, with every check that bounds the end, where the first stood
+        at = next(i for i, b in enumerate(e.bound_by) if b.startswith("trust:"))
+        bounds.insert(at, f"the model's trust region ({', '.join(checks)})")
     if e.holds is not None:
         tight = [x for x in (e.allow_stop_db or []) + [e.allow_peak_db] if x > 0]
         bounds.append("the printer's spread (its constraints tightened by up to "
