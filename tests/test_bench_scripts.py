@@ -42,7 +42,7 @@ BENCH = Path(__file__).resolve().parent.parent / "bench"
      "the same corner and elasticities: True"),
     pytest.param("bench_interval.py", ["--draws", "50,100", "--seeds", "2"], "ratio 100 / 50 draws:",
                  marks=pytest.mark.slow),  # one of the longest scripts
-    pytest.param("bench_frontier.py", ["--samples", "50", "--printers", "form2", "--resins", "flexible80a", "--plot",
+    pytest.param("bench_frontier.py", ["--samples", "200", "--printers", "form2", "--resins", "flexible80a", "--plot",
                                        "frontier.png"], "ratio slowest / fastest",
                  marks=pytest.mark.slow),  # a design search per printer and resin
 ])
