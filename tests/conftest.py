@@ -47,6 +47,18 @@ def design_factory():
     return make_design
 
 
+def paper_spec(tmp_path, preset: str) -> str:
+    """The preset as a spec file in ``tmp_path`` under the paper's radius convention
+    (``model.radius: lamella_mid``, the default before ``gap_mid``), for the tests whose
+    targets, ranges and bounds were measured under it; its path."""
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "presets" / f"{preset}.yaml").read_text(encoding="utf-8")
+    path = tmp_path / f"{preset}-lamella-mid.yaml"
+    path.write_text(text + "\nmodel:\n  radius: lamella_mid\n", encoding="utf-8")
+    return str(path)
+
+
 def cli_in(cwd, *args):
     """Run ``pcprint ARGS...`` in-process (click's CliRunner) with ``cwd`` as the working folder."""
     import os

@@ -12,22 +12,11 @@ import re
 import numpy as np
 import pytest
 
-from conftest import cli_in
+from conftest import cli_in, paper_spec
 from pcprint import api, inverse
 from pcprint.inverse import evaluate
 from pcprint.checks import resolve_profile
 
-
-def _paper_spec(tmp_path, preset):
-    """The preset as a spec file under the paper's radius convention (model.radius:
-    lamella_mid, the default before gap_mid), for the searches whose ranges and bounds were
-    measured under it."""
-    from pathlib import Path
-
-    text = (Path(__file__).resolve().parents[1] / "presets" / f"{preset}.yaml").read_text(encoding="utf-8")
-    path = tmp_path / f"{preset}-lamella-mid.yaml"
-    path.write_text(text + "\nmodel:\n  radius: lamella_mid\n", encoding="utf-8")
-    return str(path)
 
 TARGETS = (300.0, 600.0, 1000.0, 2000.0)
 SAMPLES = 150
@@ -170,7 +159,7 @@ def test_an_unreachable_target_is_exit_1_naming_the_range_and_the_bound(tmp_path
     # under lamella_mid, where the least corner is bound by the stop band alone (under the
     # default gap_mid also by the upper end of length_mm)
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", *LOW, "--trust", "any",
-               "--from", _paper_spec(tmp_path, "3layer"))
+               "--from", paper_spec(tmp_path, "3layer"))
     assert r.exit_code == 1, r.output
     lines = r.stderr.rstrip("\n").splitlines()
     assert re.fullmatch(r"Error: 1 Hz is out of reach \(below the lowest reachable target, [0-9.]+ Hz\)", lines[0]), lines

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import cli_in
+from conftest import cli_in, paper_spec
 from pcprint import api, inverse
 from pcprint.io import designed_spec
 from pcprint.spec import loader
@@ -38,11 +38,7 @@ def test_the_profile_is_spread_as_the_loader_spreads_it_and_written_back(tmp_pat
 @pytest.mark.slow
 def test_design_from_graded_writes_a_graded_spec(tmp_path):
     # under lamella_mid, where 1300 Hz was chosen (under the default gap_mid its winner's gaps are uniform)
-    from pathlib import Path
-
-    paper = tmp_path / "graded-lamella-mid.yaml"
-    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "graded.yaml").read_text()
-                     + "\nmodel:\n  radius: lamella_mid\n")
+    paper = paper_spec(tmp_path, "graded")
     r = cli_in(tmp_path, "design", "--corner-hz", "1300", "--from", str(paper), "--set", "layers.count=4",
                "--samples", "100", "--stopband", "none", "--trust", "any", "--geometry", "cad", "--margin-pct", "0",
                "-o", "g.yaml")

@@ -14,7 +14,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import cli_in
+from conftest import cli_in, paper_spec
 from pcprint import api, checks, inverse, resins
 from pcprint.errors import SpecError
 from pcprint.inverse import reach, space as inverse_space
@@ -28,18 +28,6 @@ def _base(*overrides: str):
 
 #: the library's resins the Form 2 does not run (the Form 4's versions)
 NOT_ON_FORM2 = {r.name for r in resins.all_resins() if not r.accepts("form2")}
-
-
-def _paper_spec(tmp_path, preset):
-    """The preset as a spec file under the paper's radius convention (model.radius:
-    lamella_mid, the default before gap_mid), for the searches whose ranges and bounds were
-    measured under it."""
-    from pathlib import Path
-
-    text = (Path(__file__).resolve().parents[1] / "presets" / f"{preset}.yaml").read_text(encoding="utf-8")
-    path = tmp_path / f"{preset}-lamella-mid.yaml"
-    path.write_text(text + "\nmodel:\n  radius: lamella_mid\n", encoding="utf-8")
-    return str(path)
 
 
 def _left_out_but_not_on_form2(sp) -> list:
@@ -141,7 +129,7 @@ def test_elastic50a_is_designed_at_01_mm_from_a_005_mm_from_spec(tmp_path):
     it is searched at 0.1 mm and the spec written says so: it loads back at 0.1 mm, on its
     grid, passing every rule, on target (the model run on the written spec). Under lamella_mid,
     where 700 Hz was chosen."""
-    args = [_paper_spec(tmp_path, "3layer") if a == "3layer" else a for a in ELASTIC]
+    args = [paper_spec(tmp_path, "3layer") if a == "3layer" else a for a in ELASTIC]
     r = cli_in(tmp_path, "design", *args, "-o", "e.yaml", "--json")
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
@@ -167,7 +155,7 @@ def test_elastic50a_on_the_printed_part_is_exposed_and_sliced_at_01_mm(tmp_path)
     """--geometry printed (the default): the search's closed form and the winner's full slice
     run at the resin's own 0.1 mm, and the printed part is on target."""
     # under lamella_mid, where 700 Hz was chosen
-    args = [_paper_spec(tmp_path, "3layer") if a == "3layer" else a for a in ELASTIC if a not in ("--geometry", "cad")]
+    args = [paper_spec(tmp_path, "3layer") if a == "3layer" else a for a in ELASTIC if a not in ("--geometry", "cad")]
     r = cli_in(tmp_path, "design", *args, "-o", "p.yaml", "--json")
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
@@ -193,7 +181,7 @@ def test_out_of_reach_is_a_few_short_lines_naming_the_resins_left_out_and_the_fl
     # upper end too, and the flags name it)
     r = cli_in(tmp_path, "design", "--corner-hz", "1", *RANGES, "--free", "resin",
                "--set", "print.layer_height_mm=0.05", "--samples", "60", "-o", "x.yaml", "--json",
-               "--from", _paper_spec(tmp_path, "3layer"))
+               "--from", paper_spec(tmp_path, "3layer"))
     assert r.exit_code == 1, r.output
     lines = _lines(r.stderr)
     assert all(len(ln) <= 100 for ln in lines), [ln for ln in lines if len(ln) > 100]
@@ -338,7 +326,7 @@ def test_a_target_just_inside_a_held_end_is_reached_and_outside_is_exit_1(tmp_pa
     # under lamella_mid, where the test was measured (under the default gap_mid the greatest
     # end of these ranges, after its eight tightenings, still does not hold at the spread's
     # worse end, and the message says so)
-    s = ("--seed", str(seed), "--samples", "60", "--from", _paper_spec(tmp_path, "3layer"))
+    s = ("--seed", str(seed), "--samples", "60", "--from", paper_spec(tmp_path, "3layer"))
     r = cli_in(tmp_path, "design", "--corner-hz", "1", *HELD, *s, "-o", "e.yaml", "--json")
     assert r.exit_code == 1, r.output
     ends = _ends_of(r.stdout)

@@ -14,7 +14,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import cli_in
+from conftest import cli_in, paper_spec
 from pcprint import api, inverse
 from pcprint.inverse import evaluate, local
 from pcprint.checks import resolve_profile
@@ -22,17 +22,6 @@ from pcprint.physics import respond_many
 from pcprint.physics import trust
 from pcprint.physics.response import DBDROP
 
-
-def _paper_spec(tmp_path, preset):
-    """The preset as a spec file under the paper's radius convention (model.radius:
-    lamella_mid, the default before gap_mid), for the searches whose ranges and bounds were
-    measured under it."""
-    from pathlib import Path
-
-    text = (Path(__file__).resolve().parents[1] / "presets" / f"{preset}.yaml").read_text(encoding="utf-8")
-    path = tmp_path / f"{preset}-lamella-mid.yaml"
-    path.write_text(text + "\nmodel:\n  radius: lamella_mid\n", encoding="utf-8")
-    return str(path)
 
 SAMPLES = 150
 
@@ -192,7 +181,7 @@ def test_a_target_in_a_gap_of_the_reachable_corners_names_no_range_holding_it(tm
     # long-cavity check cuts off the short lengths that make the upper one
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1500", "-o", "w.yaml", "--samples", "50", "--trust", "any",
                "--free", "length_mm=5..40", "--set", "layers.0.wall_mm=0.8", "--set", "fluid.viscosity_pa_s=5",
-               "--from", _paper_spec(tmp_path, "3layer"))
+               "--from", paper_spec(tmp_path, "3layer"))
     assert r.exit_code == 1, r.output
     msg = r.stderr.strip()
     m = re.search(r"\n  nearest reachable target found below: ([0-9.]+) Hz, .*\n"
@@ -236,7 +225,7 @@ def test_comments_stay_when_their_block_is_untouched(tmp_path):
     # trust:thin_film; a 3-layer part this long has no core radius inside both long_cylinder
     # and whole_part_corner)
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1150", "-o", "k.yaml", "--samples", "50", "--stopband", "none",
-               "--free", "core.radius_mm=1.6..8", "--from", _paper_spec(tmp_path, "2layer"))
+               "--free", "core.radius_mm=1.6..8", "--from", paper_spec(tmp_path, "2layer"))
     assert r.exit_code == 0, r.output
     text = (tmp_path / "k.yaml").read_text()
     assert "z = 5.5, 10, 14.5 mm" in text and "each layer is a 2 mm fluid gap" in text
@@ -280,7 +269,7 @@ def test_match_keeps_working_and_meets_a_stop_band(tmp_path):
 def test_margin_pct_keeps_every_free_size_clear_of_every_rule_by_m_percent(tmp_path):
     # under lamella_mid, where 1200 Hz was chosen
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1200", "-o", "m.yaml", "--samples", "100", "--json", "-q",
-               "--margin-pct", "5", "--from", _paper_spec(tmp_path, "3layer"))
+               "--margin-pct", "5", "--from", paper_spec(tmp_path, "3layer"))
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
     assert out["margin_pct"] == 5.0 and out["binding"]
@@ -308,7 +297,7 @@ def test_margin_pct_keeps_every_free_size_clear_of_every_rule_by_m_percent(tmp_p
     # without the margin the same target sits at the limits (the whole family: inside the
     # trust region the 1200 Hz winner is held off them by the region's own edge)
     r0 = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1200", "--trust", "any",
-                "-o", "m0.yaml", "--samples", "100", "--json", "-q", "--from", _paper_spec(tmp_path, "3layer"))
+                "-o", "m0.yaml", "--samples", "100", "--json", "-q", "--from", paper_spec(tmp_path, "3layer"))
     assert r0.exit_code == 0, r0.output
     assert any(m["margin_pct"] is not None and m["margin_pct"] < 1.0 for m in json.loads(r0.stdout)["binding_margins"])
 
@@ -320,7 +309,7 @@ def test_an_end_bounded_by_the_trust_region_names_its_check(tmp_path):
     (just inside succeeds); --trust any reaches the target past it. Under lamella_mid (under
     the default gap_mid the lower end is a core radius of 5 mm, trust:long_cylinder_radius)."""
     args = ("--stopband", "none", "--free", "core.radius_mm=1.6..8", "--samples", "50", "--from",
-            _paper_spec(tmp_path, "2layer"))
+            paper_spec(tmp_path, "2layer"))
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1000", "-o", "t.yaml", "--json", *args)
     assert r.exit_code == 1, r.output
     msg = r.stderr.strip()
@@ -379,7 +368,7 @@ def test_max_spread_and_robust_hold_the_printers_part_of_the_corner_interval(tmp
 
 def test_a_spread_no_candidate_meets_is_exit_1_naming_the_narrowest(tmp_path):
     r = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1150", "-o", "n.yaml", "--samples", "50", "--stopband", "none",
-               "--free", "core.radius_mm=1.6..8", "--max-spread-pct", "1", "--from", _paper_spec(tmp_path, "2layer"))
+               "--free", "core.radius_mm=1.6..8", "--max-spread-pct", "1", "--from", paper_spec(tmp_path, "2layer"))
     assert r.exit_code == 1, r.output
     msg = r.stderr.strip()
     assert len(msg.splitlines()) == 1

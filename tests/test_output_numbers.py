@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import csv
 import io
-from pathlib import Path
 
-from conftest import cli_in
+from conftest import cli_in, paper_spec
 
 
 def _significant(text: str) -> int:
@@ -17,9 +16,7 @@ def _significant(text: str) -> int:
 def test_the_pareto_csv_has_no_float_noise(tmp_path):
     # the 3-layer family under lamella_mid, where 1200 Hz is reached (under the default gap_mid
     # these ranges reach 1423 Hz and up)
-    paper = tmp_path / "3layer-lamella-mid.yaml"
-    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "3layer.yaml").read_text()
-                     + "\nmodel:\n  radius: lamella_mid\n")
+    paper = paper_spec(tmp_path, "3layer")
     res = cli_in(tmp_path, "design", "--geometry", "cad", "--margin-pct", "0", "--corner-hz", "1200", "--from", str(paper),
                  "--free", "layers.count=1..6",
                  "--free", "gap_mm=0.5..3", "--set", "core.bore_diameter_mm=3", "-o", "pc1200.yaml",

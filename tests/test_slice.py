@@ -17,7 +17,7 @@ from scipy.integrate import trapezoid  # (numpy.trapezoid is numpy >= 2 only)
 import pytest
 from manifold3d import Manifold
 
-from conftest import cli_in, make_design
+from conftest import cli_in, make_design, paper_spec
 from pcprint import api
 from pcprint.checks import RULES, run_checks
 from pcprint.design import PrintSettings
@@ -307,12 +307,6 @@ def test_build_as_printed_puts_the_printed_corner_in_the_report(tmp_path):
     assert f"as printed: -3 dB point " in res.stderr and f"moved {a['moved_pct']:+.2f} %" in res.stderr
 
 
-def _preset_text(name: str) -> str:
-    from pathlib import Path
-
-    return (Path(__file__).resolve().parents[1] / "presets" / f"{name}.yaml").read_text(encoding="utf-8")
-
-
 @pytest.mark.slow
 def test_design_refuses_a_winner_whose_cavity_cures_shut(monkeypatch, tmp_path):
     calls = []
@@ -328,9 +322,7 @@ def test_design_refuses_a_winner_whose_cavity_cures_shut(monkeypatch, tmp_path):
     monkeypatch.setattr(api, "as_printed", first_shut)
     # the 3layer preset under the paper's radius convention (model.radius: lamella_mid), where
     # this search has a second candidate on target to give way to
-    paper = tmp_path / "3layer-lamella-mid.yaml"
-    paper.write_text(_preset_text("3layer") + "\nmodel:\n  radius: lamella_mid\n", encoding="utf-8")
-    res = api.design(output=str(tmp_path / "d.yaml"), from_spec=str(paper), corner_hz=1000.0, samples=50,
+    res = api.design(output=str(tmp_path / "d.yaml"), from_spec=paper_spec(tmp_path, "3layer"), corner_hz=1000.0, samples=50,
                      as_printed_check=True)
     assert len(calls) == 2
     assert res.rejected_by_mesh[0]["rules"] == ["slice.cavity_open"]

@@ -4,11 +4,10 @@ corner's 95 % interval under the resin's and the printer's uncertainty."""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 
-from conftest import cli_in
+from conftest import cli_in, paper_spec
 from pcprint import api
 from pcprint.calibrate.uncertainty import corner_interval, corner_interval_hz, robust_spreads
 from pcprint.physics import trust
@@ -140,9 +139,7 @@ def test_design_searches_inside_by_default_and_any_leaves_it(tmp_path):
     # reach inside since every gap's sealed ends are checked)
     # under lamella_mid, where these were found (under the default gap_mid the least-diameter
     # design at 700 Hz is inside the region too)
-    paper = tmp_path / "3layer-lamella-mid.yaml"
-    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "3layer.yaml").read_text()
-                     + "\nmodel:\n  radius: lamella_mid\n")
+    paper = paper_spec(tmp_path, "3layer")
     res = cli_in(tmp_path, "design", "--corner-hz", "700", "-o", "a.yaml", "--json", "--trust", "any",
                  "--samples", "200", "--from", str(paper))
     assert res.exit_code == 0, res.output
@@ -168,8 +165,7 @@ def test_a_target_beyond_the_trust_region_names_the_way_out(tmp_path):
     # under lamella_mid (under the default gap_mid the 1-layer family's top end, 1244 Hz, is
     # bound by the stop band), the constraints on the nominal printed part (--margin-pct 0:
     # held across the printer's spread the top end is bound by the stop band there too)
-    paper = tmp_path / "1layer-lamella-mid.yaml"
-    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "1layer.yaml").read_text() + "\nmodel:\n  radius: lamella_mid\n")
+    paper = paper_spec(tmp_path, "1layer")
     res = cli_in(tmp_path, "design", "--corner-hz", "1500", "-o", "x.yaml", "--from", str(paper), "--samples", "100",
                  "--free", "length_mm=5..40", "--free", "ties.diameter_mm=0.2..1.5", "--margin-pct", "0")
     assert res.exit_code == 1
@@ -210,8 +206,7 @@ def test_inside_a_winner_the_fe_check_finds_outside_gives_way_to_the_next(tmp_pa
     # 3-layer part this long has no core radius inside both long_cylinder and whole_part_corner
     # (the 2-layer family reaches 1097-1179 Hz inside on its core radius alone)
     # (under lamella_mid; the default gap_mid's reach is 1436-1576 Hz)
-    paper = tmp_path / "2layer-lamella-mid.yaml"
-    paper.write_text((Path(__file__).resolve().parents[1] / "presets" / "2layer.yaml").read_text() + "\nmodel:\n  radius: lamella_mid\n")
+    paper = paper_spec(tmp_path, "2layer")
     kw = dict(corner_hz=1150, stopband=["none"], free=["core.radius_mm=1.6..8"], samples=50, top=2, geometry="cad",
               margin_pct=0, from_spec=str(paper))
     res = api.design(output=str(tmp_path / "a.yaml"), **kw)
