@@ -275,21 +275,27 @@ FAMILIES = ("1L", "2L", "3L", "4L", "5L", "graded")
 
 
 def markdown(rows: list[dict]) -> str:
-    """The per-design table, then the per-family summary."""
-    lines = ["| design | lumped (Hz) | gap_mid (Hz) | sealed (Hz) | whole, oval (Hz) | kind | max \\|T\\| < 5 kHz "
-             "| lumped vs whole | gap_mid vs whole |",
-             "|---|---:|---:|---:|---:|---|---:|---:|---:|"]
-    for r in rows:
+    """The per-design table, then the per-family summary. The lumped corners under the
+    default ``model.radius: gap_mid`` first, then under the paper's ``lamella_mid`` (the
+    default when the sample was run; the JSON's ``default`` key), and with sealed ends
+    under gap_mid; the largest B sealed/open of any gap at the gap's mid radius (the
+    sealed_ends check's number under the default)."""
+    factors = [trust.ratios(d)["sealed_ends"] for d in designs_of(rows)]
+    lines = ["| design | gap_mid (Hz) | lamella_mid (Hz) | gap_mid, sealed (Hz) | B sealed/open | whole, oval (Hz) "
+             "| kind | max \\|T\\| < 5 kHz | gap_mid vs whole | lamella_mid vs whole |",
+             "|---|---:|---:|---:|---:|---:|---|---:|---:|---:|"]
+    for r, f in zip(rows, factors):
         w = r["whole_hz"] if r["kind"] == "high-pass" else None
-        lines.append(f"| {r['design']} | {fmt(r['lumped_hz'])} | {fmt(r['lumped']['gap_mid'])} | "
-                     f"{fmt(r['lumped']['sealed'])} | {fmt(r['whole_hz'])} | {r['kind']} | {r['plateau']:.2f} | "
-                     f"{fmt(pct(r['lumped_hz'], w), '%')} | {fmt(pct(r['lumped']['gap_mid'], w), '%')} |")
+        lines.append(f"| {r['design']} | {fmt(r['lumped']['gap_mid'])} | {fmt(r['lumped']['default'])} | "
+                     f"{fmt(r['lumped']['gap_mid_sealed'])} | {f:.2f} | {fmt(r['whole_hz'])} | {r['kind']} | "
+                     f"{r['plateau']:.2f} | {fmt(pct(r['lumped']['gap_mid'], w), '%')} | "
+                     f"{fmt(pct(r['lumped']['default'], w), '%')} |")
     return "\n".join(lines) + "\n\n" + summary(rows)
 
 
 def summary(rows: list[dict]) -> str:
-    lines = ["| family | designs | with a whole-part corner | lumped vs whole: median (range) "
-             "| gap_mid vs whole | sealed vs whole | max \\|T\\| < 5 kHz of those without |",
+    lines = ["| family | designs | with a whole-part corner | gap_mid vs whole: median (range) "
+             "| lamella_mid vs whole | gap_mid, sealed vs whole | max \\|T\\| < 5 kHz of those without |",
              "|---|---:|---:|---:|---:|---:|---:|"]
     for fam in FAMILIES:
         rs = [r for r in rows if r["family"] == fam]
@@ -297,11 +303,22 @@ def summary(rows: list[dict]) -> str:
             continue
         hp = [r for r in rs if r["kind"] == "high-pass"]
         cells = [stats([pct(r["lumped"][k], r["whole_hz"]) for r in hp if r["lumped"][k] is not None])
-                 for k in ("default", "gap_mid", "sealed")]
+                 for k in ("gap_mid", "default", "gap_mid_sealed")]
         rest = [r["plateau"] for r in rs if r["kind"] != "high-pass"]
         plat = f"{min(rest):.2f}-{max(rest):.2f}" if rest else "-"
         lines.append(f"| {fam} | {len(rs)} | {len(hp)} | {cells[0]} | {cells[1]} | {cells[2]} | {plat} |")
     return "\n".join(lines)
+
+
+#: how the tables name the JSON's lumped conventions: its ``default`` is the default when the
+#: sample was run, model.radius: lamella_mid (the paper's); the default now is gap_mid
+LABELS = {
+    "gap_mid": "gap_mid (the default)", "default": "lamella_mid",
+    "gap_mid_sealed": "gap_mid, sealed", "sealed": "lamella_mid, sealed",
+    "gap_mid_cavity_span": "gap_mid, cavity_span", "cavity_span": "lamella_mid, cavity_span",
+    "gap_mid_sealed_cavity_span": "gap_mid, sealed, cavity_span", "sealed_cavity_span": "lamella_mid, sealed, cavity_span",
+    "fluid_inertance": "lamella_mid, fluid_inertance",
+}
 
 
 def conventions(rows: list[dict]) -> str:
@@ -310,13 +327,13 @@ def conventions(rows: list[dict]) -> str:
     fams = [f for f in FAMILIES if any(r["family"] == f and r["kind"] == "high-pass" for r in rows)]
     head = "| lumped convention | " + " | ".join(f"{f}: median, worst \\|diff\\|" for f in fams) + " | all |"
     lines = [head, "|---|" + "---:|" * (len(fams) + 1)]
-    for name in CONVENTIONS:
+    for name in LABELS:
         cells = []
         for group in [[r for r in rows if r["family"] == f] for f in fams] + [rows]:
             d = [pct(r["lumped"][name], r["whole_hz"]) for r in group
                  if r["kind"] == "high-pass" and r["lumped"][name] is not None]
             cells.append(f"{statistics.median(d):+.0f} %, {max(abs(x) for x in d):.0f} %" if d else "-")
-        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        lines.append(f"| {LABELS[name]} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -342,11 +359,12 @@ def constants(rows: list[dict]) -> dict[str, dict[str, tuple]]:
 
 
 def groups_markdown(rows: list[dict]) -> str:
-    lines = ["| group (trust.whole_part_group) | designs | with a whole-part corner | lumped vs whole: median (range) "
-             "| gap_mid vs whole: median (range) |", "|---|---:|---:|---:|---:|"]
+    lines = ["| group (trust.whole_part_group) | designs | with a whole-part corner | gap_mid (the default) vs whole: "
+             "median (range) | lamella_mid vs whole: median (range) |", "|---|---:|---:|---:|---:|"]
     for group, by in constants(rows).items():
-        cells = [f"{m:+.0f} % ({lo:+.0f} to {hi:+.0f} %)" if m is not None else "-" for _, _, m, lo, hi in by.values()]
-        n, k = by["lamella_mid"][:2]
+        cells = [f"{m:+.0f} % ({lo:+.0f} to {hi:+.0f} %)" if m is not None else "-"
+                 for _, _, m, lo, hi in (by["gap_mid"], by["lamella_mid"])]
+        n, k = by["gap_mid"][:2]
         lines.append(f"| {group}: {trust.WHOLE_PART_GROUPS[group]} | {n} | {k} | {cells[0]} | {cells[1]} |")
     return "\n".join(lines)
 
@@ -378,12 +396,136 @@ def thresholds_markdown(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+#: the groups whose verdict promises a range of the lumped corner against the whole part's
+#: (trust.WHOLE_PART_SAMPLE: more than half of their designs have a whole-part corner)
+PROMISED = ("1", "2")
+
+
+def sealed_factors_of(rows: list[dict], radius: str) -> list[float]:
+    """The sealed_ends check's number of every row under ``model.radius`` ``radius``: the
+    largest B sealed/open of any gap, read where that convention puts the film."""
+    return [trust.ratios(api.load(r["preset"], (*r["overrides"], f"model.radius={radius}"), mesh=False))["sealed_ends"]
+            for r in rows]
+
+
+def sealed_limit(rows: list[dict], radius: str) -> dict:
+    """Where the sample puts the sealed_ends limit under ``model.radius`` ``radius``. Over the
+    designs of the PROMISED groups, ``supported`` is the largest factor of those with a
+    whole-part high-pass corner (the verdict's range holds for it by the sample), ``next`` the
+    smallest factor above it (that design has no whole-part corner: the promise fails), and
+    ``limit`` halfway between, to the fewest decimals that keep it strictly between."""
+    groups = [trust.whole_part_group(d) for d in designs_of(rows)]
+    factors = sealed_factors_of(rows, radius)
+    mine = [(f, r) for f, r, g in zip(factors, rows, groups) if g in PROMISED]
+    sup_f, sup = max((f, r) for f, r in mine if r["kind"] == "high-pass")
+    nxt_f, nxt = min(((f, r) for f, r in mine if f > sup_f), key=lambda x: x[0])
+    mid = 0.5 * (sup_f + nxt_f)
+    limit = next(round(mid, k) for k in range(1, 6) if sup_f < round(mid, k) < nxt_f)
+    return {"radius": radius, "supported": sup_f, "supported_design": sup["design"], "next": nxt_f,
+            "next_design": nxt["design"], "next_kind": nxt["kind"], "limit": limit, "factors": factors,
+            "groups": groups}
+
+
+def sealed_markdown(rows: list[dict]) -> str:
+    """The sealed_ends limit under each model.radius (sealed_limit), what it admits of the
+    sample, and the promised groups' designs nearest the limit."""
+    lines = ["| model.radius | designs of groups 1, 2 (with a whole-part corner) | largest factor with a corner "
+             "| next factor (kind) | limit | sample designs past it | of them inside every other check "
+             "| admitted with a corner: lumped (this radius) vs whole | correlation with the factor "
+             "| admitted: sealed-ends shift, worst |",
+             "|---|---:|---|---|---:|---:|---:|---:|---:|---:|"]
+    others = [[v for v in trust.violations(d) if v != "sealed_ends"] for d in designs_of(rows)]
+    near = {}
+    for radius, (key, sealed_key) in (("gap_mid", ("gap_mid", "gap_mid_sealed")), ("lamella_mid", ("default", "sealed"))):
+        s = sealed_limit(rows, radius)
+        f, g, lim = s["factors"], s["groups"], s["limit"]
+        mine = [i for i, gi in enumerate(g) if gi in PROMISED]
+        hp = [i for i in mine if rows[i]["kind"] == "high-pass"]
+        past = [i for i in range(len(rows)) if f[i] > lim]
+        adm = [i for i in hp if f[i] <= lim]
+        own = [pct(rows[i]["lumped"][key], rows[i]["whole_hz"]) for i in adm]
+        shift = min(pct(rows[i]["lumped"][sealed_key], rows[i]["lumped"][key]) for i in range(len(rows)) if f[i] <= lim)
+        lines.append(f"| {radius} | {len(mine)} ({len(hp)}) | {s['supported']:.4f} ({s['supported_design']}) | "
+                     f"{s['next']:.4f} ({s['next_design']}: {s['next_kind']}) | {lim:g} | {len(past)} of {len(rows)} | "
+                     f"{sum(not others[i] for i in past)} | {min(own):+.1f} to {max(own):+.1f} % | {np.corrcoef([f[i] for i in adm], own)[0, 1]:+.2f} | "
+                     f"{shift:+.1f} % |")
+        near[radius] = f
+    lines += ["", "| design (groups 1, 2, largest factors) | B sealed/open, gap_mid | lamella_mid | kind "
+              "| gap_mid vs whole | other checks failed |", "|---|---:|---:|---|---:|---|"]
+    order = sorted((i for i, gi in enumerate(s["groups"]) if gi in PROMISED), key=lambda i: near["gap_mid"][i])
+    for i in order[-8:]:
+        r = rows[i]
+        w = r["whole_hz"] if r["kind"] == "high-pass" else None
+        lines.append(f"| {r['design']} | {near['gap_mid'][i]:.4f} | {near['lamella_mid'][i]:.4f} | {r['kind']} | "
+                     f"{fmt(pct(r['lumped']['gap_mid'], w), '%')} | {', '.join(others[i]) or '-'} |")
+    inside = [i for i in range(len(rows)) if not others[i]]
+    lines += ["", f"Designs inside every other check: {len(inside)}, their largest factor "
+              f"{max(near['gap_mid'][i] for i in inside):.4f} under gap_mid "
+              f"({max(near['lamella_mid'][i] for i in inside):.4f} under lamella_mid)."]
+    return "\n".join(lines)
+
+
+#: the presets of the sealed-ends study (docs/model-notes.md, Sealed ends)
+SEALED_PRESETS = ("1layer", "2layer", "3layer", "4layer", "5layer", "graded", "minimal", "biological")
+
+
+def presets_sealed_markdown() -> str:
+    """The sealed ends' effect on every preset (lumped only): the -3 dB point with open and
+    sealed ends and each gap's B sealed/open, inner and outer, under the default
+    ``model.radius: gap_mid`` and under the paper's ``lamella_mid``."""
+    lines = ["| preset | open-ends | sealed-ends | change | B sealed/open, layer 1 | last layer "
+             "| `lamella_mid`: open | sealed | change | layer 1 | last |", "|---|" + "---:|" * 10]
+    for name in SEALED_PRESETS:
+        cells = []
+        for radius in ("gap_mid", "lamella_mid"):
+            rad = f"model.radius={radius}"
+            c_open = api.respond(api.load(name, (rad,), mesh=False)).corner_hz
+            c_seal = api.respond(api.load(name, (rad, "model.squeeze_film=sealed-ends"), mesh=False)).corner_hz
+            f = trust.sealed_factors(api.load(name, (rad,), mesh=False))
+            cells += [f"{c_open:.1f} Hz", f"{c_seal:.1f} Hz", f"{pct(c_seal, c_open):+.1f} %", f"{f[0]:.3f}", f"{f[-1]:.3f}"]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _ok(checks: dict, name: str) -> bool:
+    return checks[name]["passed"] is not False
+
+
+def presets_trust_markdown() -> str:
+    """Every preset's trust numbers and the corner shift under each check's alternative
+    convention (``pcprint response NAME``, the finite-element core evaluated), under the
+    default ``model.radius: gap_mid``; the sealed-ends factor under ``lamella_mid`` beside."""
+    import pcprint.continuum  # noqa: F401  (the fe extra, which the whole-part solves need: hands the FE core down)
+    lines = ["| design | H/R | T/R | span/R1, span/H | B sealed/open | (`lamella_mid`) | core/outer | radius | bending "
+             "| length | sealed | FE core (K ratio) | verdict |", "|---|" + "---|" * 12]
+
+    def shift(c):
+        return "" if c["corner_shift"] is None else f"{100 * c['corner_shift']:+.1f} %"
+
+    for name in SEALED_PRESETS:
+        d = api.load(name, mesh=False)
+        t = trust.assess(d, fe=True)
+        r, c = trust.ratios(d), t["checks"]
+        lam = trust.ratios(api.load(name, ("model.radius=lamella_mid",), mesh=False))["sealed_ends"]
+        core = f"{r['whole_part_corner']:.3f}" if c["whole_part_corner"]["numbers"][:1] and len(
+            c["whole_part_corner"]["numbers"]) == 2 else "(not sampled)"
+        failed = trust.assess(d, effects=False)["failed"]  # pcprint response's: the FE check only when asked
+        verdict = "inside" if not failed else f"OUTSIDE ({', '.join(failed)})"
+        fe = c["fe_elasticity"]["numbers"][0]["value"] if c["fe_elasticity"]["numbers"] else None
+        fe_cell = "" if fe is None else f"{shift(c['fe_elasticity'])} ({fe:.3f}{'' if _ok(c, 'fe_elasticity') else ' FAIL'})"
+        lines.append(f"| {name} | {r['thin_film']:.3f} | {r['membrane']:.3f} | {r['long_cylinder_radius']:.3g}, "
+                     f"{r['long_cylinder_gap']:.3g} | {r['sealed_ends']:.3f} | {lam:.3f} | {core} | "
+                     f"{shift(c['thin_film'])} | {shift(c['membrane'])} | {shift(c['long_cylinder'])} | "
+                     f"{shift(c['sealed_ends'])} | {fe_cell} | {verdict} |")
+    return "\n".join(lines)
+
+
 def phase_markdown(data: dict, phase: str, ref: str = "oval") -> str:
     """A phase's designs beside the oval refine-0 solve of the same design."""
     base = {r["design"]: r for r in table(data, ref)}
     rows = table(data, phase)
-    lines = [f"| design | lumped (Hz) | whole, {ref} (Hz) | whole, {phase} (Hz) | kind | max \\|T\\| < 5 kHz, {ref} "
-             f"| {phase} | change |", "|---|---:|---:|---:|---|---:|---:|---:|"]
+    lines = [f"| design | gap_mid (Hz) | lamella_mid (Hz) | whole, {ref} (Hz) | whole, {phase} (Hz) | kind "
+             f"| max \\|T\\| < 5 kHz, {ref} | {phase} | change |", "|---|---:|---:|---:|---:|---|---:|---:|---:|"]
     for r in rows:
         b = base.get(r["design"])
         if b is None:
@@ -392,7 +534,8 @@ def phase_markdown(data: dict, phase: str, ref: str = "oval") -> str:
         change = "none" if moved is None else f"{moved:+.1f} %"
         modes = (f" (modes 0-{r['solve']['modes'][1]}, last {100 * r['solve']['mode_tail']:.2f} %)"
                  if phase == "point" else "")
-        lines.append(f"| {r['design']} | {fmt(r['lumped_hz'])} | {fmt(b['whole_hz'])} | {fmt(r['whole_hz'])}{modes} | "
+        lines.append(f"| {r['design']} | {fmt(r['lumped']['gap_mid'])} | {fmt(r['lumped_hz'])} | {fmt(b['whole_hz'])} | "
+                     f"{fmt(r['whole_hz'])}{modes} | "
                      f"{r['kind']} | {b['plateau']:.3f} | {r['plateau']:.3f} | {change} |")
     return "\n".join(lines)
 
@@ -408,10 +551,10 @@ def cavity_markdown(data: dict) -> str:
     both = [(part[k], span[k]) for k in span if part[k]["kind"] == "high-pass" and span[k]["kind"] == "high-pass"]
     lines = ["| lumped convention | against the whole part, drive over the part | drive over the cavity span |",
              "|---|---:|---:|"]
-    for name in ("default", "cavity_span", "gap_mid", "gap_mid_cavity_span"):
+    for name in ("gap_mid", "gap_mid_cavity_span", "default", "cavity_span"):
         cells = [stats([pct(a["lumped"][name], w["whole_hz"]) for a, w in ((p_, x) for p_, x in
                         ((p0, p0 if which == 0 else s0) for p0, s0 in both))]) for which in (0, 1)]
-        lines.append(f"| {name} | {cells[0]} | {cells[1]} |")
+        lines.append(f"| {LABELS[name]} | {cells[0]} | {cells[1]} |")
     moved = [pct(s0["whole_hz"], p0["whole_hz"]) for p0, s0 in both]
     lines += ["", f"{len(both)} designs have a whole-part corner under both drives; the cavity-span drive moves the whole "
               f"part's corner by {stats(moved)}."]
@@ -490,10 +633,19 @@ def main() -> None:
     print(groups_markdown(rows))
     print()
     print(thresholds_markdown(rows))
+    print()
+    print(sealed_markdown(rows))
     for phase in ("point", "oval_refine1", "oval_cavity_span"):
         if data["phases"].get(phase):
             print()
             print(phase_markdown(data, phase))
+    if data["phases"].get("oval_cavity_span"):
+        print()
+        print(cavity_markdown(data))
+    print()
+    print(presets_sealed_markdown())
+    print()
+    print(presets_trust_markdown())
     print()
     print("WHOLE_PART_SAMPLE =", constants(rows))
     print("times (s):", {k: round(v) for k, v in data["times_s"].items()})

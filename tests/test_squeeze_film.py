@@ -79,15 +79,20 @@ def test_open_ends_is_model_md_and_sealed_scales_only_b():
             assert lb[key] == la[key]
 
 
-def test_sealed_ends_effect_on_the_printed_presets():
-    """Issue 10: sealed resistance 7-18 % higher for the inner gap and 2.3-3x for the
-    fifth; the printed corners 9-15 % lower (the table in docs/model-notes.md, under lamella_mid)."""
-    for name, inner, outer, drop in (("2layer", 1.171, 1.415, 0.125), ("3layer", 1.171, 1.765, 0.142),
-                                     ("5layer", 1.171, 2.765, 0.169)):
-        d = api.load(name, overrides=["model.squeeze_film=sealed-ends", "model.radius=lamella_mid"])
+@pytest.mark.parametrize("radius, rows", [
+    ("gap_mid", (("2layer", 1.090, 1.280, 0.044), ("3layer", 1.090, 1.577, 0.054), ("5layer", 1.090, 2.477, 0.070))),
+    ("lamella_mid", (("2layer", 1.171, 1.415, 0.125), ("3layer", 1.171, 1.765, 0.142),
+                     ("5layer", 1.171, 2.765, 0.169))),
+])
+def test_sealed_ends_effect_on_the_printed_presets(radius, rows):
+    """Sealed resistance 9-17 % higher for the inner gap and 1.3-2.8x for the outer ones;
+    the printed corners 4-7 % lower under the default gap_mid, 12-17 % under lamella_mid
+    (the table in docs/model-notes.md, Sealed ends)."""
+    for name, inner, outer, drop in rows:
+        d = api.load(name, overrides=["model.squeeze_film=sealed-ends", f"model.radius={radius}"])
         la = network_elements(d).layers()
         assert la[0]["B_sealed_over_open"] == pytest.approx(inner, abs=2e-3)
         assert la[-1]["B_sealed_over_open"] == pytest.approx(outer, abs=2e-3)
-        c_open = respond(api.load(name, overrides=["model.radius=lamella_mid"])).corner_hz
+        c_open = respond(api.load(name, overrides=[f"model.radius={radius}"])).corner_hz
         assert 1 - respond(d).corner_hz / c_open == pytest.approx(drop, abs=2e-3)
         assert respond(d).report_sections()["model"]["squeeze_film"] == "sealed-ends"

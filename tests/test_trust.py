@@ -14,7 +14,7 @@ from pcprint.physics import trust
 
 # the short single-layer part a bare corner search returned for 600 Hz, under the paper's
 # radius convention (lamella_mid), where its numbers below were measured (at the default
-# gap_mid its film's sealed-ends factor, read at the gap's mid radius, passes 2.0)
+# gap_mid its film's sealed-ends factor, read at the gap's mid radius, 1.586, passes 1.62)
 SHORT = ["layers={count: 1, gap_mm: 1.5, wall_mm: 0.4}", "core.radius_mm=2.12", "length_mm=5.1",
          "ties.diameter_mm=0.39", "model.radius=lamella_mid"]
 
@@ -51,7 +51,8 @@ def test_a_short_single_layer_part_is_outside_with_each_number():
 
 def test_minimal_is_outside_on_length():
     """Its one gap's B sealed / open, 1.50 at the default gap_mid (1.89 under lamella_mid),
-    is within the 2.0 every gap is held to."""
+    is within the limit every gap is held to (1.62 at the gap's mid radius, 1.932 at the
+    lamella's)."""
     got = trust.assess(_d("minimal"))
     assert got["failed"] == ["long_cylinder"]
     assert got["checks"]["sealed_ends"]["numbers"][0]["value"] == pytest.approx(1.504, abs=1e-3)

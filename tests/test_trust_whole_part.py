@@ -94,16 +94,18 @@ def test_a_stack_of_three_or_more_layers_is_outside_wherever_the_part_is_tied():
 
 
 def test_the_printed_presets_of_three_or_more_layers_are_outside_for_the_oval_corner():
-    """Under the default gap_mid the sealed-ends factors are read at the gap's mid radius:
-    4layer's outermost 1.98 passes 2.0 (2.21 under lamella_mid, which fails it)."""
+    """Under the default gap_mid the sealed-ends factors are read at the gap's mid radius and
+    held to 1.62: 4layer's outermost 1.98 fails it (2.21 under lamella_mid, whose 1.932 it
+    fails too), 3layer's 1.58 and minimal's 1.50 pass (1.76 and 1.89 under lamella_mid): the
+    same verdicts under both conventions."""
     names = ("1layer", "2layer", "3layer", "4layer", "5layer", "graded", "minimal", "biological")
     verdicts = {name: trust.assess(_d(name), effects=False) for name in names}
     assert {k: v["failed"] for k, v in verdicts.items()} == {
-        "1layer": [], "2layer": [], "3layer": ["whole_part_corner"], "4layer": ["whole_part_corner"],
+        "1layer": [], "2layer": [], "3layer": ["whole_part_corner"], "4layer": ["sealed_ends", "whole_part_corner"],
         "5layer": ["sealed_ends", "whole_part_corner"], "graded": ["sealed_ends", "whole_part_corner"],
         "minimal": ["long_cylinder"], "biological": []}
     paper = {name: trust.assess(_d(name, LM), effects=False)["failed"] for name in names}
-    assert paper == {**{k: v["failed"] for k, v in verdicts.items()}, "4layer": ["sealed_ends", "whole_part_corner"]}
+    assert paper == {k: v["failed"] for k, v in verdicts.items()}
     line = trust.summary_line(trust.assess(_d("3layer")))
     assert line.startswith("model trust region: OUTSIDE (whole_part_corner); ")
     assert "whole_part_corner 0.308 >= 0.36, 3 <= 2 FAIL" in line
@@ -114,18 +116,79 @@ def test_the_printed_presets_of_three_or_more_layers_are_outside_for_the_oval_co
 def test_the_sealed_ends_check_reads_every_gap_not_only_the_innermost():
     """The 5-layer preset under lamella_mid (docs/model-notes.md, Sealed ends): B sealed / open
     grows outward (1.17 ... 2.76); the check's number is the largest, the model's own factor
-    of the outermost gap, and fails the 2.0 limit that the innermost alone (1.17) would pass.
-    Under the default gap_mid the factors are 1.09 ... 2.48, and fail it too."""
+    of the outermost gap, and fails the 1.932 limit (lamella_mid's) that the innermost alone
+    (1.17) would pass. Under the default gap_mid the factors are 1.09 ... 2.48, and fail its
+    1.62 too."""
     assert trust.ratios(_d("5layer"))["sealed_ends"] == pytest.approx(2.4774, abs=1e-4)
     d = _d("5layer", LM)
     sealed = network_elements(_d("5layer", LM, "model.squeeze_film=sealed-ends")).layers()
     factors = [la["B_sealed_over_open"] for la in sealed]
     assert trust.sealed_factors(d) == pytest.approx(factors, rel=1e-12)
-    assert factors[0] < 1.25 < 2.0 < factors[-1]
+    assert factors[0] < 1.25 < 1.932 < factors[-1]
     c = trust.assess(d, effects=False)["checks"]["sealed_ends"]
     assert c["numbers"][0]["value"] == pytest.approx(max(factors), rel=1e-12)
-    assert (c["numbers"][0]["limit"], c["passed"]) == (2.0, False)
+    assert (c["numbers"][0]["limit"], c["passed"]) == (1.932, False)
+    default = trust.assess(_d("5layer"), effects=False)["checks"]["sealed_ends"]
+    assert (default["numbers"][0]["limit"], default["passed"]) == (1.62, False)
     assert trust.ratios(d)["sealed_ends"] == pytest.approx(2.7647, abs=1e-4)  # docs/model-notes.md, Sealed ends
+
+
+def _promised_rows(radius):
+    """The committed sample's designs of the groups whose verdict promises a range (1, 2: one
+    and two layers only), each with its group, its sealed_ends number and limit under
+    ``model.radius`` ``radius``, and its lumped corner against the whole part's (None without
+    a whole-part high-pass corner)."""
+    key = {"gap_mid": "gap_mid", "lamella_mid": "default"}[radius]
+    out = []
+    for row in bench_arbiter.table(_sample()):
+        if row["layers"] > 2:
+            continue
+        d = _d(row["preset"], *row["overrides"], f"model.radius={radius}")
+        group = trust.whole_part_group(d)
+        if group not in ("1", "2"):
+            continue
+        diff = bench_arbiter.pct(row["lumped"][key], row["whole_hz"]) if row["kind"] == "high-pass" else None
+        out.append({"design": row["design"], "group": group, "factor": trust.ratios(d)["sealed_ends"],
+                    "limit": trust.limit("sealed_ends", d), "diff": diff, "row": row})
+    return out
+
+
+@pytest.mark.parametrize("radius", ["gap_mid", "lamella_mid"])
+def test_the_sealed_ends_limit_sits_where_the_sample_backs_the_promise(radius):
+    """The verdicts of groups 1 and 2 promise the lumped corner within the sample's range of
+    the whole part's. Every such sampled design with a whole-part corner is admitted by
+    sealed_ends and within its group's promised range; the next sampled design of those
+    groups past the largest of their factors has no whole-part corner, and the limit admits
+    no factor that far (2.0, held before, admits 1.64 under gap_mid: it fails here)."""
+    rows = _promised_rows(radius)
+    assert len(rows) == 32 and sum(r["diff"] is not None for r in rows) == 28
+    (limit,) = {r["limit"] for r in rows}
+    assert limit == trust.SEALED_ENDS_LIMITS[radius]
+    backed = [r for r in rows if r["diff"] is not None]
+    for r in backed:
+        _, _, _, low, high = trust.WHOLE_PART_SAMPLE[r["group"]][radius]
+        assert r["factor"] <= limit and low - 0.5 <= r["diff"] <= high + 0.5, r
+    largest = max(r["factor"] for r in backed)
+    beyond = min((r for r in rows if r["factor"] > largest), key=lambda r: r["factor"])
+    assert beyond["diff"] is None and beyond["row"]["kind"] != "high-pass"
+    assert largest <= limit < beyond["factor"], (largest, limit, beyond["factor"])
+    assert bench_arbiter.sealed_limit([r["row"] for r in rows], radius)["limit"] == limit  # the bench derives it
+
+
+@pytest.mark.parametrize("radius, limit, inside, outside", [("gap_mid", 1.62, 1.6048, 1.6411),
+                                                            ("lamella_mid", 1.932, 1.9303, 1.9346)])
+def test_the_sealed_ends_check_passes_the_last_backed_design_and_fails_the_next(radius, limit, inside, outside):
+    """The two sampled 2-layer designs the limit sits between (docs/model-notes.md, The
+    trust region): the graded 1.85-2.4 mm stack, 15 mm long, whose whole part has a corner,
+    passes; the 2.45 mm stack on a 5 mm core, 17.5 mm long, which has none, fails."""
+    near = _d("graded", "layers.count=2", "layers.wall_mm=1.25", "core.radius_mm=4", "core.bore_diameter_mm=3",
+              "length_mm=15", "layers.gap_mm.from=1.85", "layers.gap_mm.to=2.4", f"model.radius={radius}")
+    far = _d("3layer", "layers.count=2", "layers.wall_mm=1.35", "core.radius_mm=5", "core.bore_diameter_mm=3",
+             "length_mm=17.5", "layers.gap_mm=2.45", f"model.radius={radius}")
+    for d, value, passes in ((near, inside, True), (far, outside, False)):
+        (n,) = trust.assess(d, effects=False)["checks"]["sealed_ends"]["numbers"]
+        assert n["value"] == pytest.approx(value, abs=1e-4) and (n["limit"], n["passed"]) == (limit, passes)
+        assert ("sealed_ends" in trust.violations(d)) is not passes
 
 
 # ---- the whole_part statement ------------------------------------------------------------------
@@ -268,7 +331,36 @@ def test_the_bench_solves_a_design_with_both_models(tmp_path):
     solve = data["phases"]["oval"]["1layer"]
     assert solve["whole_hz"] == pytest.approx(_sample()["phases"]["oval"]["1layer"]["whole_hz"], rel=1e-9)
     assert solve["whole_hz"] == pytest.approx(1169.0, rel=0.01)  # docs/model-notes.md, The whole part
-    assert "| 1layer | 945 | 1384 | 842 | 1169 | high-pass |" in res.stdout
+    assert "| 1layer | 1384 | 945 | 1336 | 1.09 | 1169 | high-pass |" in res.stdout  # gap_mid, lamella_mid, sealed
+
+
+def _notes():
+    return (ROOT / "docs" / "model-notes.md").read_text(encoding="utf-8")
+
+
+@pytest.mark.slow  # loads the 136 designs a few times over
+def test_the_docs_arbiter_tables_are_the_committed_sample_s():
+    """docs/model-notes.md, The arbiter sample: the per-design table, the per-family and
+    per-group summaries and every convention's row are what the bench prints from the
+    committed run, the lumped columns under gap_mid and lamella_mid both (a stale table, or
+    one computed under the other convention, fails)."""
+    rows = bench_arbiter.table(_sample())
+    notes = _notes()
+    for block in (bench_arbiter.markdown(rows), bench_arbiter.conventions(rows), bench_arbiter.groups_markdown(rows),
+                  bench_arbiter.presets_sealed_markdown()):
+        for part in block.split("\n\n"):
+            assert part in notes, part.splitlines()[0]
+    assert "| 1layer | 1384 | 945 | 1336 | 1.09 | 1169 | high-pass | 1.06 | +18% | -19% |" in notes
+
+
+@pytest.mark.slow  # loads the 136 designs a few times over
+def test_the_docs_sealed_ends_tables_are_the_bench_s():
+    """The sealed_ends limit's derivation in docs/model-notes.md ("Where the whole part has a
+    corner: the thresholds") is bench_arbiter.sealed_markdown of the committed run."""
+    text = bench_arbiter.sealed_markdown(bench_arbiter.table(_sample()))
+    notes = _notes()
+    for part in text.split("\n\n"):
+        assert part.strip() in notes, part.splitlines()[0]
 
 
 def test_the_targeted_draw_is_shallow_stacks_that_pass_whole_part_corner():

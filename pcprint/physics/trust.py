@@ -15,9 +15,25 @@ Each assumption of docs/model.md is checked by one number against a threshold
   other ``model.mechanical_length`` (part or cavity span: where the ends are).
 * ``sealed_ends`` - the end caps do not change the film's resistance beyond what the
   arbiter sample covers: B sealed-ends over B open-ends of every gap (the outer gaps of a
-  stack, wide against the length, have the largest). At most 2.0 keeps the sampled designs'
-  sealed-ends shift within -22.4 % (the innermost gap alone at 1.25 let it reach -31 %).
-  Effect: the corner with the other ``model.squeeze_film``.
+  stack, wide against the length, have the largest), read at the radius the design's
+  ``model.radius`` puts the film at, so its limit follows the convention
+  (:data:`SEALED_ENDS_LIMITS`): at most 1.62 under the default ``gap_mid``, 1.932 under
+  ``lamella_mid``. The verdicts promise a range of the lumped corner against the whole
+  part's for the sample's groups ``1`` and ``2`` (32 designs, 28 with a whole-part corner;
+  the ranges are those 28's extremes). The largest factor among the 28 is 1.6048 at the gap
+  (1.9303 at the lamella; a 2-layer graded stack 1.85-2.4 mm, 15 mm long), and the next
+  sampled design of those groups, 1.6411 (1.9346), has no whole-part corner: the limit is
+  halfway between, so every design the promise was measured on is admitted and no factor the
+  sample has not backed with a corner is. Of the 136 designs 57 are past 1.62 (28 past the
+  2.0 held before, which was set on lamella-radius factors), none inside every other check
+  (those 18 reach 1.28, the 2-layer preset): no sampled verdict changes; of the presets,
+  4layer (1.98) now fails it, as it does under ``lamella_mid`` (2.21). The 28 admitted
+  designs with a corner are -20.4 to +25.2 % from the whole part under ``gap_mid``, with no
+  clear trend in the factor (correlation -0.22); the sealed-ends shift of every admitted
+  design stays within -15.2 % (-25.2 % under ``lamella_mid``). The limit is the sample's
+  edge, not a point past which the lumped corner is seen to depart: a design at 1.7 is
+  unsampled, not known to be worse. ``bench/bench_arbiter.py`` (``sealed_limit``) derives
+  both. Effect: the corner with the other ``model.squeeze_film``.
 * ``whole_part_corner`` - the whole part has a -3 dB point under the oval load for the
   lumped corner to stand for: core radius over outer radius at least 0.36 (of the arbiter
   sample's 2- to 5-layer designs, 18 of 36 above it have one, 4 of 76 below it; above it
@@ -68,11 +84,18 @@ THRESHOLDS: dict[str, tuple[str, float]] = {
     "membrane": ("max", 0.2),            # T / R_lamella, every layer
     "long_cylinder_radius": ("min", 3.0),  # cavity span / inner gap's mid radius
     "long_cylinder_gap": ("min", 5.0),   # cavity span / widest gap
-    "sealed_ends": ("max", 2.0),         # B sealed / B open, every gap
+    "sealed_ends": ("max", 1.62),        # B sealed / B open, every gap (under gap_mid; SEALED_ENDS_LIMITS)
     "fe_elasticity": ("max", 1.25),      # K_pc(fe) / K_pc(lumped), and at least 1/1.25
     "whole_part_corner": ("min", 0.36),  # core radius / outer radius (within the arbiter sample's ranges)
     "whole_part_layers": ("max", 2),     # layers (everywhere: stacks of three or more have no oval corner)
 }
+
+#: sealed_ends' limit per ``model.radius``: its number is the model's own factor, read at the
+#: radius the convention puts the film at (smaller at the gap's mid radius), so the limit is
+#: read there too. Each is halfway between the largest factor of the arbiter sample's designs
+#: that back a verdict's promised range (groups ``1`` and ``2`` with a whole-part corner) and
+#: the next sampled design of those groups (module docstring; ``bench_arbiter.sealed_limit``).
+SEALED_ENDS_LIMITS: dict[str, float] = {"gap_mid": 1.62, "lamella_mid": 1.932}
 
 ORDER = ("thin_film", "membrane", "long_cylinder", "sealed_ends", "whole_part_corner", "fe_elasticity")
 
@@ -117,8 +140,17 @@ _WHAT = {
 }
 
 
-def _passes(key: str, value: float) -> bool:
-    how, lim = THRESHOLDS[key]
+def limit(key: str, design: Design | None = None) -> float:
+    """The threshold of the check number ``key`` for ``design`` (sealed_ends' follows its
+    ``model.radius``: :data:`SEALED_ENDS_LIMITS`); without a design, :data:`THRESHOLDS`'."""
+    if key == "sealed_ends" and design is not None:
+        return SEALED_ENDS_LIMITS[design.model.radius]
+    return THRESHOLDS[key][1]
+
+
+def _passes(key: str, value: float, lim: float | None = None) -> bool:
+    how, default = THRESHOLDS[key]
+    lim = default if lim is None else lim
     if key == "fe_elasticity":
         return 1.0 / lim <= value <= lim
     return value <= lim if how == "max" else value >= lim
@@ -223,7 +255,7 @@ def violations(design: Design) -> list[str]:
         keys.append("whole_part_corner")
     if design.ties is not None:  # and the layer count for every tied (printable) part
         keys.append("whole_part_layers")
-    return [k for k in keys if not _passes(k, r[k])]
+    return [k for k in keys if not _passes(k, r[k], limit(k, design))]
 
 
 def _with(design: Design, **model) -> Design:
@@ -303,10 +335,10 @@ def assess(design: Design, *, fe: bool = False, effects: bool = True, corner_hz:
     def add(name, keys, effect, effect_option, note=None):
         items = []
         for k in keys:
-            how, lim = THRESHOLDS[k]
+            how, lim = THRESHOLDS[k][0], limit(k, design)
             items.append({"what": _WHAT[k], "value": r[k] if k in r else None,
                           "limit": lim, "kind": "at most" if how == "max" else "at least",
-                          "passed": None if r.get(k) is None else _passes(k, r[k])})
+                          "passed": None if r.get(k) is None else _passes(k, r[k], lim)})
         passed = None if any(i["passed"] is None for i in items) else all(i["passed"] for i in items)
         checks[name] = {"passed": passed, "numbers": items, "corner_shift": effect, "alternative": effect_option}
         if note:
