@@ -413,12 +413,17 @@ def sealed_limit(rows: list[dict], radius: str) -> dict:
     designs of the PROMISED groups, ``supported`` is the largest factor of those with a
     whole-part high-pass corner (the verdict's range holds for it by the sample), ``next`` the
     smallest factor above it (that design has no whole-part corner: the promise fails), and
-    ``limit`` halfway between, to the fewest decimals that keep it strictly between."""
+    ``limit`` halfway between, to the fewest decimals that keep it strictly between; None
+    when no sampled design lies beyond the largest backed factor (a partial run)."""
     groups = [trust.whole_part_group(d) for d in designs_of(rows)]
     factors = sealed_factors_of(rows, radius)
     mine = [(f, r) for f, r, g in zip(factors, rows, groups) if g in PROMISED]
-    sup_f, sup = max((f, r) for f, r in mine if r["kind"] == "high-pass")
-    nxt_f, nxt = min(((f, r) for f, r in mine if f > sup_f), key=lambda x: x[0])
+    backed = [(f, r) for f, r in mine if r["kind"] == "high-pass"]
+    beyond = [(f, r) for f, r in mine if backed and f > max(b[0] for b in backed)]
+    if not beyond:  # a partial run (--limit): nothing to put a limit between
+        return None
+    sup_f, sup = max(backed, key=lambda x: x[0])
+    nxt_f, nxt = min(beyond, key=lambda x: x[0])
     mid = 0.5 * (sup_f + nxt_f)
     limit = next(round(mid, k) for k in range(1, 6) if sup_f < round(mid, k) < nxt_f)
     return {"radius": radius, "supported": sup_f, "supported_design": sup["design"], "next": nxt_f,
@@ -438,6 +443,8 @@ def sealed_markdown(rows: list[dict]) -> str:
     near = {}
     for radius, (key, sealed_key) in (("gap_mid", ("gap_mid", "gap_mid_sealed")), ("lamella_mid", ("default", "sealed"))):
         s = sealed_limit(rows, radius)
+        if s is None:
+            return f"(no sealed_ends limit from {len(rows)} designs: none beyond the largest backed factor)"
         f, g, lim = s["factors"], s["groups"], s["limit"]
         mine = [i for i, gi in enumerate(g) if gi in PROMISED]
         hp = [i for i in mine if rows[i]["kind"] == "high-pass"]
@@ -562,9 +569,10 @@ def cavity_markdown(data: dict) -> str:
 
 
 def plot(data: dict, path: str) -> None:
-    """Left: the lumped corner (default and gap_mid) against the whole part's, per group,
-    those without a whole-part corner at the right edge. Right: the presets' whole-part
-    curves under the oval load (solid) and the point load (dashed), the lumped curve dotted."""
+    """Left: the lumped corner (gap_mid, the default, and lamella_mid) against the whole
+    part's, per group, those without a whole-part corner at the right edge. Right: the
+    presets' whole-part curves under the oval load (solid) and the point load (dashed), the
+    lumped curve (the default gap_mid) dotted."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -577,14 +585,14 @@ def plot(data: dict, path: str) -> None:
         rs = [r for r, g in zip(rows, groups) if g == group]
         hp = [r for r in rs if r["kind"] == "high-pass"]
         if hp:
-            ax.scatter([r["whole_hz"] for r in hp], [r["lumped_hz"] for r in hp], color=c, marker="o", s=18,
-                       label=f"{group}: lumped (default)")
-            ax.scatter([r["whole_hz"] for r in hp], [r["lumped"]["gap_mid"] for r in hp], color=c, marker="x", s=18,
-                       label=f"{group}: lumped, gap_mid")
+            ax.scatter([r["whole_hz"] for r in hp], [r["lumped"]["gap_mid"] for r in hp], color=c, marker="o", s=18,
+                       label=f"{group}: lumped, gap_mid (default)")
+            ax.scatter([r["whole_hz"] for r in hp], [r["lumped_hz"] for r in hp], color=c, marker="x", s=18,
+                       label=f"{group}: lumped, lamella_mid")
         rest = [r for r in rs if r["kind"] != "high-pass"]
         if rest:
-            ax.scatter([top * 0.97] * len(rest), [r["lumped_hz"] for r in rest], color=c, marker=">", s=14,
-                       label=f"{group}: no whole-part corner ({len(rest)})")
+            ax.scatter([top * 0.97] * len(rest), [r["lumped"]["gap_mid"] for r in rest], color=c, marker=">", s=14,
+                       label=f"{group}: no whole-part corner ({len(rest)}; gap_mid)")
     ax.plot([0, top], [0, top], "k-", lw=0.8, label="equal")
     ax.set_xlim(0, top)
     ax.set_ylim(0, top)
@@ -605,7 +613,7 @@ def plot(data: dict, path: str) -> None:
     bx.set_ylim(1e-3, 3)
     bx.set_xlabel("frequency (Hz)")
     bx.set_ylabel("|T| = |X0 / XN|")
-    bx.set_title("presets: whole part, oval (solid) and point (dashed) load; lumped (dotted)", fontsize=9)
+    bx.set_title("presets: whole part, oval (solid), point (dashed); lumped, gap_mid (dotted)", fontsize=9)
     bx.legend(fontsize=6, loc="lower right", ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
