@@ -78,24 +78,24 @@ __lazy_modules__ = ["pcprint.physics.elements", "pcprint.physics.response"]
 import pcprint.physics.elements as elements
 import pcprint.physics.response as response
 
-#: check -> (how the number is compared, threshold)
-THRESHOLDS: dict[str, tuple[str, float]] = {
-    "thin_film": ("max", 0.45),          # H / R_gap, every layer
-    "membrane": ("max", 0.2),            # T / R_lamella, every layer
-    "long_cylinder_radius": ("min", 3.0),  # cavity span / inner gap's mid radius
-    "long_cylinder_gap": ("min", 5.0),   # cavity span / widest gap
-    "sealed_ends": ("max", 1.62),        # B sealed / B open, every gap (under gap_mid; SEALED_ENDS_LIMITS)
-    "fe_elasticity": ("max", 1.25),      # K_pc(fe) / K_pc(lumped), and at least 1/1.25
-    "whole_part_corner": ("min", 0.36),  # core radius / outer radius (within the arbiter sample's ranges)
-    "whole_part_layers": ("max", 2),     # layers (everywhere: stacks of three or more have no oval corner)
-}
-
 #: sealed_ends' limit per ``model.radius``: its number is the model's own factor, read at the
 #: radius the convention puts the film at (smaller at the gap's mid radius), so the limit is
 #: read there too. Each is halfway between the largest factor of the arbiter sample's designs
 #: that back a verdict's promised range (groups ``1`` and ``2`` with a whole-part corner) and
 #: the next sampled design of those groups (module docstring; ``bench_arbiter.sealed_limit``).
 SEALED_ENDS_LIMITS: dict[str, float] = {"gap_mid": 1.62, "lamella_mid": 1.932}
+
+#: check -> (how the number is compared, threshold)
+THRESHOLDS: dict[str, tuple[str, float]] = {
+    "thin_film": ("max", 0.45),          # H / R_gap, every layer
+    "membrane": ("max", 0.2),            # T / R_lamella, every layer
+    "long_cylinder_radius": ("min", 3.0),  # cavity span / inner gap's mid radius
+    "long_cylinder_gap": ("min", 5.0),   # cavity span / widest gap
+    "sealed_ends": ("max", SEALED_ENDS_LIMITS["gap_mid"]),  # B sealed / B open, every gap (the default's)
+    "fe_elasticity": ("max", 1.25),      # K_pc(fe) / K_pc(lumped), and at least 1/1.25
+    "whole_part_corner": ("min", 0.36),  # core radius / outer radius (within the arbiter sample's ranges)
+    "whole_part_layers": ("max", 2),     # layers (everywhere: stacks of three or more have no oval corner)
+}
 
 ORDER = ("thin_film", "membrane", "long_cylinder", "sealed_ends", "whole_part_corner", "fe_elasticity")
 
