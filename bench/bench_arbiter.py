@@ -316,7 +316,8 @@ LABELS = {
     "gap_mid": "gap_mid (the default)", "default": "lamella_mid",
     "gap_mid_sealed": "gap_mid, sealed", "sealed": "lamella_mid, sealed",
     "gap_mid_cavity_span": "gap_mid, cavity_span", "cavity_span": "lamella_mid, cavity_span",
-    "gap_mid_sealed_cavity_span": "gap_mid, sealed, cavity_span", "sealed_cavity_span": "lamella_mid, sealed, cavity_span",
+    "gap_mid_sealed_cavity_span": "gap_mid, sealed, cavity_span",
+    "sealed_cavity_span": "lamella_mid, sealed, cavity_span",
     "fluid_inertance": "lamella_mid, fluid_inertance",
 }
 
@@ -441,7 +442,8 @@ def sealed_markdown(rows: list[dict]) -> str:
              "|---|---:|---|---|---:|---:|---:|---:|---:|---:|"]
     others = [[v for v in trust.violations(d) if v != "sealed_ends"] for d in designs_of(rows)]
     near = {}
-    for radius, (key, sealed_key) in (("gap_mid", ("gap_mid", "gap_mid_sealed")), ("lamella_mid", ("default", "sealed"))):
+    keys = {"gap_mid": ("gap_mid", "gap_mid_sealed"), "lamella_mid": ("default", "sealed")}
+    for radius, (key, sealed_key) in keys.items():
         s = sealed_limit(rows, radius)
         if s is None:
             return f"(no sealed_ends limit from {len(rows)} designs: none beyond the largest backed factor)"
@@ -454,8 +456,8 @@ def sealed_markdown(rows: list[dict]) -> str:
         shift = min(pct(rows[i]["lumped"][sealed_key], rows[i]["lumped"][key]) for i in range(len(rows)) if f[i] <= lim)
         lines.append(f"| {radius} | {len(mine)} ({len(hp)}) | {s['supported']:.4f} ({s['supported_design']}) | "
                      f"{s['next']:.4f} ({s['next_design']}: {s['next_kind']}) | {lim:g} | {len(past)} of {len(rows)} | "
-                     f"{sum(not others[i] for i in past)} | {min(own):+.1f} to {max(own):+.1f} % | {np.corrcoef([f[i] for i in adm], own)[0, 1]:+.2f} | "
-                     f"{shift:+.1f} % |")
+                     f"{sum(not others[i] for i in past)} | {min(own):+.1f} to {max(own):+.1f} % | "
+                     f"{np.corrcoef([f[i] for i in adm], own)[0, 1]:+.2f} | {shift:+.1f} % |")
         near[radius] = f
     lines += ["", "| design (groups 1, 2, largest factors) | B sealed/open, gap_mid | lamella_mid | kind "
               "| gap_mid vs whole | other checks failed |", "|---|---:|---:|---|---:|---|"]
@@ -489,7 +491,8 @@ def presets_sealed_markdown() -> str:
             c_open = api.respond(api.load(name, (rad,), mesh=False)).corner_hz
             c_seal = api.respond(api.load(name, (rad, "model.squeeze_film=sealed-ends"), mesh=False)).corner_hz
             f = trust.sealed_factors(api.load(name, (rad,), mesh=False))
-            cells += [f"{c_open:.1f} Hz", f"{c_seal:.1f} Hz", f"{pct(c_seal, c_open):+.1f} %", f"{f[0]:.3f}", f"{f[-1]:.3f}"]
+            cells += [f"{c_open:.1f} Hz", f"{c_seal:.1f} Hz", f"{pct(c_seal, c_open):+.1f} %",
+                      f"{f[0]:.3f}", f"{f[-1]:.3f}"]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -519,7 +522,8 @@ def presets_trust_markdown() -> str:
         failed = trust.assess(d, effects=False)["failed"]  # pcprint response's: the FE check only when asked
         verdict = "inside" if not failed else f"OUTSIDE ({', '.join(failed)})"
         fe = c["fe_elasticity"]["numbers"][0]["value"] if c["fe_elasticity"]["numbers"] else None
-        fe_cell = "" if fe is None else f"{shift(c['fe_elasticity'])} ({fe:.3f}{'' if _ok(c, 'fe_elasticity') else ' FAIL'})"
+        mark = "" if _ok(c, "fe_elasticity") else " FAIL"
+        fe_cell = "" if fe is None else f"{shift(c['fe_elasticity'])} ({fe:.3f}{mark})"
         lines.append(f"| {name} | {r['thin_film']:.3f} | {r['membrane']:.3f} | {r['long_cylinder_radius']:.3g}, "
                      f"{r['long_cylinder_gap']:.3g} | {r['sealed_ends']:.3f} | {lam:.3f} | {core} | "
                      f"{shift(c['thin_film'])} | {shift(c['membrane'])} | {shift(c['long_cylinder'])} | "
