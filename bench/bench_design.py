@@ -33,7 +33,9 @@ the target on the printed curve and at the worse end of the printer's spread
 (docs/printing.md section 9), the printed curve's peak and its worse end, the least rule
 margin, the interval with its resin, printer and exposure parts, the wall and CPU time and
 the CPU ratio after / before (``--baseline DIR`` alone: part 5 for 300, 600, 1200 Hz and
-``--match biological``).
+``--match biological``). Part 6 (``--margin``, e.g. 300,600,1200,match) runs the default design
+of each target and its ``--margin-pct 0`` as fresh processes: the fit at each margin, what the
+default's JSON states the margin costs (``margin_cost``) and the wall times.
 """
 
 from __future__ import annotations
@@ -289,6 +291,50 @@ def spread(targets, samples, baseline: str | None) -> None:
           "curve against the biological one over 5..1000 Hz")
 
 
+def _run_design(tmp: str, hz: str, name: str, extra=()) -> tuple[dict | None, float, str]:
+    """``pcprint design`` for ``hz`` (``match``: --match biological) as a fresh process:
+    (its JSON, or None with the error's first line; the wall time)."""
+    what = ["--match", "biological", "--band", "5..1000"] if hz == "match" else ["--corner-hz", hz]
+    cmd = [*pcprint_cmd(), "design", *what, "-o", str(Path(tmp) / name), "-q", "--json", *extra]
+    t0 = time.perf_counter()
+    res = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
+    dt = time.perf_counter() - t0
+    if res.returncode != 0:
+        return None, dt, (res.stderr.strip().splitlines() or [""])[0].removeprefix("Error: ")
+    return json.loads(res.stdout), dt, ""
+
+
+def _fit(js: dict, hz: str) -> str:
+    return f"{js['achieved']['rms_db']:.3f}dB" if hz == "match" else f"{js['objective']['value']:.4g}mm"
+
+
+def margin(targets) -> None:
+    """Part 6: what the default margin costs each target. The default design (10 %) as a fresh
+    process: its fit (RMS error of a match, or the diameter on target), the JSON's
+    ``margin_cost`` (the rules the winner sits on through the margin, the search at
+    --margin-pct 0 beside it: its fit on the search's closed form and the rules the printer's
+    95 % tolerance breaks on it, and that search's seconds), the whole run's wall time; then
+    ``--margin-pct 0`` as its own fresh process (its own search from the start, its winner built
+    and sliced), whose fit checks the one the default states for margin 0."""
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    with tempfile.TemporaryDirectory() as tmp:
+        for hz in targets:
+            js, dt, err = _run_design(tmp, hz, f"m{hz}.yaml")
+            js0, dt0, err0 = _run_design(tmp, hz, f"m{hz}-0.yaml", ["--margin-pct", "0"])
+            if js is None:
+                print(f"{hz:>6} margin 10 %: {err} ({dt:.2f} s)")
+            else:
+                mc = js["margin_cost"]
+                line = f"{hz:>6} margin 10 %: {_fit(js, hz)} in {dt:.2f} s; bound by the margin: {mc['bound_by'] or '-'}"
+                if mc["compared"]:
+                    e = mc["at_margin_0"]
+                    fit0 = f"{e['rms_db']:.3f}dB" if hz == "match" else f"{e[js['objective']['name']]:.4g}mm"
+                    line += (f"; stated at 0 %: {fit0} (cost {next(iter(mc['cost'].values())):.3g}), its tolerance "
+                             f"breaks {[b['rule'] for b in e['tolerance_breaks']]}, searched in {mc['seconds']:.2f} s")
+                print(line)
+            print(f"{hz:>6} margin 0 %:  " + (f"{_fit(js0, hz)} in {dt0:.2f} s" if js0 is not None else f"{err0} ({dt0:.2f} s)"))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=0, help="designs in the global stage (0: the default)")
@@ -306,7 +352,12 @@ def main() -> None:
     ap.add_argument("--baseline", default=None, metavar="DIR",
                     help="part 5: a checkout of the code to compare with (its default design, as a fresh process); "
                          "alone, part 5 for 300,600,1200,match")
+    ap.add_argument("--margin", default=None, metavar="HZ,...,match",
+                    help="only part 6 (what the default margin costs), e.g. 300,600,1200,match")
     args = ap.parse_args()
+    if args.margin:
+        margin(args.margin.split(","))
+        return
     if args.baseline and not args.spread:  # --baseline alone: part 5 for its four targets
         args.spread = "300,600,1200,match"
     if args.spread:

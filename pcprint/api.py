@@ -513,7 +513,9 @@ class DesignResult:
     ``unit``), ``spec_path``, ``binding`` (rule ids at their limit), ``margin_pct`` (the
     margin every free size keeps from every rule), ``binding_margins`` (each binding rule:
     the least change of one free size that breaks it, ``margin_pct``, ``field``,
-    ``direction``), ``at_range_end``
+    ``direction``), ``margin_cost`` (what the margin costs the winner,
+    :func:`pcprint.inverse.margin_cost_dict`: the search at ``--margin-pct 0`` when the winner
+    sits on a limit of the margin; None at margin 0), ``at_range_end``
     (free fields at an end of their range), ``evaluated`` (designs run through the model),
     ``rules_checked``, ``seconds``, ``free``, ``top`` (the best distinct candidates),
     ``curve`` (the static level, the highest level, each stop band's attenuation, and
@@ -574,6 +576,7 @@ class DesignResult:
             "binding_margins": self.binding_margins,
             "at_range_end": self.at_range_end,
             "limits_at_edge": srch.limits_at_edge(self.binding, self.at_range_end, w.curve),
+            "margin_cost": srch.margin_cost_dict(s.margin_cost, w, s.rules, s.target.kind, s.objective),
             "evaluated": s.evaluated,
             "rules_checked": s.rules_checked,
             "seconds": self.seconds,

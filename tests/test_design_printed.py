@@ -193,6 +193,16 @@ def test_default_margin_keeps_printer_limits_clear(printed_600):
     line = next(ln for ln in err.splitlines() if ln.startswith("at the edge: "))
     assert line.startswith(f"at the edge: the winner sits on {edge['total']} limit")
     assert line.endswith("margin 10 % (--margin-pct)")
+    # what the margin costs: the search at --margin-pct 0 beside the winner when it sits on a
+    # limit of the margin, on the search's closed form both sides
+    cost = out["margin_cost"]
+    assert cost["margin_pct"] == 10.0 and cost["compared"] == bool(cost["bound_by"])
+    assert [ln.startswith("margin: ") for ln in err.splitlines()].count(True) == (1 if cost["bound_by"] else 0)
+    if cost["compared"]:
+        edge = cost["at_margin_0"]
+        assert edge["diameter"] <= out["objective"]["value"] + 1e-9
+        assert cost["cost"]["value"] == pytest.approx(out["objective"]["value"] - edge["diameter"])
+        assert abs(edge["corner_hz"] / 600.0 - 1.0) <= 0.01
 
 
 @pytest.mark.slow  # (one of the longest tests of the default run; CI runs it)
@@ -200,8 +210,7 @@ def test_margin_zero_sits_on_the_limits_and_an_unreachable_margin_names_the_flag
     r = CliRunner().invoke(main, ["design", "--corner-hz", "90000", "--samples", "30", "-o", str(tmp_path / "x.yaml")])
     assert r.exit_code == 1
     assert " ".join(r.stderr.split()).endswith("every free size here keeps a 10 % margin from every rule (--margin-pct "
-                                               "10): a smaller --margin-pct, or --margin-pct 0 for designs at the rules' "
-                                               "edge, may reach it"), r.stderr
+                                               "10); the search at --margin-pct 0 finds no design on target either"), r.stderr
     r0 = CliRunner().invoke(main, ["design", "--corner-hz", "90000", "--samples", "30", "--margin-pct", "0",
                                    "-o", str(tmp_path / "x.yaml")])
     assert r0.exit_code == 1 and "--margin-pct" not in r0.stderr

@@ -367,6 +367,7 @@ def _end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int,
         if rules.ok(rows[i]):
             picked.append(rows[i])
             groups[key] = groups.get(key, 0) + 1
+    picked += _resin_starts(space, rules, rows, np.argsort(sc, kind="stable"), picked)
     if not picked:  # none of the starts printable: the printable ones the search knows (seed-dependent)
         known = np.array([k for k, bad in rules.cache.items() if not bad] or np.empty((0, space.k)), int)
         if len(known):
@@ -375,6 +376,31 @@ def _end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int,
     if not picked:
         return None
     return _polished_end(space, ev, rules, sign, score, picked)
+
+
+#: rule checks :func:`_resin_starts` may spend on each free resin
+RESIN_START_CHECKS = 40
+
+
+def _resin_starts(space: Space, rules: Rules, rows: np.ndarray, order: np.ndarray, picked: list) -> list:
+    """With the resin free, the best printable start of each resin that none of ``picked``
+    has (in ``order``, those that meet the constraints first): the reach is over the resins
+    jointly with the geometry, and a resin's extreme lies in its own part of the space, which a
+    move of the resin alone (one step along the library's order, at another layer height)
+    seldom reaches from another's."""
+    if "resin" not in space.paths:
+        return []
+    j = space.paths.index("resin")
+    have = {int(r[j]) for r in picked}
+    out = []
+    for n in range(space.sizes[j]):
+        if n in have:
+            continue
+        mine = [i for i in order if int(rows[i, j]) == n][:RESIN_START_CHECKS]
+        first = next((rows[i] for i in mine if rules.ok(rows[i])), None)
+        if first is not None:
+            out.append(first)
+    return out
 
 
 def _polished_end(space: Space, ev: Evaluator, rules: Rules, sign: float, score, picked: list) -> ReachEnd | None:

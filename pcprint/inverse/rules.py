@@ -28,6 +28,9 @@ import pcprint.checks.registry as registry
 
 #: rule checks one Pareto front or reach search may spend
 MAX_LAZY_CHECKS = 400
+#: the changes [%] :meth:`Rules.margins` tries, least first, before bisecting below the
+#: first that breaks a rule
+MARGIN_LADDER_PCT = (2.0, 5.0, 10.0, 20.0, 35.0, 50.0)
 
 
 class Rules:
@@ -107,9 +110,13 @@ class Rules:
             for d, sign in self.size_moves():
                 def breaks(pct, d=d, sign=sign):
                     return rid in self.failures_of(self.space.design_of(self.moved(row, d, sign * pct)))
-                if not breaks(most_pct):
+                # the least change on a ladder that breaks it (a rule of a band, such as a
+                # warning just above an error's limit, is broken only part of the way), then bisected
+                ladder = sorted({p for p in MARGIN_LADDER_PCT if p < most_pct} | {most_pct})
+                hi = next((p for p in ladder if breaks(p)), None)
+                if hi is None:
                     continue
-                lo, hi = 0.0, most_pct
+                lo = max([p for p in ladder if p < hi], default=0.0)
                 while hi - lo > 0.05:
                     mid = 0.5 * (lo + hi)
                     lo, hi = (lo, mid) if breaks(mid) else (mid, hi)
@@ -122,15 +129,60 @@ class Rules:
     def ok(self, row) -> bool:
         return not self.failures(row)
 
+    def tolerance_breaks(self, row) -> list[dict[str, Any]]:
+        """The rules the printer's 95 % dimensional tolerance breaks on the printable ``row``:
+        each free size moved, one at a time and either way, by max(``dimensional_tolerance_pct``
+        x size, ``dimensional_tolerance_floor``) (an axial size snapped outward to the layer
+        grid), as :mod:`pcprint.calibrate.uncertainty` bounds a printed size; each rule once,
+        with the first field, direction and move [mm] that breaks it (the trust region is a
+        judgement on the model, not a rule of the print: not checked)."""
+        rel = self.profile.value("dimensional_tolerance_pct") / 100.0
+        floor = self.profile.value("dimensional_tolerance_floor")
+        v = self.space.values(row)
+        here = set(self.failures_of(self.space.design_of(v), trust=False))
+        out: dict[str, dict[str, Any]] = {}
+        for d, sign in self.size_moves():
+            f = self.space.frees[d]
+            x = float(v[f.path])
+            if x <= 0:
+                continue
+            tol = max(rel * x, floor)
+            moved = self.moved(row, d, sign * 100.0 * tol / x)
+            for rid in sorted(set(self.failures_of(self.space.design_of(moved), trust=False)) - here):
+                out.setdefault(rid, {"rule": rid, "field": f.path, "direction": "+" if sign > 0 else "-",
+                                     "change_mm": round(abs(moved[f.path] - x), 6)})
+        return sorted(out.values(), key=lambda b: b["rule"])
+
+
+def _limited(space: Space) -> list[int]:
+    """The free fields a design can sit at a limit of: all but a free resin (a choice among
+    the library's names, in its order: another resin is not a step towards a rule)."""
+    return [d for d, f in enumerate(space.frees) if not f.names]
+
 
 def binding_rules(space: Space, rules: Rules, x: np.ndarray) -> list[str]:
-    """Rules the printable ``x`` sits at: those a one-step move of a free field breaks."""
+    """Rules the printable ``x`` sits at: those a one-step move of a free field (a free
+    resin's apart) breaks."""
     here = set(rules.failures(x))
     out: set[str] = set()
-    for d in range(space.k):
+    for d in _limited(space):
         for sign in (-1, 1):
             y = x.copy()
             y[d] += sign
             if 0 <= y[d] < space.sizes[d]:
                 out.update(set(rules.failures(y)) - here)
     return sorted({r.split(" (within ")[0] for r in out})
+
+
+def margin_bound(space: Space, rules: Rules, x: np.ndarray) -> list[str]:
+    """The rules the printable ``x`` sits on through the margin only (``--margin-pct``):
+    those a one-step move of a free field breaks within the margin but not as given (the
+    limits a search at ``--margin-pct 0`` could pass)."""
+    out: set[str] = set()
+    for d in _limited(space):
+        for sign in (-1, 1):
+            y = x.copy()
+            y[d] += sign
+            if 0 <= y[d] < space.sizes[d]:
+                out.update(r.split(" (within ")[0] for r in rules.failures(y) if " (within " in r)
+    return sorted(out)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -22,8 +22,8 @@ from pcprint.inverse.printer_worst import Holder, allowance
 from pcprint.inverse.rank import _prefer_closest, _ranked
 from pcprint.inverse.reach import _no_design_meets, _nothing_printable, _unreachable_error, reach_range
 from pcprint.inverse.robust import Spread, _within_spread
-from pcprint.inverse.rules import MAX_LAZY_CHECKS, Rules, binding_rules
-from pcprint.inverse.space import Free, Space
+from pcprint.inverse.rules import MAX_LAZY_CHECKS, Rules, binding_rules, margin_bound
+from pcprint.inverse.space import Free, Space, _values_text
 from pcprint.inverse.target import Target, TargetError
 
 __lazy_modules__ = ["pcprint.checks", "pcprint.slicing.fast"]
@@ -72,6 +72,8 @@ class SearchResult:
     #: the least objective on target; the winner's is within CLOSE_OBJECTIVE of it (the
     #: closest to the target of those)
     least_objective: float | None = None
+    #: what the rules' margin costs the winner (:class:`MarginCost`; None: no margin)
+    margin_cost: "MarginCost | None" = None
 
     def binding(self, cand: Candidate) -> list[str]:
         return binding_rules(self.space, self.rules, np.array(cand.row))
@@ -103,22 +105,136 @@ def search(base: Design, frees: Sequence[Free], target: Target, *, objective: st
     ``should_stop`` (a callable answering a bool) is asked before every batch of the model,
     in every stage: true raises :class:`pcprint.inverse.evaluate.SearchStopped` (a page
     whose client has gone stops its search mid-stage)."""
+    kw = dict(objective=objective, profile=profile, seed=seed, samples=samples, allow_warnings=allow_warnings, top=top,
+              starts=starts, trust=trust, spread=spread, geometry=geometry, should_stop=should_stop)
+    keep: dict = {}
     try:
-        return _search(base, frees, target, objective=objective, profile=profile, seed=seed, samples=samples,
-                       allow_warnings=allow_warnings, top=top, starts=starts, margin_pct=margin_pct, trust=trust,
-                       max_spread_pct=max_spread_pct, robust=robust, spread=spread, geometry=geometry,
-                       should_stop=should_stop)
+        res = _search(base, frees, target, margin_pct=margin_pct, max_spread_pct=max_spread_pct, robust=robust,
+                      keep=keep, **kw)
     except TargetError as exc:
         if margin_pct <= 0 or getattr(exc, "names_margin", False):
             raise
-        # the margin may be what puts the target out of reach: say so, and how to drop it
-        # (the last line of a message in lines, else the end of its one line)
-        why = (f"every free size here keeps a {margin_pct:g} % margin from every rule (--margin-pct "
-               f"{margin_pct:g}): a smaller --margin-pct, or --margin-pct 0 for designs at the rules' edge, may reach it")
-        err = (TargetError(str(exc), [*exc.details, "margin: " + why]) if exc.details
-               else TargetError(f"{exc}; {why}"))
-        err.reach = getattr(exc, "reach", None)
-        raise err from None
+        raise _with_margin_line(exc, margin_pct, _at_edge(base, frees, target, kw, keep.get("evaluator")),
+                                objective, printed=geometry == "printed") from None
+    if margin_pct > 0:
+        res.margin_cost = _margin_cost(res, base, frees, kw, margin_pct, spread_filtered=max_spread_pct is not None
+                                       or robust)
+    return res
+
+
+@dataclass
+class MarginCost:
+    """What the rules' margin (``--margin-pct``) costs the winner: the rules it sits on through
+    the margin only (``bound_by``), and when there are any, the search at ``--margin-pct 0``
+    on the same evaluations (``edge``: its winner, or the margin's own when that is no worse;
+    ``edge_binding``: the rules it sits on; ``edge_breaks``: those the printer's 95 %
+    dimensional tolerance breaks on it, :meth:`Rules.tolerance_breaks`); ``why_not``: why
+    no such search was run."""
+
+    margin_pct: float
+    bound_by: list[str]
+    edge: Candidate | None = None
+    edge_binding: list[str] = field(default_factory=list)
+    edge_breaks: list[dict[str, Any]] = field(default_factory=list)
+    why_not: str | None = None
+    seconds: float = 0.0
+
+
+def _margin_cost(res: SearchResult, base: Design, frees: Sequence[Free], kw: dict, margin_pct: float, *,
+                 spread_filtered: bool) -> MarginCost:
+    """:class:`MarginCost` of ``res``'s winner: the search at ``--margin-pct 0`` (no printer's
+    spread held, as that option asks) when the winner sits on a limit of the margin."""
+    t0 = time.perf_counter()
+    win = res.candidates[0]
+    bound = margin_bound(res.space, res.rules, np.array(win.row))
+    if not bound:
+        return MarginCost(margin_pct, [], why_not="the winner sits on no limit of the margin")
+    if spread_filtered:
+        return MarginCost(margin_pct, bound, why_not="not compared under --max-spread-pct or --robust (the "
+                          "printer's interval of every candidate would be needed again)")
+    ev = res.evaluator
+    saved = (ev.allow_stop_db.copy(), ev.allow_peak_db)
+    try:
+        edge = _search(base, frees, res.target, **{**kw, "top": 1}, margin_pct=0.0, max_spread_pct=None, robust=False,
+                       evaluator=ev, reach=False)
+    except TargetError:  # (the margin's winner passes at 0 too: not expected)
+        return MarginCost(margin_pct, bound, why_not="the search at --margin-pct 0 found none on target")
+    finally:
+        ev.allow_stop_db, ev.allow_peak_db = saved
+    best = edge.candidates[0]
+    if _better_or_equal(win, best, res.target.kind):
+        best = win  # the margin's winner passes at 0 too: the margin cost nothing the search found
+    return MarginCost(margin_pct, bound, best, edge.binding(best), edge.rules.tolerance_breaks(best.row),
+                      seconds=time.perf_counter() - t0)
+
+
+def margin_cost_dict(cost: MarginCost | None, winner: Candidate, rules: Rules, kind: str, objective: str
+                     ) -> dict[str, Any] | None:
+    """The JSON of :class:`MarginCost` for the verified ``winner`` (the search's closed form on
+    both sides): ``margin_pct``, ``bound_by``, ``compared`` (whether the search at
+    ``--margin-pct 0`` was run; ``why_not`` when not), ``winner_tolerance_breaks`` (the rules
+    the printer's 95 % tolerance breaks on the winner), and when compared ``at_margin_0``
+    (its ``values``, ``corner_hz``, ``rms_db``, objective, ``binding``, ``tolerance_breaks``)
+    and ``cost`` (``rms_db`` for a match, the objective's ``value``, ``unit`` and ``pct`` for
+    a corner target: what the margin adds; 0 when the margin's winner is no worse)."""
+    if cost is None:
+        return None
+    out: dict[str, Any] = {"margin_pct": cost.margin_pct, "bound_by": cost.bound_by, "compared": cost.edge is not None,
+                           "winner_tolerance_breaks": rules.tolerance_breaks(winner.row)}
+    if cost.edge is None:
+        out["why_not"] = cost.why_not
+        return out
+    edge = cost.edge if not _better_or_equal(winner, cost.edge, kind) else winner
+    d = edge.to_dict(objective)
+    out["at_margin_0"] = {"values": d["values"], "corner_hz": edge.corner_hz, "rms_db": edge.rms_db,
+                          objective: edge.objective, "binding": cost.edge_binding if edge is cost.edge else None,
+                          "tolerance_breaks": cost.edge_breaks if edge is cost.edge else out["winner_tolerance_breaks"],
+                          "same_as_winner": edge is winner}
+    if kind == "match":
+        out["cost"] = {"rms_db": winner.rms_db - edge.rms_db}
+    else:
+        out["cost"] = {"value": winner.objective - edge.objective, "unit": OBJECTIVES[objective],
+                       "pct": 100.0 * (winner.objective / edge.objective - 1.0)}
+    out["seconds"] = cost.seconds
+    return out
+
+
+def _better_or_equal(a: Candidate, b: Candidate, kind: str) -> bool:
+    """Whether ``a`` is at least as good as ``b``: the RMS error of a match, else the objective."""
+    return (a.rms_db <= b.rms_db) if kind == "match" else (a.objective <= b.objective)
+
+
+def _at_edge(base: Design, frees: Sequence[Free], target: Target, kw: dict, ev: Evaluator | None) -> Candidate | None:
+    """For a target refused under a margin: the winner of the search at ``--margin-pct 0`` (on
+    the refused search's evaluations), None when it finds none on target either."""
+    if ev is None:
+        return None
+    try:
+        edge = _search(base, frees, target, **{**kw, "top": 1}, margin_pct=0.0, max_spread_pct=None, robust=False,
+                       evaluator=ev, reach=False)
+    except TargetError:
+        return None
+    return edge.candidates[0]
+
+
+def _with_margin_line(exc: TargetError, margin_pct: float, edge: Candidate | None, objective: str, *,
+                      printed: bool) -> TargetError:
+    """``exc`` with the margin's line: what ``--margin-pct 0`` finds (its design on target, or
+    none), since the margin may be what puts the target out of reach."""
+    keeps = f"every free size here keeps a {margin_pct:g} % margin from every rule (--margin-pct {margin_pct:g})"
+    if edge is None:
+        why = f"{keeps}; the search at --margin-pct 0 finds no design on target either"
+    else:
+        got = (f"-3 dB point {edge.corner_hz:.5g} Hz" if edge.corner_hz is not None else "")
+        held = ", the constraints held on the nominal printed part only" if printed else ""
+        why = (f"{keeps}: --margin-pct 0 (designs at the rules' edge{held}) reaches it with "
+               f"{_values_text(edge.values)} ({got})")
+    err = (TargetError(str(exc), [*exc.details, "margin: " + why]) if exc.details else TargetError(f"{exc}; {why}"))
+    err.reach = getattr(exc, "reach", None)
+    if err.reach is not None:
+        err.reach = {**err.reach, "at_margin_0": None if edge is None else
+                     {"values": edge.to_dict(objective)["values"], "corner_hz": edge.corner_hz}}
+    return err
 
 
 def _start_rows(space: Space, ev: Evaluator, rules: Rules, rows: np.ndarray, e: np.ndarray, target: Target, *,
@@ -161,8 +277,12 @@ def _holder(ev: Evaluator, profile, spread: Spread | None, start_rows: list, mar
 
 def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: str, profile, seed: int, samples: int,
             allow_warnings: bool, top: int, starts: int, margin_pct: float, trust: str, max_spread_pct: float | None,
-            robust: bool, spread: Spread | None, geometry: str, should_stop: Callable[[], bool] | None = None
-            ) -> SearchResult:
+            robust: bool, spread: Spread | None, geometry: str, should_stop: Callable[[], bool] | None = None,
+            evaluator: Evaluator | None = None, reach: bool = True, keep: dict | None = None) -> SearchResult:
+    """:func:`search` itself; ``evaluator``: an earlier search's on the same space, target and
+    geometry, whose cached evaluations this one reuses (its tightening set to none);
+    ``reach`` False: no reachable range when none is on target (a plain TargetError);
+    ``keep`` gets the evaluator as ``keep["evaluator"]`` (for a search after a refusal)."""
     if (max_spread_pct is not None or robust) and spread is None:
         raise ValueError("max_spread_pct and robust need spread (the printer part of the corner interval)")
 
@@ -172,8 +292,12 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
     space = Space(base, frees)
     profile = checks.resolve_profile(base, profile)
     rules = Rules(space, profile, allow_warnings=allow_warnings, margin_pct=margin_pct, trust=trust)
-    ev = Evaluator(space, target, objective, printed=printed_geometry(base, profile) if geometry == "printed" else None)
+    ev = evaluator or Evaluator(space, target, objective,
+                                printed=printed_geometry(base, profile) if geometry == "printed" else None)
+    ev.allow_stop_db, ev.allow_peak_db = np.zeros(len(ev.stops)), 0.0
     ev.should_stop = should_stop
+    if keep is not None:
+        keep["evaluator"] = ev
     rng = np.random.default_rng(seed)
     rows = np.vstack([space.nearest(base)[None, :], space.sample(rng, samples)])
     rows = np.unique(rows, axis=0)
@@ -206,6 +330,8 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
         # checked one by one (_held), and the reach is the nominal part's
         ev.allow_stop_db, ev.allow_peak_db = np.zeros(len(ev.stops)), 0.0
         ranked = _ranked(space, ev, rules, top)
+    if not ranked and target.kind == "corner" and not reach:
+        raise TargetError(f"no printable design within {target.tolerance_pct:g} % of {target.corner_hz:g} Hz found")
     if not ranked and target.kind == "corner":
         # the reachable range by optimisation; a target inside it is searched again from
         # the designs at its ends

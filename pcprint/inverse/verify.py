@@ -77,7 +77,9 @@ def written_candidate(result: SearchResult, cand, req: DesignRequest, source: tu
     cand_design = result.space.design(cand.row, name=name)
     if limits is None:
         binding = result.binding(cand)
-        at_end = [f.path for f, j in zip(result.space.frees, cand.row) if f.size > 1 and j in (0, f.size - 1)]
+        # (a free resin is a choice among names, not a range: none of them is an end)
+        at_end = [f.path for f, j in zip(result.space.frees, cand.row)
+                  if f.size > 1 and not f.names and j in (0, f.size - 1)]
         margins = result.rules.margins(cand.row, binding)
     else:
         binding, at_end, margins = limits
