@@ -108,8 +108,10 @@ def test_a_corner_winner_on_a_margin_limit_states_the_search_at_margin_zero():
     assert out["cost"]["pct"] == pytest.approx(100.0 * (win.objective / edge.objective - 1.0))
     assert out["at_margin_0"]["values"] == edge.values and out["at_margin_0"]["same_as_winner"] is False
     line = cli_design.margin_line(out, "corner", "diameter", "mm")
-    assert line.startswith(f"margin: the 10 % margin costs {out['cost']['value']:.3g} mm of diameter "
-                           f"({out['cost']['pct']:+.1f} %): --margin-pct 0 gives {edge.objective:.4g} mm"), line
+    assert out["held"] is False  # (the CAD: no printed part to hold the constraints on)
+    assert line.startswith(f"margin: --margin-pct 10 costs {out['cost']['value']:.3g} mm of diameter "
+                           f"({out['cost']['pct']:+.1f} %): --margin-pct 0 (sizes at the rules' edge) gives "
+                           f"{edge.objective:.4g} mm"), line
     assert "the printer's 95 % tolerance breaks wall.lamella_min (wall_mm -" in line, line
 
 
@@ -186,8 +188,10 @@ def test_the_biological_match_states_what_its_margin_costs(tmp_path):
     assert line == cli_design.margin_line({**cost, "at_margin_0": {**edge, "values": in_order}}, "match", "diameter",
                                           "mm")
     if not edge["same_as_winner"]:
-        assert line.startswith(f"margin: the 10 % margin costs {cost['cost']['rms_db']:.3g} dB RMS: --margin-pct 0 "
-                               f"gives {edge['rms_db']:.3g} dB (the search's closed form) with "), line
+        assert cost["held"] is True  # the printed part, held across the printer's spread: --margin-pct 0 is not
+        assert line.startswith(f"margin: --margin-pct 10 costs {cost['cost']['rms_db']:.3g} dB RMS: --margin-pct 0 "
+                               "(sizes at the rules' edge; the stop bands and the peak limit held on the nominal "
+                               f"printed part only) gives {edge['rms_db']:.3g} dB (the search's closed form) with "), line
 
 
 def _limits_by_hand(out, free, from_spec="3layer"):

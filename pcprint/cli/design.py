@@ -50,8 +50,10 @@ def margin_lines(cost: dict | None, kind: str, minimize: str, unit: str) -> list
 def margin_line(cost: dict, kind: str, minimize: str, unit: str) -> str:
     """The summary's line on what the margin costs the winner (the JSON's ``margin_cost``,
     for a winner that sits on a limit of the margin)."""
-    m = f"{cost['margin_pct']:g} %"
+    m = f"--margin-pct {cost['margin_pct']:g}"
     on = f"the winner sits on {', '.join(cost['bound_by'])} through the margin"
+    zero = "--margin-pct 0 (sizes at the rules' edge" + ("; the stop bands and the peak limit held on the nominal printed "
+                                                         "part only)" if cost.get("held") else ")")
     if not cost["compared"]:
         return f"margin: {on}; {cost['why_not']}"
     edge = cost["at_margin_0"]
@@ -59,11 +61,11 @@ def margin_line(cost: dict, kind: str, minimize: str, unit: str) -> str:
         return (f"margin: {on}; the search at --margin-pct 0 finds nothing better (the printer's 95 % tolerance "
                 f"breaks {_breaks_text(edge['tolerance_breaks'])} on the winner)")
     if kind == "match":
-        what = f"{cost['cost']['rms_db']:.3g} dB RMS: --margin-pct 0 gives {edge['rms_db']:.3g} dB"
+        what = f"{cost['cost']['rms_db']:.3g} dB RMS: {zero} gives {edge['rms_db']:.3g} dB"
     else:
-        what = (f"{cost['cost']['value']:.3g} {unit} of {minimize} ({cost['cost']['pct']:+.1f} %): --margin-pct 0 "
+        what = (f"{cost['cost']['value']:.3g} {unit} of {minimize} ({cost['cost']['pct']:+.1f} %): {zero} "
                 f"gives {edge[minimize]:.4g} {unit}")
-    return (f"margin: the {m} margin costs {what} (the search's closed form) with "
+    return (f"margin: {m} costs {what} (the search's closed form) with "
             + ", ".join(f"{k} = {_v(v)}" for k, v in edge["values"].items())
             + f"; there the printer's 95 % tolerance breaks {_breaks_text(edge['tolerance_breaks'])}"
             + f" (on the winner: {_breaks_text(cost['winner_tolerance_breaks'])})")

@@ -74,6 +74,8 @@ class SearchResult:
     least_objective: float | None = None
     #: what the rules' margin costs the winner (:class:`MarginCost`; None: no margin)
     margin_cost: "MarginCost | None" = None
+    #: the constraints on the curve were held across the printer's spread (:mod:`printer_worst`)
+    held: bool = False
 
     def binding(self, cand: Candidate) -> list[str]:
         return binding_rules(self.space, self.rules, np.array(cand.row))
@@ -138,6 +140,10 @@ class MarginCost:
     edge_breaks: list[dict[str, Any]] = field(default_factory=list)
     why_not: str | None = None
     seconds: float = 0.0
+    #: the margin's search held the constraints across the printer's spread (the printed part
+    #: with a margin): ``--margin-pct 0`` holds them on the nominal part only, so the cost
+    #: stated is of both
+    held: bool = False
 
 
 def _margin_cost(res: SearchResult, base: Design, frees: Sequence[Free], kw: dict, margin_pct: float, *,
@@ -165,14 +171,16 @@ def _margin_cost(res: SearchResult, base: Design, frees: Sequence[Free], kw: dic
     if _better_or_equal(win, best, res.target.kind):
         best = win  # the margin's winner passes at 0 too: the margin cost nothing the search found
     return MarginCost(margin_pct, bound, best, edge.binding(best), edge.rules.tolerance_breaks(best.row),
-                      seconds=time.perf_counter() - t0)
+                      seconds=time.perf_counter() - t0, held=res.held)
 
 
 def margin_cost_dict(cost: MarginCost | None, winner: Candidate, rules: Rules, kind: str, objective: str
                      ) -> dict[str, Any] | None:
     """The JSON of :class:`MarginCost` for the verified ``winner`` (the search's closed form on
     both sides): ``margin_pct``, ``bound_by``, ``compared`` (whether the search at
-    ``--margin-pct 0`` was run; ``why_not`` when not), ``winner_tolerance_breaks`` (the rules
+    ``--margin-pct 0`` was run; ``why_not`` when not), ``held`` (the margin's search held the
+    constraints across the printer's spread, which ``--margin-pct 0`` does not: the cost is of
+    both), ``winner_tolerance_breaks`` (the rules
     the printer's 95 % tolerance breaks on the winner), and when compared ``at_margin_0``
     (its ``values``, ``corner_hz``, ``rms_db``, objective, ``binding``, ``tolerance_breaks``)
     and ``cost`` (``rms_db`` for a match, the objective's ``value``, ``unit`` and ``pct`` for
@@ -180,7 +188,7 @@ def margin_cost_dict(cost: MarginCost | None, winner: Candidate, rules: Rules, k
     if cost is None:
         return None
     out: dict[str, Any] = {"margin_pct": cost.margin_pct, "bound_by": cost.bound_by, "compared": cost.edge is not None,
-                           "winner_tolerance_breaks": rules.tolerance_breaks(winner.row)}
+                           "held": cost.held, "winner_tolerance_breaks": rules.tolerance_breaks(winner.row)}
     if cost.edge is None:
         out["why_not"] = cost.why_not
         return out
@@ -362,7 +370,7 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
     all_rows = np.array(list(ev.cache), int)
     pareto = _pareto(space, ev, rules, all_rows, ev(all_rows))
     return SearchResult(space, target, objective, ranked, pareto, ev.evaluated, rules.checked,
-                        time.perf_counter() - t0, rules, ev, least_objective=least)
+                        time.perf_counter() - t0, rules, ev, least_objective=least, held=holder is not None)
 
 
 #: rounds of the search with the constraints on the curve tightened by what the printer's
