@@ -17,7 +17,6 @@ from click.testing import CliRunner
 
 from pcprint import api, checks, inverse
 from pcprint.cli import main
-from pcprint.cli import design as cli_design
 from pcprint.inverse.rules import Rules, margin_bound
 from pcprint.inverse.space import Space
 
@@ -107,7 +106,7 @@ def test_a_corner_winner_on_a_margin_limit_states_the_search_at_margin_zero():
     assert out["cost"]["value"] == pytest.approx(win.objective - edge.objective)
     assert out["cost"]["pct"] == pytest.approx(100.0 * (win.objective / edge.objective - 1.0))
     assert out["at_margin_0"]["values"] == edge.values and out["at_margin_0"]["same_as_winner"] is False
-    line = cli_design.margin_line(out, "corner", "diameter", "mm")
+    line = inverse.margin_line(out, "corner", "diameter", "mm")
     assert out["held"] is False  # (the CAD: no printed part to hold the constraints on)
     assert line.startswith(f"margin: --margin-pct 10 costs {out['cost']['value']:.3g} mm of diameter "
                            f"({out['cost']['pct']:+.1f} %): --margin-pct 0 (sizes at the rules' edge) gives "
@@ -185,7 +184,7 @@ def test_the_biological_match_states_what_its_margin_costs(tmp_path):
     assert rules.tolerance_breaks(row) == edge["tolerance_breaks"]
     line = next(ln for ln in r.stderr.splitlines() if ln.startswith("margin: "))
     in_order = {f.path: edge["values"][f.path] for f in space.frees}  # (the JSON sorts its keys)
-    assert line == cli_design.margin_line({**cost, "at_margin_0": {**edge, "values": in_order}}, "match", "diameter",
+    assert line == inverse.margin_line({**cost, "at_margin_0": {**edge, "values": in_order}}, "match", "diameter",
                                           "mm")
     if not edge["same_as_winner"]:
         assert cost["held"] is True  # the printed part, held across the printer's spread: --margin-pct 0 is not

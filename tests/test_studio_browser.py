@@ -558,7 +558,8 @@ def test_design_panel_takes_the_target_options(browser, server, tmp_path):
                            "-o", "designed.yaml"], capture_output=True, cwd=tmp_path)
     assert proc.returncode == 0
     err = proc.stderr.decode("utf-8", "replace").splitlines()
-    assert page.text_content("#target-lines").splitlines() == [x for x in err if x.startswith(("curve: ", "binding: "))]
+    assert page.text_content("#target-lines").splitlines() == [x for x in err if x.startswith(("curve: ", "binding: ",
+                                                                                               "margin: "))]
     assert "every free size 5 % clear of every rule" in page.text_content("#target-status")
     assert page.get_attribute("#corner-mark", "data-hz") == corner_of(str(tmp_path / "designed.yaml"))
     # a bad option: the CLI's message

@@ -35,42 +35,6 @@ def _v(v) -> str:
     return v if isinstance(v, str) else f"{v:g}"
 
 
-def _breaks_text(breaks) -> str:
-    if not breaks:
-        return "no rule"
-    return ", ".join(f"{b['rule']} ({b['field']} {b['direction']}{b['change_mm']:.3g} mm)" for b in breaks)
-
-
-def margin_lines(cost: dict | None, kind: str, minimize: str, unit: str) -> list[str]:
-    """The summary's line on the margin's cost (:func:`margin_line`), for a winner that sits on
-    a limit of the margin; none otherwise."""
-    return [margin_line(cost, kind, minimize, unit)] if cost is not None and cost["bound_by"] else []
-
-
-def margin_line(cost: dict, kind: str, minimize: str, unit: str) -> str:
-    """The summary's line on what the margin costs the winner (the JSON's ``margin_cost``,
-    for a winner that sits on a limit of the margin)."""
-    m = f"--margin-pct {cost['margin_pct']:g}"
-    on = f"the winner sits on {', '.join(cost['bound_by'])} through the margin"
-    zero = "--margin-pct 0 (sizes at the rules' edge" + ("; the stop bands and the peak limit held on the nominal printed "
-                                                         "part only)" if cost.get("held") else ")")
-    if not cost["compared"]:
-        return f"margin: {on}; {cost['why_not']}"
-    edge = cost["at_margin_0"]
-    if edge["same_as_winner"]:
-        return (f"margin: {on}; the search at --margin-pct 0 finds nothing better (the printer's 95 % tolerance "
-                f"breaks {_breaks_text(edge['tolerance_breaks'])} on the winner)")
-    if kind == "match":
-        what = f"{cost['cost']['rms_db']:.3g} dB RMS: {zero} gives {edge['rms_db']:.3g} dB"
-    else:
-        what = (f"{cost['cost']['value']:.3g} {unit} of {minimize} ({cost['cost']['pct']:+.1f} %): {zero} "
-                f"gives {edge[minimize]:.4g} {unit}")
-    return (f"margin: {m} costs {what} (the search's closed form) with "
-            + ", ".join(f"{k} = {_v(v)}" for k, v in edge["values"].items())
-            + f"; there the printer's 95 % tolerance breaks {_breaks_text(edge['tolerance_breaks'])}"
-            + f" (on the winner: {_breaks_text(cost['winner_tolerance_breaks'])})")
-
-
 def _click_option(opt: inverse_request.Option) -> Callable:
     """The click option of one row of the request's table."""
     names = [opt.flag] if opt.flag.lstrip("-").replace("-", "_") == opt.name else [opt.flag, opt.name]
@@ -214,7 +178,7 @@ def command(output, force, json_out, pareto_path, plot_path, quiet, preset_dirs,
              f"{'s' if len(edge['curve']) != 1 else ''} within {inverse.EDGE_DB:g} dB"
              + (f": {', '.join(edge['curve'])}" if edge["curve"] else "") + f"); margin {r.margin_pct:g} % "
              "(--margin-pct)")
-        for line in margin_lines(out["margin_cost"], s.target.kind, minimize, unit):
+        for line in inverse.margin_lines(out["margin_cost"], s.target.kind, minimize, unit):
             info(line)
         if top > 1:
             for i, c in enumerate(out["top"], 1):

@@ -830,16 +830,19 @@ def _text(value, flag: str) -> str:
 
 def _design_lines(out: dict, max_peak_db: float | None) -> list[str]:
     """The summary's curve line of ``pcprint design`` (its stop bands, peak and static level
-    against the constraints) from the result's JSON, worded as the CLI words it."""
+    against the constraints), its binding line and its margin line (what the margin costs,
+    when the winner sits on a limit of it) from the result's JSON, worded as the CLI words it."""
     cv = out.get("curve") or {}
     if not cv:
         return []
     peak_max = inverse.DEFAULT_MAX_PEAK_DB if max_peak_db is None else max_peak_db
     stops = ", ".join(f"{sb['attenuation_db']:.1f} dB at {sb['freq_hz']:.4g} Hz (>= {sb['min_attenuation_db']:g})"
                       for sb in cv["stopbands"] if sb["attenuation_db"] is not None) or "no stop band"
+    kind = "match" if out.get("target", {}).get("kind") == "match" else "corner"
     return [f"curve: {stops}; peak {cv['peak_db']:+.2f} dB (<= {peak_max:+g}); static {cv['static_db']:+.2f} dB",
             f"binding: {', '.join(out['binding']) or 'none'}"
-            + (f"; at a range end: {', '.join(out['at_range_end'])}" if out.get("at_range_end") else "")]
+            + (f"; at a range end: {', '.join(out['at_range_end'])}" if out.get("at_range_end") else ""),
+            *inverse.margin_lines(out.get("margin_cost"), kind, out["objective"]["name"], out["objective"]["unit"])]
 
 
 def _trust_line(trust) -> str | None:
