@@ -148,7 +148,6 @@ def test_a_target_only_the_margin_puts_out_of_reach_names_what_margin_zero_reach
 
 
 def test_out_of_reach_even_at_margin_zero_says_so_on_the_command_line(tmp_path):
-    spec = tmp_path / "gap.yaml"
     r = CliRunner().invoke(main, ["design", "--corner-hz", "100000", "--free", "gap_mm=1.0..2.0", "--stopband",
                                   "none", "--trust", "any", "--geometry", "cad", "-o", str(tmp_path / "x.yaml"),
                                   "--json"])
@@ -157,7 +156,7 @@ def test_out_of_reach_even_at_margin_zero_says_so_on_the_command_line(tmp_path):
         "margin: every free size here keeps a 10 % margin from every rule (--margin-pct 10); the search at "
         "--margin-pct 0 finds no design on target either"), r.stderr
     assert json.loads(r.stdout)["reach"]["at_margin_0"] is None
-    assert not spec.exists() and not (tmp_path / "x.yaml").exists()
+    assert not (tmp_path / "x.yaml").exists()
 
 
 @pytest.mark.slow  # (the whole design command on the printed part, ~10 s)
