@@ -9,6 +9,7 @@ stop band: seconds each); their numbers are read from the results, not pinned.""
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 from click.testing import CliRunner
@@ -84,3 +85,18 @@ def test_every_library_resin_not_searched_is_named_with_why(tmp_path):
             assert why.startswith("form2 does not run it (it runs on ")
     # the ends name the resin that serves them, and it is one searched
     assert out["lowest"]["values"]["resin"] in searched and out["highest"]["values"]["resin"] in searched
+
+
+@pytest.mark.slow  # (a search between the resins' ranges, and one at the target it names)
+def test_a_target_between_the_resins_ranges_names_the_nearest_each_side_reached_with_its_resin():
+    # Flexible 80A tops out near 1.7 kHz here and Durable starts above 17 kHz: 5 kHz lies
+    # between; the nearest below is Flexible 80A's, not the range's lowest end (Elastic 50A's)
+    err = _reach(5000.0)
+    assert err.reach is None and str(err).startswith("no printable design within 1 % of 5000 Hz")
+    below = next(d for d in err.details if d.startswith("nearest reachable target found below: "))
+    hz = float(re.match(r"nearest reachable target found below: ([0-9.e+]+) Hz", below).group(1))
+    resin = re.search(r"resin=(\w+)$", below).group(1)
+    lowest = _reach(1.0).reach["lowest"]
+    assert hz > 2.0 * lowest["target_hz"] and resin != lowest["values"]["resin"], (below, lowest)
+    won = _search(hz, f"resin={resin}").candidates[0]
+    assert abs(won.corner_hz / hz - 1.0) <= 0.01

@@ -440,9 +440,13 @@ def _nearest_reachable(space: Space, ev: Evaluator, rules: Rules, target: Target
         mask = ok & ((served < target.corner_hz) if own == "hi" else (served > target.corner_hz))
         idx = np.nonzero(mask)[0]
         best = fallback
-        for n, i in enumerate(idx[np.argsort(np.abs(np.log(served[idx] / target.corner_hz)), kind="stable")]):
-            if n >= MAX_LAZY_CHECKS:
-                break
+        checks = 0  # (rows already checked cost nothing: the budget counts new checks only, so that
+        # a free resin's printable designs beyond the many unprintable ones nearer are found)
+        for i in idx[np.argsort(np.abs(np.log(served[idx] / target.corner_hz)), kind="stable")]:
+            if tuple(int(v) for v in rows[i]) not in rules.cache:
+                if checks >= MAX_LAZY_CHECKS:
+                    continue
+                checks += 1
             if rules.ok(rows[i]):
                 best = ReachEnd(tuple(int(v) for v in rows[i]), float(c[i]), space.values(rows[i]), [], True, {},
                                 float(served[i]))
