@@ -84,6 +84,19 @@ def design_options(fn: Callable) -> Callable:
     return fn
 
 
+def _files(res, output: str, pareto_path: str | None, plot_path: str | None) -> list[tuple[str, bytes | str]]:
+    """The files the command writes: the spec, and the --pareto and --plot files when asked."""
+    files: list[tuple[str, bytes | str]] = [(output, res.spec_text)]
+    if pareto_path:
+        if pareto_path.lower().endswith(".csv"):
+            files.append((pareto_path, design_plots.pareto_csv(res)))
+        else:
+            files.append((pareto_path, plots.figure_bytes(design_plots.pareto_figure(res), pareto_path)))
+    if plot_path:
+        files.append((plot_path, plots.figure_bytes(design_plots.match_figure(res), plot_path)))
+    return files
+
+
 @click.command("design", epilog=DESIGN_EXIT_HELP)
 @design_options
 @preset_dir_option
@@ -120,14 +133,7 @@ def command(output, force, json_out, pareto_path, plot_path, quiet, preset_dirs,
         if json_out and getattr(exc, "reach", None):  # out of reach: the ends for a script, too
             click.echo(jsonio.dumps({"error": exc.one_line(), "reach": exc.reach}), nl=False)
         raise
-    files: list[tuple[str, bytes | str]] = [(output, res.spec_text)]
-    if pareto_path:
-        if pareto_path.lower().endswith(".csv"):
-            files.append((pareto_path, design_plots.pareto_csv(res)))
-        else:
-            files.append((pareto_path, plots.figure_bytes(design_plots.pareto_figure(res), pareto_path)))
-    if plot_path:
-        files.append((plot_path, plots.figure_bytes(design_plots.match_figure(res), plot_path)))
+    files = _files(res, output, pareto_path, plot_path)
     atomic.write_all(files)
     out = res.to_dict()
     if not quiet:
@@ -172,6 +178,8 @@ def command(output, force, json_out, pareto_path, plot_path, quiet, preset_dirs,
              f"{'s' if len(edge['curve']) != 1 else ''} within {inverse.EDGE_DB:g} dB"
              + (f": {', '.join(edge['curve'])}" if edge["curve"] else "") + f"); margin {r.margin_pct:g} % "
              "(--margin-pct)")
+        for line in inverse.margin_lines(out["margin_cost"], s.target.kind, minimize, unit):
+            info(line)
         if top > 1:
             for i, c in enumerate(out["top"], 1):
                 meas = (f"{c['corner_hz']:.5g} Hz" if s.target.kind == "corner" else f"{c['rms_db']:.3g} dB")
