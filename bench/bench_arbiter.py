@@ -1,7 +1,7 @@
 """The arbiter sample: a seeded sample of the printable family (1-5 layers, uniform and
 graded gaps, walls, core radii, lengths), every design solved with the lumped model under
 each convention and with the whole part (oval load, ``--refine 0``); a subset also under
-the point load and at ``--refine 1``. The whole-part solves run as studies on Dask
+the point load (at ``--refine 1``, the default) and the oval load at ``--refine 1``. The whole-part solves run as studies on Dask
 (``api.respond_whole``), a few designs at a time, and every finished study is written to
 the ``--json`` file at once, so a partial run is usable and a rerun continues where it
 stopped. Prints the tables of docs/model-notes.md ("The arbiter sample") and writes the plot.
@@ -161,13 +161,15 @@ def _whole_row(result) -> dict:
             "lumped_same_hz": result.lumped_corner_hz, "convergence": [c for _, c in result.convergence],
             "freq_hz": [float(f) for f in result.freqs_hz], "magnitude": [float(m) for m in result.transmittance],
             "modes": [int(result.modes[0]), int(result.modes[-1])], "mode_tail": result.mode_tail,
-            "dofs": dict(result.mesh)["dofs"]}
+            "dofs": dict(result.mesh)["dofs"], "refine": result.refine,
+            **({"mode_remainder_bound": result.to_dict()["mode_remainder_bound"], "modes_capped": result.modes_capped,
+                "mode_cap": result.mode_cap} if result.load == "point" else {})}
 
 
 #: the phases of a run: name -> (load, refine, extra overrides, which designs, designs per study)
 PHASES = {
     "oval": ("oval", 0, (), None, 10),
-    "point": ("point", 0, (), SUBSET, 2),
+    "point": ("point", 1, (), SUBSET, 2),
     "oval_refine1": ("oval", 1, (), SUBSET, 4),
     "oval_cavity_span": ("oval", 0, ("model.mechanical_length=cavity_span",), None, 10),
 }
@@ -390,8 +392,13 @@ def phase_markdown(data: dict, phase: str, ref: str = "oval") -> str:
             continue
         moved = pct(r["whole_hz"], b["whole_hz"])
         change = "none" if moved is None else f"{moved:+.1f} %"
-        modes = (f" (modes 0-{r['solve']['modes'][1]}, last {100 * r['solve']['mode_tail']:.2f} %)"
-                 if phase == "point" else "")
+        modes = ""
+        if phase == "point":
+            s = r["solve"]
+            bound = s.get("mode_remainder_bound")
+            told = "no bound" if bound is None else f"remainder < {100 * bound:.2f} %"
+            modes = (f" (modes 0-{s['modes'][1]}, {told}{', capped' if s.get('modes_capped') else ''})"
+                     if "mode_remainder_bound" in s else f" (modes 0-{s['modes'][1]}, last {100 * s['mode_tail']:.2f} %)")
         lines.append(f"| {r['design']} | {fmt(r['lumped_hz'])} | {fmt(b['whole_hz'])} | {fmt(r['whole_hz'])}{modes} | "
                      f"{r['kind']} | {b['plateau']:.3f} | {r['plateau']:.3f} | {change} |")
     return "\n".join(lines)

@@ -195,18 +195,53 @@ def test_3layer_oval_cli_json_and_plot(tmp_path):
 
 @pytest.mark.slow
 def test_point_load_mode_sum_converges():
-    """The point load's mode sum on the 1-layer part: the even-mode sum stops where its terms are below
-    1e-3 of the sum, eight more modes move T by less than 0.5 %, and the patch's local
-    indentation of the outer lamella (in X_N, not in X_0) keeps |T| below the oval load's."""
+    """The point load's mode sum on the 1-layer part: the even-mode sum stops where the bound
+    on its remainder is below 1e-3 of T, eight more modes move T by less than that bound,
+    and the patch's local indentation of the outer lamella (in X_N, not in X_0) keeps |T|
+    below the oval load's."""
     design = api.load("1layer", mesh=False)
     freqs = [20.0, 200.0, 2000.0]
     point = whole.solve_whole(design, load="point", refine=0, freqs_hz=freqs)
     oval = whole.solve_whole(design, load="oval", refine=0, freqs_hz=freqs)
-    assert point.mode_tail < whole.MODE_TOL and point.modes[0] == 0 and len(point.modes) > 4
+    assert point.mode_bound < whole.MODE_TOL and point.modes[0] == 0 and len(point.modes) > 4
     assert np.all(point.transmittance < oval.transmittance)
     problem = whole.PointProblem(whole.design_section(design, 0), design)
     problem.n_max = max(point.modes) + 8
-    assert abs(problem(200.0)) == pytest.approx(point.transmittance[1], rel=5e-3)
+    assert abs(abs(problem(200.0)) / point.transmittance[1] - 1) < point.mode_bounds[1]
+
+
+def test_patch_coefficients_in_closed_form():
+    """The raised-cosine patches' a_n, integrated numerically (the terms) and in closed form
+    (the remainder's bound): the same to 1e-9 of the largest, with the zeros every k = pi / w
+    in n (sign changes at 2k and 3k) under an n^-3 envelope."""
+    w = 1.0 / 13.0  # the 3-layer part: a 2 mm patch on its 13 mm outer radius
+    n = np.arange(2, 241, 2)
+    numeric = whole.patch_coefficients(w, 240)[2::2]
+    closed = whole.patch_coefficient(w, n)
+    assert np.abs(closed - numeric).max() < 1e-9 * np.abs(numeric).max()
+    k = math.pi / w
+    flips = n[1:][np.sign(closed[1:]) != np.sign(closed[:-1])]
+    assert abs(flips[0] - 2 * k) <= 2 and abs(flips[1] - 3 * k) <= 2  # the first even n past each zero
+    envelope = (2 / math.pi) * k * k / (n * np.abs(n * n - k * k))
+    assert np.all(np.abs(closed) <= envelope * (1 + 1e-12))
+    assert whole.patch_coefficient(w, [k])[0] == pytest.approx(w / math.pi, rel=1e-12)  # the limit at n = k
+
+
+def test_remainder_bound_of_a_power_law_is_its_tail_sum():
+    """The bound for responses that are exactly C n^-q (any phase) is the tail's sum of
+    |a_m| C m^-q itself, summed here term by term to m = 4e6 (the rest below 1e-12 of it);
+    responses that grow over the window are taken as flat (q = 0), not extrapolated."""
+    w, c, q = 1.0 / 7.0, 3e-11, 1.4
+    n = np.arange(62, 77, 2)
+    g = c * n**-q * np.exp(1j * n)
+    bound, q_fit = whole.remainder_bound(n, g, w)
+    m = np.arange(78, 4_000_001, 2, dtype=float)
+    assert q_fit == pytest.approx(q, rel=1e-9)
+    assert bound == pytest.approx(float(np.sum(np.abs(whole.patch_coefficient(w, m)) * c * m**-q)), rel=1e-6)
+    grow = c * (n / 62.0) ** 0.5
+    bound, q_fit = whole.remainder_bound(n, grow, w)
+    flat = float(np.sum(np.abs(whole.patch_coefficient(w, m)))) * grow.max()
+    assert q_fit == 0.0 and bound == pytest.approx(flat, rel=1e-3)
 
 
 @pytest.mark.slow
@@ -466,26 +501,27 @@ def test_point_load_curve_mode_by_mode_is_the_sum_frequency_by_frequency():
 # ---- the point load's convergence: the mode sum over the band, the mesh ----------------------
 
 @pytest.mark.slow
-def test_point_load_mode_sum_tail_is_bounded_at_the_lowest_and_highest_frequency():
-    """N is chosen for every frequency of the grid, not only at the lumped corner: on the
-    1-layer part the N that holds at the corner leaves the 20 kHz sum's last terms above
-    MODE_TOL; the band's N brings them below it at 20 Hz and 20 kHz. The stop is not a bound
-    on what it leaves out: 16 more modes then move T by 0.07 % at 20 Hz but 0.5 % at 20 kHz
-    (7 times the last terms there); held here below 2 and 10 MODE_TOL."""
-    design = api.load("1layer", mesh=False)
-    freqs = [20.0, 1000.0, 20000.0]
+@pytest.mark.parametrize("name", ["1layer", "3layer"])
+def test_point_load_mode_sum_remainder_is_within_its_bound(name, monkeypatch):
+    """N is raised until the bound on T's remainder is below MODE_TOL at every frequency;
+    40 more modes then move T by no more than the bound at each frequency, from 200 Hz
+    to 20 kHz. The last two terms, the rule before the bound, understate what the sum
+    leaves out (the terms are a_n g_n, and a_n passes through zeros): somewhere the true
+    remainder is above them."""
+    design = api.load(name, mesh=False)
+    freqs = [200.0, 1000.0, 5000.0, 20000.0]
     r = whole.solve_whole(design, load="point", refine=0, freqs_hz=freqs)
-    assert r.modes_converged_at_hz == tuple(freqs) and max(r.mode_tails) == r.mode_tail < whole.MODE_TOL
-    probe = whole.PointProblem(whole.design_section(design, 0), design)
-    n_corner = probe.choose_modes(r.lumped_corner_hz)
-    assert probe.band_tails(freqs, n_corner)[-1] >= whole.MODE_TOL  # the corner's N is not enough at 20 kHz
     n = max(r.modes)
-    assert n > n_corner and r.level_modes == (n,)
+    assert r.modes_converged_at_hz == tuple(freqs) and not r.modes_capped and r.level_modes == (n,)
+    assert r.mode_bound == max(r.mode_bounds) < whole.MODE_TOL
+    monkeypatch.setattr(whole, "MAX_MODE", n + 40)
+    probe = whole.PointProblem(whole.design_section(design, 0), design)
     core, out = probe._band(freqs, n)
-    core_more, out_more = probe._band(freqs, n + 16)
+    core_more, out_more = probe._band(freqs, n + 40)
     moved = np.abs((core_more / out_more) / (core / out) - 1.0)
     assert np.allclose(np.abs(core / out), r.transmittance, rtol=1e-12)
-    assert moved[0] < 2 * whole.MODE_TOL and moved[-1] < 10 * whole.MODE_TOL, moved
+    assert np.all(moved <= np.asarray(r.mode_bounds)) and np.all(moved > 0), (moved, r.mode_bounds)
+    assert np.any(moved > np.asarray(r.mode_tails)), (moved, r.mode_tails)
 
 
 @pytest.mark.slow
@@ -510,16 +546,36 @@ def test_point_load_refine_1_against_refine_0_and_2():
 
 
 def test_point_load_that_hits_the_mode_cap_says_where(monkeypatch):
-    """A mode sum stopped by the cap before its last terms are small: the frequencies where
-    it is not converged are left out of modes_converged_at_hz, the line says so, and the JSON
-    carries each level's N and |T|."""
-    monkeypatch.setattr(whole, "MAX_MODE", 6)
+    """A mode sum stopped by the cap before its bound is met: the frequencies where it is
+    not converged are left out of modes_converged_at_hz, the line says so with the bound
+    there, and the JSON carries the bounds, the cap, each level's N and |T|."""
+    monkeypatch.setattr(whole, "MAX_MODE", 20)
     design = api.load("1layer", mesh=False)
     r = whole.solve_whole(design, load="point", refine=0, freqs_hz=[20.0, 20000.0])
-    assert r.modes == (0, 2, 4, 6) and r.modes_converged_at_hz == () and r.mode_tail > whole.MODE_TOL
+    assert r.modes == tuple(range(0, 21, 2)) and r.modes_converged_at_hz == () and r.modes_capped
+    assert min(r.mode_bounds) >= whole.MODE_TOL and r.mode_bound == max(r.mode_bounds)
+    q = r.mode_exponents
     assert [x for x in whole_lines.lines("1layer", r) if x.startswith("  modes n")] == [(
-        f"  modes n = 0, 2, ..., 6 (last two terms at most {r.mode_tail:.1e} of the sum over 20-20000 Hz; NOT "
-        "converged at 2 of 2 frequencies, 20-20000 Hz: the sum stopped at its cap)")]
-    level = r.to_dict()["convergence"][0]
-    assert level["modes"] == 6 and level["magnitude"] == pytest.approx(list(r.transmittance), rel=1e-12)
-    assert r.to_dict()["mode_tails"] == pytest.approx(list(r.mode_tails)) and len(r.mode_tails) == 2
+        f"  modes n = 0, 2, ..., 20 (T's remainder bounded by {r.mode_bound:.1e} over 20-20000 Hz, the responses "
+        f"falling as n^-{min(q):.1f} to n^-{max(q):.1f}; last two terms at most {r.mode_tail:.1e} of the sum; NOT "
+        f"converged at 2 of 2 frequencies, 20-20000 Hz: the sum stopped at its cap n = 20, the bound there up to "
+        f"{r.mode_bound:.1e})")]
+    out = r.to_dict()
+    level = out["convergence"][0]
+    assert level["modes"] == 20 and level["magnitude"] == pytest.approx(list(r.transmittance), rel=1e-12)
+    assert out["mode_tails"] == pytest.approx(list(r.mode_tails)) and len(r.mode_tails) == 2
+    assert out["mode_remainder_bounds"] == pytest.approx(list(r.mode_bounds), rel=1e-12)
+    assert (out["mode_cap"], out["modes_capped"], out["mode_tolerance"]) == (20, True, whole.MODE_TOL)
+
+
+def test_point_load_with_too_few_modes_for_a_bound_says_so(monkeypatch):
+    """A cap below the fit window (FIT_MODES modes): no bound is made, the line says so, the
+    JSON has null (not a number it does not have) and the sum is not converged anywhere."""
+    monkeypatch.setattr(whole, "MAX_MODE", 6)
+    r = whole.solve_whole(api.load("1layer", mesh=False), load="point", refine=0, freqs_hz=[20.0, 20000.0])
+    assert r.modes == (0, 2, 4, 6) and r.modes_converged_at_hz == () and r.modes_capped
+    line = [x for x in whole_lines.lines("1layer", r) if x.startswith("  modes n")][0]
+    assert line.startswith("  modes n = 0, 2, ..., 6 (no bound on T's remainder (too few modes to fit their decay); ")
+    assert line.endswith("the sum stopped at its cap n = 6, no bound)")
+    out = json.loads(json.dumps(r.to_dict(), allow_nan=False))
+    assert out["mode_remainder_bound"] is None and out["mode_remainder_bounds"] == [None, None]

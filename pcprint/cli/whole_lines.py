@@ -3,6 +3,8 @@ lumped one, the convergence over the refinement levels, and what was solved."""
 
 from __future__ import annotations
 
+import math
+
 from pcprint.cli.common import format_g
 
 
@@ -39,12 +41,21 @@ def lines(name: str, result) -> list[str]:
 
 
 def _modes_line(r) -> str:
-    """The point load's mode sum: N and where its last terms are small."""
+    """The point load's mode sum: N, the bound on what it leaves out, where it is met."""
     f = r.freqs_hz
-    line = (f"  modes n = 0, 2, ..., {max(r.modes)} (last two terms at most {r.mode_tail:.1e} of the sum over "
-            f"{format_g(f[0])}-{format_g(f[-1])} Hz")
-    missed = [x for x in f if x not in set(r.modes_converged_at_hz)]
+    band = f"{format_g(f[0])}-{format_g(f[-1])} Hz"
+    bound = r.mode_bound
+    if bound is None or not math.isfinite(bound):
+        told = "no bound on T's remainder (too few modes to fit their decay)"
+    else:
+        q = [x for x in r.mode_exponents if math.isfinite(x)]
+        told = (f"T's remainder bounded by {bound:.1e} over {band}, the responses falling as n^-{min(q):.1f} "
+                f"to n^-{max(q):.1f}")
+    line = f"  modes n = 0, 2, ..., {max(r.modes)} ({told}; last two terms at most {r.mode_tail:.1e} of the sum"
+    missed = [(x, b) for x, b in zip(f, r.mode_bounds) if x not in set(r.modes_converged_at_hz)]
     if not missed:
         return line + f": converged at all {len(f)} frequencies)"
-    return line + (f"; NOT converged at {len(missed)} of {len(f)} frequencies, {format_g(missed[0])}-"
-                   f"{format_g(missed[-1])} Hz: the sum stopped at its cap)")
+    worst = max(b for _, b in missed)
+    there = "no bound" if not math.isfinite(worst) else f"the bound there up to {worst:.1e}"
+    return line + (f"; NOT converged at {len(missed)} of {len(f)} frequencies, {format_g(missed[0][0])}-"
+                   f"{format_g(missed[-1][0])} Hz: the sum stopped at its cap n = {r.mode_cap}, {there})")

@@ -195,24 +195,39 @@ class Parts:
                 (self.D[0] + n * self.D[1]).tocsr())
 
 
-def assemble_parts(section: Section) -> Parts:
-    """The mode-independent assembly of ``section`` (:class:`Parts`)."""
+def _asm(should_stop: Callable[[], bool] | None, form, *bases):
+    """One chunk of a section's assembly: one form on one region's elements (tens of ms on
+    the presets' meshes), after asking ``should_stop``: once it answers true the assembly
+    raises :class:`pcprint.continuum.study.Stopped`, so a stop waits at most one chunk. The
+    chunks are the assembly's own sums, in its own order: the matrices are the same bytes
+    with or without the question."""
+    if should_stop is not None and should_stop():
+        raise Stopped()
+    return _skfem().asm(form, *bases)
+
+
+def assemble_parts(section: Section, should_stop: Callable[[], bool] | None = None) -> Parts:
+    """The mode-independent assembly of ``section`` (:class:`Parts`); ``should_stop`` is
+    asked before every chunk of it (:func:`_asm`)."""
     skfem = _skfem()
     mesh, kind = _region_mesh(section)
     e = skfem.ElementVector(skfem.ElementTriP2(), 3)
+    if should_stop is not None and should_stop():
+        raise Stopped()
     basis = skfem.Basis(mesh, e, intorder=INTORDER)
     groups: dict[int, np.ndarray] = {}
     for i in np.unique(kind):
         groups[int(i)] = np.nonzero(kind == i)[0]
     fluid_elems = [groups[i] for i in groups if section.regions[i].kind == "fluid"]
     scale = max([g.modulus_pa for g in section.regions if g.kind == "solid"] + [1.0])
-    K, C, M = _region_matrices(section, mesh, e, basis.N, groups)
-    D, p_keep, Wp = _fluid_pressure(mesh, e, basis.N, fluid_elems)
+    K, C, M = _region_matrices(section, mesh, e, basis.N, groups, should_stop)
+    D, p_keep, Wp = _fluid_pressure(mesh, e, basis.N, fluid_elems, should_stop)
     return Parts(mesh=mesh, element=e, basis=basis, K=K, C=C, M=M.tocsr(), D=D, Wp=Wp, p_keep=p_keep, scale=scale)
 
 
 def assemble(section: Section, n: int, *, outer: str = "displacement", shape: Callable | None = None,
-             held: Sequence[tuple[str, Sequence[int]]] = (), parts: Parts | None = None) -> Mode:
+             held: Sequence[tuple[str, Sequence[int]]] = (), parts: Parts | None = None,
+             should_stop: Callable[[], bool] | None = None) -> Mode:
     """Assemble mode ``n`` of ``section``.
 
     ``outer``: ``displacement`` (U on the outer surface r = r_max prescribed as ``shape(z)``,
@@ -220,8 +235,9 @@ def assemble(section: Section, n: int, *, outer: str = "displacement", shape: Ca
     boundaries (``inner``, ``outer``, ``bottom``, ``top``) and the components held at zero
     there (0 = U, 1 = V, 2 = W). The top z = z_max is a symmetry plane (W = 0) always;
     an axis r = 0 gets the regularity conditions of the mode. ``parts``: the section's
-    :func:`assemble_parts`, to share between modes (made here if not given)."""
-    parts = parts or assemble_parts(section)
+    :func:`assemble_parts`, to share between modes (made here if not given, asking
+    ``should_stop`` before each chunk)."""
+    parts = parts or assemble_parts(section, should_stop)
     K, C, M, D = parts.at(n)
     fixed, u_fixed, f = _boundary_conditions(section, n, parts.mesh, parts.element, parts.basis, outer=outer,
                                              shape=shape, held=held)
@@ -250,10 +266,12 @@ def _region_mesh(section: Section):
     return mesh, kind
 
 
-def _region_matrices(section: Section, mesh, e, N: int, groups: dict[int, np.ndarray]):
+def _region_matrices(section: Section, mesh, e, N: int, groups: dict[int, np.ndarray],
+                     should_stop: Callable[[], bool] | None = None):
     """Stiffness K (the solids' elasticity, the ties' fibre stiffness in the fluid), damping
     C (the fluid's viscosity), each as the coefficients (of n^0, n^1, n^2) of its polynomial
-    in the mode number, and mass M, each region's assembled on its own elements."""
+    in the mode number, and mass M, each region's assembled on its own elements, each form
+    a chunk (:func:`_asm`)."""
     skfem = _skfem()
     K = [sparse.csr_matrix((N, N)) for _ in range(3)]
     C = [sparse.csr_matrix((N, N)) for _ in range(3)]
@@ -272,9 +290,9 @@ def _region_matrices(section: Section, mesh, e, N: int, groups: dict[int, np.nda
         return a
 
     def polynomial(lam, mu_s, sub):
-        a00 = skfem.asm(elastic(lam, mu_s, 0, 0), sub)
-        a01 = skfem.asm(elastic(lam, mu_s, 0, 1), sub)
-        a11 = skfem.asm(elastic(lam, mu_s, 1, 1), sub)
+        a00 = _asm(should_stop, elastic(lam, mu_s, 0, 0), sub)
+        a01 = _asm(should_stop, elastic(lam, mu_s, 0, 1), sub)
+        a11 = _asm(should_stop, elastic(lam, mu_s, 1, 1), sub)
         return a00, a01 + a01.T, a11
 
     @skfem.BilinearForm
@@ -296,12 +314,12 @@ def _region_matrices(section: Section, mesh, e, N: int, groups: dict[int, np.nda
             for k, a in enumerate(polynomial(0.0, 1.0, sub)):  # 2 eps:eps, deviatoric once div u = 0
                 C[k] = C[k] + g.viscosity_pa_s * a
             if g.tie_modulus_pa:
-                K[0] = K[0] + g.tie_modulus_pa * skfem.asm(fibre, sub)
-        M = M + g.density_kg_m3 * skfem.asm(mass, sub)
+                K[0] = K[0] + g.tie_modulus_pa * _asm(should_stop, fibre, sub)
+        M = M + g.density_kg_m3 * _asm(should_stop, mass, sub)
     return tuple(k.tocsr() for k in K), tuple(c.tocsr() for c in C), M
 
 
-def _fluid_pressure(mesh, e, N: int, fluid_elems: list[np.ndarray]):
+def _fluid_pressure(mesh, e, N: int, fluid_elems: list[np.ndarray], should_stop: Callable[[], bool] | None = None):
     """The divergence constraint (pressure dofs x displacement dofs) as (D0, D1) of
     D0 + n D1, the kept pressure nodes and their lumped mass Wp: pressure on the fluid
     elements only (P1), with its lumped (row-sum) mass for the augmented-Lagrangian solve."""
@@ -328,9 +346,9 @@ def _fluid_pressure(mesh, e, N: int, fluid_elems: list[np.ndarray]):
 
     # each gap's own pressure: the P1 nodes of every fluid region (walls between gaps keep them apart)
     p_keep = np.unique(mesh.t[:, f_el])
-    D0 = skfem.asm(bdiv0, ub, pb).tocsr()[p_keep]  # (p dofs, u dofs)
-    D1 = skfem.asm(bdiv1, ub, pb).tocsr()[p_keep]
-    Wp = np.asarray(skfem.asm(pmass, pb).sum(axis=1)).ravel()[p_keep]
+    D0 = _asm(should_stop, bdiv0, ub, pb).tocsr()[p_keep]  # (p dofs, u dofs)
+    D1 = _asm(should_stop, bdiv1, ub, pb).tocsr()[p_keep]
+    Wp = np.asarray(_asm(should_stop, pmass, pb).sum(axis=1)).ravel()[p_keep]
     return (D0, D1), p_keep, Wp
 
 

@@ -16,13 +16,16 @@ Two loads:
 * ``point``: the paper's vibration test, a small patch pressed at mid-length on one side,
   the other side held. Idealized as two equal and opposite patch pressures at theta = 0
   and pi (the held side's reaction; rigid-body motion, which the held side would remove,
-  carries no strain): only the even modes n = 0, 2, 4, ... are loaded; the sum runs to
-  the N where two successive terms are below 1e-3 of the sum at every frequency of the
-  grid (started from the N that holds at the lumped corner, raised on each mesh where
-  some frequency needs more, up to MAX_MODE; N, the last terms' size at each frequency and
-  the frequencies where it holds are reported). Each patch is a raised
-  cosine ``patch_mm`` wide round the circumference and along the axis. T is the core
-  surface's radial displacement under the patch over the outer surface's there.
+  carries no strain): only the even modes n = 0, 2, 4, ... are loaded. Each patch is a
+  raised cosine ``patch_mm`` wide round the circumference and along the axis. T is the core
+  surface's radial displacement under the patch over the outer surface's there. Each term
+  is t_n = a_n g_n, a_n the patch's Fourier coefficient (known in closed form: it
+  oscillates, with zeros every pi R / (patch_mm / 2) in n, under an n^-3 envelope) and g_n
+  the mode's response to a unit load (smooth in n, falling as a power of n). The sum runs
+  to the N where a bound on what it leaves out (:func:`remainder_bound`: g_n's power-law
+  envelope fitted over the last FIT_MODES modes, times |a_n|, summed to infinity) is below
+  MODE_TOL of T at every frequency of the grid, on every mesh level, up to MAX_MODE; N,
+  the bound at each frequency and the frequencies where it holds are reported.
 
 The mesh is symmetric about mid-length (a half model, u_z = 0 on the mid-plane); at
 refinement level l its size is h = max(t, 1 mm) 2^(1-l), t the thinnest wall, gap, cap or
@@ -57,11 +60,18 @@ DEFAULT_FREQS_HZ = np.geomspace(20.0, 20000.0, 16)
 MEMORY_BUDGET_BYTES = 2.0e9
 #: the point load's patch: width round the circumference and along the axis (mm), assumed
 PATCH_MM = 2.0
-#: the point load's mode sum stops when a term is below this fraction of the sum (twice)
+#: the point load's mode sum stops when the bound on its remainder is below this fraction of
+#: T at every frequency (:func:`remainder_bound`)
 MODE_TOL = 1e-3
-#: the point load's largest mode: where the sum is not converged by it, the result says at
-#: which frequencies (``modes_converged_at_hz`` lacks them, ``mode_tail`` is above MODE_TOL)
-MAX_MODE = 80
+#: the modes g_n's decay is fitted over: the last FIT_MODES even modes of the sum
+FIT_MODES = 8
+#: the remainder's sum runs term by term over this many even modes past N, the rest by an integral
+TAIL_TERMS = 20000
+#: the point load's largest mode, from cost: each mode is one LU per frequency and level
+#: (about 25 ms at level 1 of the 3-layer part), so the 3-layer part's sum to its bound
+#: stays within the 60 s goal; where the sum is not converged by it, the result says at
+#: which frequencies (``modes_converged_at_hz`` lacks them) and with what bound there
+MAX_MODE = 160
 LOADS = ("oval", "point")
 
 
@@ -75,10 +85,12 @@ class WholeResult:
     and ``observed_order`` from the last three levels (None with fewer); ``remark`` says when
     the rise is a resonance's flank. ``lumped_*``: the lumped model of the same design on
     the same frequencies. The point load's mode sum: ``modes`` (n = 0, 2, ..., N of the
-    finest level; ``level_modes`` each level's N), ``mode_tails`` at each frequency the
-    larger of its last two terms over the sum (core or outer displacement, the finest
-    level), ``mode_tail`` their largest, ``modes_converged_at_hz`` the frequencies where
-    both last terms are below MODE_TOL."""
+    finest level; ``level_modes`` each level's N), ``mode_bounds`` at each frequency the
+    bound on the relative error of T the sum leaves out (:meth:`PointProblem.remainder_bounds`,
+    the finest level; inf where none could be made), ``mode_exponents`` the outer response's
+    fitted decay exponent there, ``mode_tails`` the larger of the last two terms over the
+    sum, ``mode_tail`` their largest, ``modes_converged_at_hz`` the frequencies where the
+    bound is below ``mode_tolerance``, ``mode_cap`` the largest mode the sum may take."""
 
     load: str
     refine: int
@@ -101,6 +113,21 @@ class WholeResult:
     level_modes: tuple[int, ...] = ()
     mode_tails: tuple[float, ...] = ()
     modes_converged_at_hz: tuple[float, ...] = ()
+    mode_bounds: tuple[float, ...] = ()
+    mode_exponents: tuple[float, ...] = ()
+    mode_tolerance: float | None = None
+    mode_cap: int | None = None
+
+    @property
+    def mode_bound(self) -> float | None:
+        """The largest bound on T's mode-sum remainder over the grid (inf: none could be
+        made), or None (the oval load)."""
+        return max(self.mode_bounds) if self.mode_bounds else None
+
+    @property
+    def modes_capped(self) -> bool:
+        """Whether the cap stopped the sum before its bound was met at some frequency."""
+        return bool(self.mode_bounds) and len(self.modes_converged_at_hz) < len(self.mode_bounds)
 
     @property
     def level_change(self) -> tuple[float, float] | None:
@@ -136,6 +163,12 @@ class WholeResult:
             "mode_tail": self.mode_tail,
             "mode_tails": [float(x) for x in self.mode_tails],
             "modes_converged_at_hz": [float(x) for x in self.modes_converged_at_hz],
+            "mode_remainder_bound": _finite(self.mode_bound),
+            "mode_remainder_bounds": [_finite(x) for x in self.mode_bounds],
+            "mode_decay_exponents": [_finite(x) for x in self.mode_exponents],
+            "mode_tolerance": self.mode_tolerance,
+            "mode_cap": self.mode_cap,
+            "modes_capped": self.modes_capped,
             "options": dict(self.options),
             "mesh": dict(self.mesh),
             "curve": {
@@ -155,6 +188,11 @@ class WholeResult:
         if k < len(self.level_modes):
             out["modes"] = int(self.level_modes[k])
         return out
+
+
+def _finite(x: float | None) -> float | None:
+    """A float for JSON: None where there is no finite value (no bound could be made)."""
+    return None if x is None or not math.isfinite(x) else float(x)
 
 
 # ---- the section of a design -------------------------------------------------------------
@@ -237,7 +275,7 @@ class OvalProblem:
     def __init__(self, section: sec.Section, design: Design, measure: str = "projection", *,
                  should_stop: Callable[[], bool] | None = None):
         self.psi = drive_shape(design)
-        self.mode = sec.assemble(section, 2, outer="displacement", shape=self.psi)
+        self.mode = sec.assemble(section, 2, outer="displacement", shape=self.psi, should_stop=should_stop)
         self.solver = sec.ModeSolver(self.mode, should_stop=should_stop)
         cap, half = design.end_cap_mm * 1e-3, 0.5 * design.length_mm * 1e-3
         self.dofs, z = sec.line_dofs(self.mode, design.core_radius_mm * 1e-3, cap, half)
@@ -278,6 +316,42 @@ def patch_coefficients(half_width_rad: float, n_max: int) -> np.ndarray:
     return out
 
 
+def patch_coefficient(half_width_rad: float, n) -> np.ndarray:
+    """a_n of :func:`patch_coefficients` in closed form, for n >= 1: the raised cosine of
+    half-width w has a_n = (2/pi) sin(n w) k^2 / (n (k^2 - n^2)), k = pi / w (w / pi at
+    n = k). So a_n has zeros every k in n (n = 2k, 3k, ...) under the envelope
+    (2/pi) k^2 / (n |n^2 - k^2|), which falls as n^-3."""
+    w = float(half_width_rad)
+    k = math.pi / w
+    n = np.asarray(n, float)
+    near = np.abs(n - k) < 1e-9 * k
+    d = np.where(near, 1.0, k * k - n * n)
+    return np.where(near, w / math.pi, (2.0 / math.pi) * np.sin(n * w) * k * k / (n * d))
+
+
+def remainder_bound(n: Sequence[int], g: Sequence[complex], half_width_rad: float) -> tuple[float, float]:
+    """(bound, q): a bound on |sum_{m > N} a_m g_m| over the even m past N = n[-1], from the
+    responses ``g`` (a term over its a_m) at the modes ``n`` (the fit window), and the decay
+    exponent q it assumes. |g_m| <= C m^-q: q the least-squares slope of log |g| on log n
+    over the window (taken as 0 where it would grow: responses at the solver's round-off),
+    C the smallest that holds at every mode of the window. Then sum |a_m| C m^-q, a_m in
+    closed form (:func:`patch_coefficient`), over TAIL_TERMS modes (at least past 2k), and
+    beyond them |a_m| <= (8 / 3 pi) k^2 m^-3 and its integral. It bounds the remainder as
+    long as |g_m| stays under the envelope past the window; on the presets log |g| is
+    concave in log n (q steepens, from about 1.0 at n = 40 to 1.8 at n = 160:
+    docs/model-notes.md, "The mode sum"), so the fitted line lies above the rest."""
+    nw = np.asarray(n, float)
+    gw = np.maximum(np.abs(np.asarray(g, complex)), 1e-300)
+    q = max(0.0, -float(np.polyfit(np.log(nw), np.log(gw), 1)[0]))
+    c = float(np.max(gw * nw**q))
+    k = math.pi / half_width_rad
+    m = nw[-1] + 2.0 * np.arange(1, max(TAIL_TERMS, int(k) + 1) + 1)
+    near = float(np.sum(np.abs(patch_coefficient(half_width_rad, m)) * c * m**-q))
+    big = m[-1] + 2.0
+    far = 8.0 / (3.0 * math.pi) * k * k * c * (big ** -(3.0 + q) + big ** -(2.0 + q) / (2.0 * (2.0 + q)))
+    return near + far, q
+
+
 class PointProblem:
     """The point load on one section: the mode sum n = 0, 2, ..., N at each frequency; the
     modes share one assembly (:func:`pcprint.continuum.section.assemble_parts`), each mode's
@@ -293,12 +367,14 @@ class PointProblem:
         self.r_core = design.core_radius_mm * mm
         c = 0.5 * patch_mm * mm  # half-length along the axis
         self.shape = lambda z: np.where(np.abs(z - self.half) < c, 0.5 * (1 + np.cos(math.pi * (z - self.half) / c)), 0.0)
-        self.coef = patch_coefficients(0.5 * patch_mm / design.outer_radius_mm, MAX_MODE)
+        self.half_width_rad = 0.5 * patch_mm / design.outer_radius_mm
+        self.coef = patch_coefficients(self.half_width_rad, MAX_MODE)
         self.parts: sec.Parts | None = None
         self.modes: dict[int, sec.Mode] = {}
         self.solvers: dict[int, sec.ModeSolver] = {}
         self.n_max: int | None = None
         self.tail: float | None = None
+        self.tails = self.bounds = self.exponents = np.zeros(0)
         self.info: dict[str, Any] = {}
         self._band_freqs: tuple[float, ...] = ()
         self._band_terms: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -306,7 +382,7 @@ class PointProblem:
     def _mode(self, n: int) -> sec.Mode:
         if n not in self.modes:
             _ask(self.should_stop)
-            self.parts = self.parts or sec.assemble_parts(self.section)
+            self.parts = self.parts or sec.assemble_parts(self.section, self.should_stop)
             m = sec.assemble(self.section, n, outer="traction", shape=self.shape, parts=self.parts)
             m.out_dof = sec.point_dof(m, self.r_out, self.half)
             m.core_dof = sec.point_dof(m, self.r_core, self.half)
@@ -328,21 +404,9 @@ class PointProblem:
         return self._pair(n, self.solvers[n](2.0 * math.pi * f_hz))
 
     def choose_modes(self, f_hz: float) -> int:
-        """The N where two successive terms of the outer displacement are below MODE_TOL of the sum."""
-        core = out = 0.0
-        small = 0
-        for n in range(0, MAX_MODE + 1, 2):
-            c, o = self.terms(f_hz, n)
-            core, out = core + c, out + o
-            if n > 0 and abs(o) < MODE_TOL * abs(out) and abs(c) < MODE_TOL * max(abs(core), 1e-300):
-                small += 1
-                if small == 2:
-                    self.n_max, self.tail = n, float(abs(o) / abs(out))
-                    return n
-            else:
-                small = 0
-        self.n_max, self.tail = MAX_MODE, float(abs(o) / abs(out))
-        return MAX_MODE
+        """The N the mode-sum rule (:meth:`converge`) gives at the one frequency ``f_hz``."""
+        self.converge([f_hz], 2 * FIT_MODES)
+        return int(self.n_max)
 
     def __call__(self, f_hz: float) -> complex:
         core = out = 0.0
@@ -375,17 +439,42 @@ class PointProblem:
         return np.max([np.maximum(np.abs(o) / np.abs(out), np.abs(c) / np.maximum(np.abs(core), 1e-300))
                        for c, o in last], axis=0)
 
+    def remainder_bounds(self, freqs_hz: Sequence[float], n_to: int) -> tuple[np.ndarray, np.ndarray]:
+        """At every one of ``freqs_hz``, a bound on the relative error of T that the sum to
+        ``n_to`` leaves out, (r_c + r_o) / (1 - r_o), r_c and r_o the bounds
+        (:func:`remainder_bound`, fitted over the last FIT_MODES modes) on the core's and the
+        outer surface's remainders over their sums (inf while the window is not full or
+        where r_o >= 1); and the outer response's fitted decay exponent q (|g_n| ~ n^-q)."""
+        core, out = self._band(freqs_hz, n_to)
+        window = [n for n in range(max(2, n_to - 2 * (FIT_MODES - 1)), n_to + 1, 2) if self.coef[n] != 0.0]
+        size = len(self._band_freqs)
+        if len(window) < FIT_MODES:
+            return np.full(size, math.inf), np.full(size, math.nan)
+        bounds, exponents = np.empty(size), np.empty(size)
+        for j in range(size):
+            rc, _ = remainder_bound(window, [self._band_terms[n][0][j] / self.coef[n] for n in window],
+                                    self.half_width_rad)
+            ro, q = remainder_bound(window, [self._band_terms[n][1][j] / self.coef[n] for n in window],
+                                    self.half_width_rad)
+            rc, ro = rc / max(abs(core[j]), 1e-300), ro / abs(out[j])
+            bounds[j], exponents[j] = ((rc + ro) / (1.0 - ro) if ro < 1.0 else math.inf), q
+        return bounds, exponents
+
     def converge(self, freqs_hz: Sequence[float], n_start: int) -> np.ndarray:
-        """Raise N from ``n_start`` (even) until the last two terms are below MODE_TOL of
-        the sum at every one of ``freqs_hz``, or to MAX_MODE; sets ``n_max`` and ``tail``
-        (the largest over the band) and returns the tails at each frequency."""
-        n = max(2, int(n_start))
-        tails = self.band_tails(freqs_hz, n)
-        while n < MAX_MODE and tails.max() >= MODE_TOL:
+        """Raise N from ``n_start`` (even; at least the fit window, 2 FIT_MODES) until the
+        bound on T's remainder (:meth:`remainder_bounds`) is below MODE_TOL at every one of
+        ``freqs_hz``, or to MAX_MODE; sets ``n_max``, ``bounds`` and ``exponents`` (at each
+        frequency), ``tails`` (the larger of the last two terms over the sum, at each
+        frequency) and ``tail`` (their largest), and returns the bounds."""
+        n = min(max(2 * FIT_MODES, int(n_start)), MAX_MODE)
+        bounds, exponents = self.remainder_bounds(freqs_hz, n)
+        while n < MAX_MODE and bounds.max() >= MODE_TOL:
             n += 2
-            tails = self.band_tails(freqs_hz, n)
-        self.n_max, self.tail = n, float(tails.max())
-        return tails
+            bounds, exponents = self.remainder_bounds(freqs_hz, n)
+        self.n_max, self.bounds, self.exponents = n, bounds, exponents
+        self.tails = self.band_tails(freqs_hz, n)
+        self.tail = float(self.tails.max())
+        return bounds
 
     def curve(self, freqs_hz: Sequence[float]) -> np.ndarray:
         """T at every one of ``freqs_hz``: mode by mode, each over the whole band."""
@@ -451,9 +540,10 @@ def solve_whole(design: Design, *, load: str = "oval", refine: int = 1, freqs_hz
     :data:`DEFAULT_FREQS_HZ`). ``fluid``: ``stokes`` | ``void`` | ``locked``, ``ties``:
     smeared ties on or off (the limits of docs/model-notes.md). Raises SpecError (exit 2)
     for an unknown load or a solve above ``memory_budget_bytes``. ``should_stop`` (a solve
-    in this process) is asked before each mesh is made and assembled and before every
-    frequency's LU; once it answers true the solve raises
-    :class:`pcprint.continuum.study.Stopped`, within one LU or one mesh's assembly."""
+    in this process) is asked before each mesh is made, before every chunk of its assembly
+    (one form on one region's elements) and before every frequency's LU; once it answers
+    true the solve raises :class:`pcprint.continuum.study.Stopped`, within one LU or one
+    chunk of an assembly."""
     if load not in LOADS:
         raise SpecError(f"unknown load {load!r}", file="--load", expected="oval or point")
     if int(refine) != refine or refine < 0:
@@ -481,7 +571,7 @@ def _solve_levels(design: Design, sections: Sequence[sec.Section], lumped, freqs
     values = np.zeros(freqs.size, complex)
     modes: tuple[int, ...] = (2,)
     tail = None
-    tails = np.zeros(0)
+    tails = bounds = exponents = np.zeros(0)
     problem: Any = None
     solves = 0
     n_start = 0
@@ -491,10 +581,9 @@ def _solve_levels(design: Design, sections: Sequence[sec.Section], lumped, freqs
         _ask(should_stop)
         problem = (OvalProblem(section, design, measure, should_stop=should_stop) if load == "oval"
                    else PointProblem(section, design, patch_mm, should_stop=should_stop))
-        if load == "point":  # N: from the lumped corner on the coarsest mesh, then every frequency, every level
-            if lv == 0:
-                n_start = problem.choose_modes(lumped.corner_hz or float(np.sqrt(freqs[0] * freqs[-1])))
-            tails = problem.converge(freqs, n_start)
+        if load == "point":  # N: the bound met at every frequency, on every level (never lowered)
+            bounds = problem.converge(freqs, n_start)
+            tails, exponents = problem.tails, problem.exponents
             n_start = problem.n_max
             modes, tail = tuple(range(0, problem.n_max + 1, 2)), problem.tail
             level_modes.append(problem.n_max)
@@ -513,8 +602,10 @@ def _solve_levels(design: Design, sections: Sequence[sec.Section], lumped, freqs
                          f"mechanical length ({design.model.mechanical_length})" if load == "oval"
                 else f"two opposite raised-cosine patches {patch_mm:g} mm wide at mid-length, even modes"),
                ("measure", measure if load == "oval" else "core surface u_r under the patch / outer u_r there"),
-               *((("mode_sum", f"n = 0, 2, ..., N: N raised until the last two terms are below {MODE_TOL:g} of "
-                                   f"the sum at every frequency (at most n = {MAX_MODE})"),) if load == "point" else ()),
+               *((("mode_sum", f"n = 0, 2, ..., N: N raised until a bound on T's remainder (the responses' "
+                                   f"decay fitted over the last {FIT_MODES} modes, times the patch's coefficients) is "
+                                   f"below {MODE_TOL:g} at every frequency (at most n = {MAX_MODE})"),)
+                 if load == "point" else ()),
                ("fluid", fluid), ("ties", "smeared radial springs" if ties else "none"),
                ("ends", "sealed by the caps, as printed; the part's ends traction-free"),
                ("solver", "matrices assembled once per mesh; one sparse LU per mode and frequency"))
@@ -525,4 +616,6 @@ def _solve_levels(design: Design, sections: Sequence[sec.Section], lumped, freqs
         extrapolated_corner_hz=extrapolated, observed_order=order, no_corner=why, remark=remark, modes=modes,
         mode_tail=tail, options=options, mesh=mesh, level_transmittance=tuple(levels),
         level_modes=tuple(level_modes), mode_tails=tuple(float(x) for x in tails),
-        modes_converged_at_hz=tuple(float(f) for f, t in zip(freqs, tails) if t < MODE_TOL))
+        modes_converged_at_hz=tuple(float(f) for f, b in zip(freqs, bounds) if b < MODE_TOL),
+        mode_bounds=tuple(float(x) for x in bounds), mode_exponents=tuple(float(x) for x in exponents),
+        mode_tolerance=MODE_TOL if load == "point" else None, mode_cap=MAX_MODE if load == "point" else None)
