@@ -115,6 +115,7 @@ def stop_gaps(name: str, refine: int) -> None:
 
     design = api.load(name, mesh=False)
     api.respond(design)
+    whole.solve_whole(api.load("1layer", mesh=False), refine=0)  # the first solve's imports, outside the gaps
     lus: list[int] = []
     real = sec.ModeSolver.__call__
 

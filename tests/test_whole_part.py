@@ -505,9 +505,9 @@ def test_point_load_curve_mode_by_mode_is_the_sum_frequency_by_frequency():
 def test_point_load_mode_sum_remainder_is_within_its_bound(name, monkeypatch):
     """N is raised until the bound on T's remainder is below MODE_TOL at every frequency;
     40 more modes then move T by no more than the bound at each frequency, from 200 Hz
-    to 20 kHz. The last two terms, the rule before the bound, understate what the sum
-    leaves out (the terms are a_n g_n, and a_n passes through zeros): somewhere the true
-    remainder is above them."""
+    to 20 kHz. The rule before the bound, two successive terms below MODE_TOL, stops
+    earlier and understates what its sum leaves out (the terms are a_n g_n, and a_n passes
+    through zeros): somewhere its true remainder is above its last terms."""
     design = api.load(name, mesh=False)
     freqs = [200.0, 1000.0, 5000.0, 20000.0]
     r = whole.solve_whole(design, load="point", refine=0, freqs_hz=freqs)
@@ -521,7 +521,10 @@ def test_point_load_mode_sum_remainder_is_within_its_bound(name, monkeypatch):
     moved = np.abs((core_more / out_more) / (core / out) - 1.0)
     assert np.allclose(np.abs(core / out), r.transmittance, rtol=1e-12)
     assert np.all(moved <= np.asarray(r.mode_bounds)) and np.all(moved > 0), (moved, r.mode_bounds)
-    assert np.any(moved > np.asarray(r.mode_tails)), (moved, r.mode_tails)
+    n_old = next(m for m in range(4, n, 2) if probe.band_tails(freqs, m).max() < whole.MODE_TOL)
+    core_old, out_old = probe._band(freqs, n_old)
+    moved_old = np.abs((core_more / out_more) / (core_old / out_old) - 1.0)
+    assert np.any(moved_old > probe.band_tails(freqs, n_old)), (n_old, moved_old)
 
 
 @pytest.mark.slow
