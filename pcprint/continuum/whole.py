@@ -337,9 +337,10 @@ def remainder_bound(n: Sequence[int], g: Sequence[complex], half_width_rad: floa
     C the smallest that holds at every mode of the window. Then sum |a_m| C m^-q, a_m in
     closed form (:func:`patch_coefficient`), over TAIL_TERMS modes (at least past 2k), and
     beyond them |a_m| <= (8 / 3 pi) k^2 m^-3 and its integral. It bounds the remainder as
-    long as |g_m| stays under the envelope past the window; on the presets log |g| is
-    concave in log n (q steepens, from about 1.0 at n = 40 to 1.8 at n = 160:
-    docs/model-notes.md, "The mode sum"), so the fitted line lies above the rest."""
+    long as |g_m| stays under the envelope past the window; on the 1- and 3-layer parts
+    (measured to n = 200) log |g| is concave in log n (q steepens, from about 1.0 at n = 40
+    to 1.8 at n = 160: docs/model-notes.md, "The mode sum"), so the fitted line lies above
+    the rest."""
     nw = np.asarray(n, float)
     gw = np.maximum(np.abs(np.asarray(g, complex)), 1e-300)
     q = max(0.0, -float(np.polyfit(np.log(nw), np.log(gw), 1)[0]))
