@@ -6,6 +6,7 @@ read like a spec (a hostile file is a located exit 2)."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import functools
 import io
 import json
@@ -18,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pcprint import api, datapath, printers, resins
+from pcprint import api, datapath, printers, resins, slicing
 from pcprint.calibrate import coupons as k
 from pcprint.calibrate import lab
 from pcprint.calibrate import params
@@ -136,6 +137,57 @@ def test_the_quantiles_are_student_t_and_chi_square():
     assert lab._t(4) == pytest.approx(2.776445105, rel=1e-9)  # tables: t(0.975, 4) = 2.776
     assert lab._chi2(0.975, 15) == pytest.approx(27.48839286, rel=1e-9)  # chi2(0.975, 15) = 27.49
     assert lab._chi2(0.025, 15) == pytest.approx(6.262137795, rel=1e-9)
+
+
+def test_the_lognormal_fit_in_closed_form():
+    """Three specimens: the geometric mean, the Student-t interval of the mean of ln and the
+    spread of the next print, 100 sd(ln) sqrt(1 + 1/n) (not the sd alone: that is the spread
+    of the specimens already measured, about 13 % narrower than the next print's at n = 3)."""
+    x = np.array([4.0, 5.0, 6.5])
+    ln = np.log(x)
+    m, sd = ln.mean(), ln.std(ddof=1)
+    half = 4.302652730 * sd / math.sqrt(3)  # tables: t(0.975, 2) = 4.303
+    fit = lab._lognormal(x, "Pa")
+    assert fit["value"] == pytest.approx(math.exp(m), rel=1e-12)
+    assert fit["ci95"] == pytest.approx([math.exp(m - half), math.exp(m + half)], rel=1e-9)
+    assert fit["spread_pct"] == pytest.approx(100.0 * sd * math.sqrt(4.0 / 3.0), rel=1e-12)
+    assert fit["sd_ln"] == pytest.approx(sd, rel=1e-12) and fit["specimens"] == 3
+
+
+def test_the_rms_bound_in_closed_form():
+    """15 deviations: 1.96 x their RMS, its 95 % interval from the chi-square table's 2.5 % and
+    97.5 % points at 15 degrees of freedom (6.262 and 27.49), the wider side above."""
+    dev = np.linspace(-0.1, 0.12, 15)
+    rms = math.sqrt(float(np.mean(dev ** 2)))
+    got = lab._rms_bound(dev, 2.0, "mm", "deviation")
+    assert got["value"] == pytest.approx(1.96 * rms * 2.0, rel=1e-12)
+    assert got["ci95"] == pytest.approx([1.96 * rms * 2.0 * math.sqrt(15 / 27.48839286),
+                                         1.96 * rms * 2.0 * math.sqrt(15 / 6.262137795)], rel=1e-8)
+    assert lab._rms_bound(dev[:1], 1.0, "mm", "deviation") is None  # one deviation fixes no spread
+
+
+def test_the_ceiling_allowance_is_the_largest_over_the_ladders_layer_heights():
+    """Two ladders at 0.05 and 0.1 mm: the ceiling's steady growth Dp ln(E0 t / ((1 - t) Ec))
+    = ratio h + Dp ln(t / (1 - t)) (t = exp(-h / Dp)) is larger at 0.05 mm for Dp 0.15 mm and
+    ratio 2 (0.239 against 0.208 mm): the allowance is that larger one, its interval the range
+    over the two constants' intervals."""
+    d = pcprint_spec.load_design("3layer")
+    m = slicing.exposure_model(d, printers.load_profile(d.printer))
+    models = [dataclasses.replace(m, layer_height_mm=h) for h in (0.05, 0.1)]
+
+    def closed(h, dp, ratio):
+        t = math.exp(-h / dp)
+        return ratio * h + dp * math.log(t / (1.0 - t))
+
+    fits = {"penetration_depth_mm": {"value": 0.15, "ci95": [0.12, 0.19], "specimens": 5, "exposure_fit": {}},
+            "cure_depth_ratio": {"value": 2.0, "ci95": [1.8, 2.2]}}
+    got = lab._ceiling_allowance(fits, models)
+    assert closed(0.05, 0.15, 2.0) > closed(0.1, 0.15, 2.0)
+    assert got["value"] == pytest.approx(closed(0.05, 0.15, 2.0), rel=1e-9)
+    corners = [max(closed(h, dp, r) for h in (0.05, 0.1)) for dp in (0.12, 0.19) for r in (1.8, 2.2)]
+    lo, hi = got["ci95"]
+    assert lo <= min(corners) + 1e-12 and hi == pytest.approx(max(corners), rel=1e-9)
+    assert lo < got["value"] < hi and got["unit"] == "mm" and got["specimens"] == 5
 
 
 def test_the_lognormal_interval_covers_the_truth_95_percent_of_the_time():

@@ -272,6 +272,28 @@ def test_missing_tie_genus_numbers():
     d, part = _missing_tie()
     (f,) = run_checks(d, part).errors
     assert (f.measured, f.limit, f.unit) == (3, 4, "genus")  # annulus + 3 ties, one gone
+    assert f.message == "cavity 2 has genus 3, expected 4 (annulus + 3 ties): 1 tie(s) missing or not bridging"
+    assert f.path == "ties"
+
+
+@pytest.mark.parametrize("printed_mm3, drift, report", [
+    (100.5, False, False), (101.0, False, False),  # within 1 %: nothing to say
+    (101.5, True, False), (105.0, True, False),    # 1 % < |off| <= 5 %: the warning
+    (105.5, False, True), (94.5, False, True),     # beyond 5 %: the error alone
+    (95.0, True, False), (97.0, True, False),
+])
+def test_the_fluid_warning_and_error_split_the_deviations_at_their_limits(monkeypatch, printed_mm3, drift, report):
+    """Against an exact 100 mm3 (a deviation the tessellation bound allows): the warning
+    mesh.fluid_volume_drift covers 1 % < |off| <= 5 % and the error mesh.fluid_report
+    |off| > 5 %, so a deviation past 1 % is reported by exactly one of them, at 5 % too."""
+    from types import SimpleNamespace
+
+    from pcprint.checks import mesh_rules
+
+    d = make_design(1)
+    monkeypatch.setattr(mesh_rules, "_cavity_volumes", lambda ctx: [(0, d.layers[0], printed_mm3, 100.0, 1e9)])
+    ctx = SimpleNamespace(design=d)
+    assert (bool(list(mesh_rules.fluid_volume_drift(ctx))), bool(list(mesh_rules.fluid_report(ctx)))) == (drift, report)
 
 
 def test_mesh_rules_on_real_presets_geometry_pass():
