@@ -9,12 +9,14 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
+import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from conftest import cli_in
 from pcprint import api, datapath, printers, resins, slicing
 from pcprint.calibrate import coupons as k
 from pcprint.calibrate import exposure_fit as ef
@@ -229,6 +231,15 @@ def test_two_roots_are_both_reported_and_the_interval_covers_them(monkeypatch):
     assert 0.2 <= math.log(r["ci95"][1] / r["ci95"][0]) / (2 * 1.96) < 0.25
 
 
+def test_the_pooled_sd_in_closed_form():
+    """Rungs of 3, 2 and 1 specimens: the within-rung sums of squares (2 and 2) over their
+    degrees of freedom (2 + 1; the single specimen adds none), sqrt(4 / 3)."""
+    model = type("M", (), {"layer_height_mm": 0.05})()
+    rungs = [ef.Rung(_Design(), model, 1100.0, g) for g in ((1.0, 2.0, 3.0), (4.0, 6.0), (9.0,))]
+    assert ef._sigma(rungs) == (pytest.approx(math.sqrt(4.0 / 3.0), rel=1e-12), 3)
+    assert ef._sigma(rungs[2:]) == (None, 0)
+
+
 def test_no_replicates_take_the_scatter_about_the_fit(monkeypatch):
     monkeypatch.setattr(ef, "liquids_g", lambda rungs, ln_dp, ln_ratio: np.full(len(rungs), 0.02 + 0.01 * ln_dp))
     rungs = [ef.Rung(r.design, r.model, r.density_kg_m3, (0.02 + 0.01 * math.log(0.12) + e,))
@@ -252,3 +263,25 @@ def test_a_ladder_the_model_cannot_explain_writes_no_exposure_constant(tmp_path)
     assert b"confidence: M" in text["resins/flexible80a.yaml"]  # the viscosity and modulus, measured
     assert "penetration_depth_mm" not in manifest["entries"]["resins/flexible80a.yaml"]["values"]
     assert "cure_depth_ratio" not in manifest["entries"]["printers/form2.yaml"]["limits"]
+
+
+def test_the_summary_says_which_fits_the_lab_folder_holds(tmp_path):
+    """Each fit's line names the entry it went into, or says it is only reported: the
+    exposure constants the model cannot explain, and the ceiling allowance made from them,
+    are not in the folder, and the line says so, as do the scales (lab.yaml only)."""
+    sheet = Path(__file__).resolve().parent.parent / "examples" / "coupons-sheet-synthetic.csv"
+    r = cli_in(tmp_path, "calibrate", str(sheet), "-o", "lab", "--date", DATE, "--json")
+    assert r.exit_code == 0, r.output
+    lines = {ln.split()[0]: ln for ln in r.stderr.splitlines() if ln.startswith("  ") and "95 %" in ln}
+    written = {k: rel for rel, e in json.loads(r.stdout)["entries"].items()
+               for k in (*e.get("values", {}), *e.get("limits", {}))}
+    assert len(lines) == 14 and len(written) == 8  # clearance_min: the sealed-gap fit's second entry
+    for name, line in lines.items():
+        assert line.endswith(f"specimens; {written[name]})" if name in written else "specimens; reported only, not written)"), line
+    for name in ("penetration_depth_mm", "cure_depth_ratio", "z_overcure_allowance", "scale_xy"):
+        assert name not in written and lines[name].endswith("reported only, not written)")
+    assert lines["modulus_pa"].endswith("; resins/flexible80a.yaml)")
+    assert lines["sealed_gap_min"].endswith("; printers/form2.yaml)")
+    assert ("Dp, the cure-depth ratio and the ceiling allowance they give (z_overcure_allowance) are not written to "
+            "the lab folder") in r.stderr
+

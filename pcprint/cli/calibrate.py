@@ -28,6 +28,16 @@ def _fmt(x) -> str:
     return "-" if x is None else f"{x:.4g}"
 
 
+def _entry_of(manifest) -> dict[str, str]:
+    """Each fit the lab folder holds -> the entry it is written in (a fit in none is only
+    reported: lab.yaml has it, no command reads it)."""
+    out: dict[str, str] = {}
+    for rel, entry in manifest["entries"].items():
+        for key in (*entry.get("values", {}), *entry.get("limits", {})):
+            out.setdefault(key, rel)
+    return out
+
+
 @click.command("calibrate", epilog=CALIBRATE_EXIT_HELP)
 @click.argument("sheets", nargs=-1, required=True, metavar="SHEET.csv...")
 @click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False, path_type=str),
@@ -51,10 +61,11 @@ def command(sheets, out_dir, date, json_out) -> None:
     files, manifest = api.calibrate(list(sheets), date=date)
     atomic.write_all([(str(Path(out_dir) / rel), raw) for rel, raw in files])
     info(f"lab data folder {out_dir} ({manifest['printer']} / {manifest['resin']}, {manifest['date']}):")
+    entry_of = _entry_of(manifest)
     for name, fit in manifest["fits"].items():
         ci = fit.get("ci95") or [None, None]
         info(f"  {name:<28} {_fmt(fit.get('value'))} {fit['unit']}  95 % {_fmt(ci[0])} .. {_fmt(ci[1])}  "
-             f"({fit['specimens']} specimens)")
+             f"({fit['specimens']} specimens; {entry_of.get(name, 'reported only, not written')})")
     ex = manifest["fits"].get("penetration_depth_mm", {}).get("exposure_fit")
     if ex is not None:
         roots = [r for r in ex["roots"] if r["consistent"]]
@@ -65,7 +76,8 @@ def command(sheets, out_dir, date, json_out) -> None:
         bound = [k for k in ("penetration_depth_mm", "cure_depth_ratio") if manifest["fits"][k]["prior_bound"]]
         if not ex.get("model_fits", True):
             info(f"  the slicer's model does not explain this ladder (chi-square {ex['chi2']:.4g} above its 99.9 % "
-                 f"point {ex['chi2_999']:.4g}): Dp and the cure-depth ratio are not written to the lab folder")
+                 f"point {ex['chi2_999']:.4g}): Dp, the cure-depth ratio and the ceiling allowance they give "
+                 "(z_overcure_allowance) are not written to the lab folder")
         elif bound:
             info(f"  the library's prior, not the ladder, sets the interval of {' and '.join(bound)}: a second "
                  "sealed-gap ladder at another layer height separates them (docs/coupons.md section 3)")
