@@ -159,6 +159,26 @@ def test_sweep_table_csv_json_and_plot(tmp_path):
     assert corners[1] == single["response"]["corner_hz"]
 
 
+def test_sweep_rows_carry_the_trust_verdict_of_each_design(tmp_path):
+    """Each row's trust is pcprint response's verdict of that design (the checks it fails), in
+    the JSON and in the table's last column, and the line below the table counts them."""
+    from pcprint.physics import trust
+
+    res = run("sweep", "3layer", "--vary", "layers.count=1,2,3,5", "--json", *GRID, cwd=tmp_path)
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    rows = out["rows"]
+    want = [trust.assess(api.load("3layer", [f"layers.count={n}"], mesh=False), effects=False) for n in (1, 2, 3, 5)]
+    assert [r["trust"] for r in rows] == [{"verdict": w["verdict"], "failed": w["failed"]} for w in want]
+    assert out["trust_reference"] == "docs/model-notes.md, The trust region"
+    table = [ln for ln in res.stderr.splitlines() if ln.split() and ln.split()[0] in {"1", "2", "3", "5"}]
+    cells = ["inside" if w["verdict"] == "inside" else "OUTSIDE (" + ", ".join(w["failed"]) + ")" for w in want]
+    assert [ln.endswith("  " + c) for ln, c in zip(table, cells)] == [True] * 4
+    outside = sum(w["verdict"] == "outside" for w in want)
+    assert (f"model trust region (docs/model-notes.md, The trust region): {outside} of 4 designs outside; "
+            "pcprint response SPEC --set PATH=VALUE gives each check's numbers") in res.stderr
+
+
 def test_sweep_over_layer_count_mixes_layer_counts_in_one_batch(tmp_path):
     res = run("sweep", "3layer", "--vary", "layers.count=1,2,3,4,5", "--json", *GRID, cwd=tmp_path)
     assert res.exit_code == 0, res.output

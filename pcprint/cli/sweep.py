@@ -61,7 +61,9 @@ def command(spec_ref, varies, plot_path, csv_path, json_out, model, load, refine
     """Vary a field of SPEC and compare the responses (like the paper's Fig. 2b-d); with
     several --vary, every combination of their values (the last varying fastest).
 
-    All designs are evaluated in one vectorised batch. The table goes to stderr. With
+    All designs are evaluated in one vectorised batch. The table goes to stderr, each row
+    with its design's place in the model's trust region (inside, or OUTSIDE and the checks it
+    fails, as pcprint response heads its trust line; the JSON rows' trust). With
     --model whole, each design is also solved as a whole part on Dask (local worker
     processes, or --scheduler), with a counter of the solves on stderr (not with -q)."""
     grid = make_grid(fmin_hz, fmax_hz, points)
@@ -91,22 +93,27 @@ def command(spec_ref, varies, plot_path, csv_path, json_out, model, load, refine
 
     keys = sw.value_columns()
     names = sw.paths
-    rows = sw.table()
+    rows = sw.table(trust=True)
     extra = ""
     if whole is not None:
         for row, c in zip(rows, whole["corner_hz"]):
             row["whole_corner_hz"] = c
         extra = f" {'whole -3 dB [Hz]':>16}"
     info(" ".join(f"{p:>24}" for p in names)
-         + f" {'-3 dB [Hz]':>11} {'static [dB]':>11} {'peak [dB]':>9} {'at [Hz]':>9} {'upper -3 dB [Hz]':>16}" + extra)
+         + f" {'-3 dB [Hz]':>11} {'static [dB]':>11} {'peak [dB]':>9} {'at [Hz]':>9} {'upper -3 dB [Hz]':>16}" + extra
+         + "  trust")
     for row in rows:
         info(
             " ".join(f"{str(row[k]):>24}" for k in keys)
             + f" {_fmt(row['corner_hz']):>11} {_fmt(row['static_db'], '.1f'):>11} "
             f"{_fmt(row['peak_db'], '.2f'):>9} {_fmt(row['peak_hz']):>9} {_fmt(row['upper_corner_hz']):>16}"
             + (f" {_fmt(row['whole_corner_hz']):>16}" if whole is not None else "")
+            + f"  {_trust_cell(row['trust'])}"
         )
     info(f"reference: {sw.responses[0].reference}")
+    outside = sum(row["trust"]["verdict"] == "outside" for row in rows)
+    info(f"model trust region ({sw.to_dict()['trust_reference']}): {outside} of {len(rows)} designs outside; "
+         "pcprint response SPEC --set PATH=VALUE gives each check's numbers")
     if whole is not None:
         where = (f"the Dask cluster at {whole['scheduler']}" if whole["engine"] == "dask" and whole["scheduler"] != "local"
                  else f"{whole['workers']} local Dask worker processes" if whole["engine"] == "dask"
@@ -119,6 +126,11 @@ def command(spec_ref, varies, plot_path, csv_path, json_out, model, load, refine
         if whole is not None:
             out["whole"] = {k: whole[k] for k in ("load", "refine", "engine", "workers", "scheduler")}
         click.echo(jsonio.dumps({**out, "tool": pcprint_versions.versions()}), nl=False)
+
+
+def _trust_cell(verdict) -> str:
+    """``inside``, or ``OUTSIDE (check, ...)`` as pcprint response's trust line heads it."""
+    return "inside" if verdict["verdict"] == "inside" else "OUTSIDE (" + ", ".join(verdict["failed"]) + ")"
 
 
 class _Counter:

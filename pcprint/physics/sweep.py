@@ -26,6 +26,7 @@ from pcprint.design import Design
 from pcprint.errors import SpecError
 from pcprint.physics import check_batch
 from pcprint.physics.response import Response, respond_batch
+from pcprint.physics import trust as physics_trust
 
 __lazy_modules__ = ["pcprint.spec.fields", "pcprint.spec"]
 import pcprint.spec.fields as spec_fields
@@ -188,20 +189,39 @@ class Sweep:
         """``path = value`` (``, ``-joined for a grid) of design ``i``."""
         return ", ".join(f"{p} = {x}" for p, x in zip(self.paths, self.combos()[i]))
 
-    def table(self) -> list[dict[str, Any]]:
+    def table(self, trust: bool = False) -> list[dict[str, Any]]:
         """One row per design: the value (``value``, or one column per path for a grid),
-        corner_hz, upper_corner_hz, static_db, peak_db, peak_hz."""
+        corner_hz, upper_corner_hz, static_db, peak_db, peak_hz; with ``trust``, also the
+        design's trust verdict (:meth:`trust`)."""
         rows = []
-        for combo, r in zip(self.combos(), self.responses):
+        verdicts = self.trust() if trust else [None] * len(self.designs)
+        for combo, r, v in zip(self.combos(), self.responses, verdicts):
             row = dict(zip(self.value_columns(), combo))
             row.update({k: getattr(r, k) for k in METRICS})
+            if v is not None:
+                row["trust"] = v
             rows.append(row)
         return rows
 
+    def trust(self) -> list[dict[str, Any]]:
+        """Each design's place in the lumped model's trust region (docs/model-notes.md, The
+        trust region): ``{"verdict": "inside" | "outside", "failed": [check, ...]}``, the
+        verdict of ``pcprint response`` without the corner shifts (0.2 ms a design)."""
+        if not hasattr(self, "_trust"):
+            out, self._trust_reference = [], None
+            for d in self.designs:
+                a = physics_trust.assess(d, effects=False)
+                out.append({"verdict": a["verdict"], "failed": list(a["failed"])})
+                self._trust_reference = a["reference"]
+            self._trust = out
+        return self._trust
+
     def to_dict(self) -> dict[str, Any]:
         name = self.designs[0].name if self.designs else None
+        rows = self.table(trust=True)
         return {"name": name, "path": self.path, "paths": list(self.paths),
-                "reference": self.responses[0].reference if self.responses else None, "rows": self.table()}
+                "reference": self.responses[0].reference if self.responses else None, "rows": rows,
+                "trust_reference": self._trust_reference}
 
 
 def sweep(
