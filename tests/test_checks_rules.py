@@ -252,6 +252,11 @@ def test_layer_grid_names_nearest_legal_value():
     assert found["length_mm"].limit == 20.0
     assert found["end_cap_mm"].limit == 1.05
     assert "nearest legal value 20 mm" in found["length_mm"].message
+    # a size below half a layer rounds to no layer: the nearest legal value is one layer, never 0
+    thin = run_checks(d(end_cap_mm=0.02))
+    (f,) = [f for f in thin.findings if f.rule_id == "print.layer_grid"]
+    assert f.limit == 0.05 and f.message == ("end_cap_mm = 0.02 mm is not a multiple of the 0.05 mm layer height "
+                                             "(nearest legal value 0.05 mm)")
 
 
 def test_build_volume_diameter_and_orientation():

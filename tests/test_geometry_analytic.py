@@ -123,6 +123,11 @@ def test_fluid_summary_analytic_basis_and_mass():
     # 1100 kg/m3 = 1.1 mg/mm3
     assert f["mass_g"] == pytest.approx(f["total_mm3"] * 1.1e-3, rel=1e-12)
     assert f["without_ties_mm3"] > f["analytic_mm3"]
+    # the annuli alone: pi (r_b^2 - r_a^2) x the cavity span of each layer, in mm3 and in mL
+    annuli = sum(math.pi * (layer.gap_outer_radius_mm ** 2 - layer.gap_inner_radius_mm ** 2) * d.cavity_span_mm
+                 for layer in d.layers)
+    assert f["without_ties_mm3"] == pytest.approx(annuli, rel=1e-12)
+    assert f["without_ties_ml"] == pytest.approx(annuli / 1000, rel=1e-12)
     assert [row["layer"] for row in f["per_layer"]] == [1, 2, 3]
 
 
