@@ -320,3 +320,31 @@ def test_ties_of_the_wrong_size_are_caught_by_the_volume_stage():
         verify_part(claimed, part)
     assert exc.value.stage == "volume"
     assert exc.value.message.startswith("layer 1's cavity is ")
+
+
+@pytest.mark.parametrize("k, refused", [(0.0, False), (0.99, False), (-0.99, False), (1.5, True), (-1.5, True)])
+def test_a_cavity_past_its_tessellation_bound_is_refused(k, refused):
+    """Each cavity's measured volume against expected +- bound (the tessellation's exact
+    annulus less the ties, the ties' polygon deficits and the kernel's rounding): inside
+    the bound it is a report row, half a bound past it the stage 'volume' error."""
+    from types import SimpleNamespace
+
+    from pcprint.geometry import verify
+    from pcprint.tessellation import segment_table
+
+    d = make_design(2)
+    segs, kernel_tol, area = segment_table(d), 1e-6, 900.0
+    shell_of, ties = {}, {}
+    for g, layer in enumerate(d.layers):
+        expected, bound = verify.cavity_volume_bound(d, g, segs, area, kernel_tol)
+        assert bound > kernel_tol * area  # the ties' part too
+        shell_of[layer.number] = SimpleNamespace(volume_mm3=-(expected + k * bound), area_mm2=area, genus=25)
+        ties[layer.number] = 24
+    if refused:
+        with pytest.raises(GeometryError) as e:
+            verify._cavity_rows(d, shell_of, ties, segs, kernel_tol, fluid=False, where="")
+        assert e.value.stage == "volume" and e.value.message.startswith("layer 1's cavity is ")
+    else:
+        rows = verify._cavity_rows(d, shell_of, ties, segs, kernel_tol, fluid=False, where="")
+        assert [r["layer"] for r in rows] == [1, 2]
+        assert all(abs(r["volume_mm3"] - r["polygon_mm3"]) <= r["bound_mm3"] for r in rows)
