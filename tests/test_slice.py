@@ -18,7 +18,7 @@ import pytest
 from manifold3d import Manifold
 
 from conftest import cli_in, make_design, paper_spec
-from pcprint import api
+from pcprint import api, resins
 from pcprint.checks import RULES, run_checks
 from pcprint.design import PrintSettings
 from pcprint.printers import load_profile
@@ -233,6 +233,38 @@ def test_slice_command_writes_a_zip_of_pngs_named_by_z_and_a_json(tmp_path):
     perimeter = sum(2 * math.pi * (a + b) for a, b in rings)
     area = (img == 255).sum() * 0.05 ** 2
     assert abs(area - exact) < 0.05 * perimeter
+    # each sourced number's confidence tag, the resin library's for Dp and Ec, shown beside them
+    entry = resins.get("flexible80a")
+    tags = {k: entry.values[k].confidence for k in ("penetration_depth_mm", "critical_exposure_mj_cm2")}
+    assert {k: report["model"]["confidence"][k] for k in tags} == tags
+    assert (f"(flexible80a: Dp {entry.penetration_depth_mm:g} mm [{tags['penetration_depth_mm']}], "
+            f"Ec {entry.critical_exposure_mj_cm2:g} mJ/cm^2 [{tags['critical_exposure_mj_cm2']}])") in res.stderr
+    assert set(report["model"]["confidence"]) == set(report["model"]["sources"])
+
+
+@pytest.mark.parametrize("dp, ratio, line", [
+    ("U", "I", "  Dp is a placeholder [U]: the widths, doses and volumes below move with it (docs/printing.md "
+               "section 4); pcprint coupons and pcprint calibrate measure it (docs/coupons.md)"),
+    ("U", "U", "  Dp and the cure-depth ratio are placeholders [U]: the widths, doses and volumes below move with "
+               "them (docs/printing.md section 4); pcprint coupons and pcprint calibrate measure them "
+               "(docs/coupons.md)"),
+    ("M", "M", None),  # a lab's measured constants: no such line
+])
+def test_the_slice_summary_says_when_dp_is_a_placeholder(dp, ratio, line):
+    """Ec is only the unit of the doses (a U on it says nothing about a verdict); Dp and the
+    cure-depth ratio move every width and dose: a placeholder of either has its own line."""
+    from pcprint.io import summaries
+
+    run = {"name": "x", "layers": 2, "cavities": [],
+           "model": {"layer_height_mm": 0.05, "printer": "form2", "resin": "r", "penetration_depth_mm": 0.15,
+                     "critical_exposure_mj_cm2": 10.0,
+                     "confidence": {"penetration_depth_mm": dp, "critical_exposure_mj_cm2": "U",
+                                    "cure_depth_ratio": ratio}},
+           "grid": {"width_px": 4, "height_px": 4, "pixel_mm": 0.035},
+           "design_rules": {"passed": True, "counts": {"error": 0, "warning": 0}}}
+    lines = summaries.slice_lines(run)
+    assert lines[0] == f"x: 2 layers of 0.05 mm on form2 (r: Dp 0.15 mm [{dp}], Ec 10 mJ/cm^2 [U]), 4 x 4 pixels of 0.035 mm"
+    assert lines[1:-1] == ([line] if line else [])
 
 
 def test_slice_command_bad_input_is_one_line_exit_2(tmp_path):

@@ -240,9 +240,24 @@ def slice_lines(run: dict) -> list[str]:
     m, g = run["model"], run["grid"]
     rules = run["design_rules"]
     state = "passed" if rules["passed"] else "FAILED"
+    tags = m.get("confidence", {})
+
+    def tag(key: str) -> str:
+        return f" [{tags[key]}]" if key in tags else ""
+
+    # Ec is only the unit of the doses (the exposure is set from the cure depth per layer): the
+    # verdicts move with Dp and the cure-depth ratio
+    guessed = [n for k, n in (("penetration_depth_mm", "Dp"), ("cure_depth_ratio", "the cure-depth ratio"))
+               if tags.get(k) == "U"]
     return ([f"{run['name']}: {run['layers']} layers of {m['layer_height_mm']:g} mm on {m['printer']} "
-             f"({m['resin']}: Dp {m['penetration_depth_mm']:g} mm, Ec {m['critical_exposure_mj_cm2']:g} "
-             f"mJ/cm^2), {g['width_px']} x {g['height_px']} pixels of {g['pixel_mm']:g} mm"]
+             f"({m['resin']}: Dp {m['penetration_depth_mm']:g} mm{tag('penetration_depth_mm')}, "
+             f"Ec {m['critical_exposure_mj_cm2']:g} mJ/cm^2{tag('critical_exposure_mj_cm2')}), "
+             f"{g['width_px']} x {g['height_px']} pixels of {g['pixel_mm']:g} mm"]
+            + ([f"  {' and '.join(guessed)} {'is a placeholder' if len(guessed) == 1 else 'are placeholders'} "
+                "[U]: the widths, doses and volumes below move with "
+                f"{'it' if len(guessed) == 1 else 'them'} (docs/printing.md section 4); pcprint coupons and "
+                f"pcprint calibrate measure {'it' if len(guessed) == 1 else 'them'} (docs/coupons.md)"]
+               if guessed else [])
             + [cavity_line(c) for c in run["cavities"]]
             + [f"design rules (with the slice rules): {state}, {rules['counts']['error']} error(s), "
                f"{rules['counts']['warning']} warning(s)"])

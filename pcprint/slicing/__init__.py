@@ -43,14 +43,16 @@ def exposure_model(design, profile, *, resin: str | None = None, layer_height_mm
                         expected="a resin of the library (pcprint resins), or --resin NAME")
     h = design.print.layer_height_mm if layer_height_mm is None else layer_height_mm
     p = profile.value("slice_pixel") if pixel_mm is None else pixel_mm
-    sources = []
+    sources, confidence = [], []
     lcd = profile.limits.get("lcd_pixel")  # a masked-LCD printer: its pixel grid
     for key in ("laser_spot", "cure_depth_ratio", "slice_pixel") + (("lcd_pixel",) if lcd is not None else ()):
         lim = profile.limit(key)
         sources.append((key, f"{profile.name}: {', '.join(lim.source)} (confidence {lim.confidence})"))
+        confidence.append((key, str(lim.confidence)))
     for key in ("penetration_depth_mm", "critical_exposure_mj_cm2"):
         v = entry.values[key]
         sources.append((key, f"{entry.name}: {', '.join(v.source)} (confidence {v.confidence})"))
+        confidence.append((key, str(v.confidence)))
     return ExposureModel(
         spot_fwhm_mm=profile.value("laser_spot"),
         penetration_depth_mm=entry.penetration_depth_mm,
@@ -61,5 +63,6 @@ def exposure_model(design, profile, *, resin: str | None = None, layer_height_mm
         printer=profile.name,
         resin=entry.name,
         sources=tuple(sources),
+        confidence=tuple(confidence),
         lcd_pixel_mm=None if lcd is None else float(lcd.value),
     )

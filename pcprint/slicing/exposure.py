@@ -44,6 +44,8 @@ class ExposureModel:
     printer: str
     resin: str
     sources: tuple[tuple[str, str], ...] = ()
+    #: each sourced number's confidence tag (P, S, I, U, or M for a lab's), as ``sources``
+    confidence: tuple[tuple[str, str], ...] = ()
     #: a masked-LCD printer's pixel pitch, mm (None: a laser); then ``spot_fwhm_mm`` is the
     #: light's spread between pixels (:mod:`pcprint.slicing.pixel_grid`)
     lcd_pixel_mm: float | None = None
@@ -95,6 +97,7 @@ class ExposureModel:
             "lcd_pixel_mm": self.lcd_pixel_mm,
             "ceiling_overcure_mm": self.steady_overcure_mm(),
             "sources": {k: v for k, v in self.sources},
+            "confidence": {k: v for k, v in self.confidence},
             "left_out": ["scattering", "oxygen inhibition", "cure shrinkage", "resin flow between layers",
                          "spread of the beam with depth"],
         }
