@@ -10,6 +10,7 @@ expected to fire (empty for every break fixture: it must break only its rule).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import replace
 
 import pytest
@@ -343,3 +344,11 @@ def test_cups_message_stays_short_for_many_layers():
     assert len(f.data["areas_mm2"]) == 60  # every area is still in the data
     assert "layer 4: " in f.message and "layer 5: " not in f.message
     assert "... 55 more, layer 60: " in f.message and len(f.message) < 300
+
+
+@pytest.mark.parametrize("n, listed", [(6, [1, 2, 3, 4, 5, 6]), (7, [1, 2, 3, 4, 7])])
+def test_cups_message_lists_six_layers_and_shortens_seven(n, listed):
+    """Up to six areas are listed; from seven on the first four, how many more, the last."""
+    (f,) = [x for x in run_checks(make_design(n, ties=None)).infos if x.rule_id == "cavity.cups"]
+    named = [int(w) for w in re.findall(r"layer (\d+): ", f.message)]
+    assert named == listed and (("... 2 more, " in f.message) == (n == 7))
