@@ -30,6 +30,15 @@ def test_the_design_plot_has_the_target_in_its_legend(tmp_path):
     assert "target: -3 dB at 600 Hz ± 1 %" in labels
     target = [ln for ln in ax.get_lines() if ln.get_label().startswith("target")]
     assert len(target) == 1 and list(target[0].get_xdata()) == [600, 600]
+    # searched on the printed part (the default): the curve it was judged on, beside the CAD's
+    assert res.geometry == "printed"
+    printed = res.as_printed
+    (line,) = [ln for ln in ax.get_lines() if ln.get_label().startswith("d as printed")]
+    assert line.get_label() == f"d as printed (-3 dB at {printed['corner_hz']:.4g} Hz)"
+    assert list(line.get_xdata()) == printed["curve"]["freq_hz"] and list(line.get_ydata()) == printed["curve"]["db"]
+    cad = res.made.response.corner_hz
+    assert f"d (CAD) (-3 dB at {cad:.4g} Hz)" in labels and line.get_label() in labels
+    assert fig.axes[0].get_title().endswith("(as printed)")
 
 
 def test_log_axis_ticks_stay_mathtext_while_user_text_is_drawn_as_typed():

@@ -98,13 +98,26 @@ def _corner_figure(res, fig, ax, rows):
 
 
 def match_figure(res):
-    """Bode plot of the design (and, for --match, the target curve over the band)."""
+    """Bode plot of the design (and, for --match, the target curve over the band); a search on
+    the printed part (``geometry`` "printed") draws the as-printed curve the winner was judged
+    on beside the CAD's."""
     s = res.search
     t = s.target
     what = (f"match {t.source}, {t.band_hz[0]:g}..{t.band_hz[1]:g} Hz" if t.kind == "match"
             else f"-3 dB at {t.corner_hz:g} Hz ± {t.tolerance_pct:g} %")
-    h = plots.bode([res.made.response], labels=[res.design.name], title=f"pcprint design {res.design.name}: {what}")
+    printed = getattr(res, "as_printed", None) or {}
+    curve = printed.get("curve") if getattr(res, "geometry", "cad") == "printed" else None
+    name = res.design.name
+    h = plots.bode([res.made.response], labels=[f"{name} (CAD)" if curve else name],
+                   title=f"pcprint design {name}: {what}" + (" (as printed)" if curve else ""))
     ax = h["axes"][0]
+    if curve:  # the part the search judged: the printed one (its closed form's numbers, the slice's curve)
+        c = printed.get("corner_hz")
+        (line,) = ax.semilogx(curve["freq_hz"], curve["db"], lw=1.6, color="C1",
+                              label=f"{name} as printed" + (f" (-3 dB at {c:.4g} Hz)" if c is not None
+                                                            else " (no -3 dB crossing)"))
+        if c is not None:
+            ax.semilogx([c], [plots.DB_3], "o", color=line.get_color(), ms=5, label="_nolegend_")
     if s.target.kind == "match":
         ax.semilogx(s.target.freq_hz, s.target.match_db, "k--", lw=1.4, label=f"target: {s.target.source}")
         ax.legend(fontsize="small", loc="lower right", framealpha=0.85)
