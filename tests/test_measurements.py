@@ -218,6 +218,9 @@ def test_measured_corner_interpolates_in_log_frequency():
     assert measured_corner(f, db, level) == pytest.approx(10 ** (2 + (level + 10) / 10), rel=1e-12)
     assert measured_corner(f, db + 20, level) is None  # starts above: below the band
     assert measured_corner(f, db - 10, level) is None  # never reaches it
+    # data that start exactly at the level start at it: the crossing is below the band
+    assert measured_corner([10.0, 100.0], [-5.0, 0.0], -5.0) is None
+    assert measured_corner([10.0, 100.0, 1000.0], [-8.0, -5.0, 0.0], -5.0) == pytest.approx(100.0, rel=1e-12)
     # repeated frequencies are averaged in dB first
     assert measured_corner([10, 10, 100], [-10, -4, 0], -5.0) == pytest.approx(10 ** (1 + 2 / 7))  # -7 dB at 10 Hz
 
