@@ -139,6 +139,17 @@ def test_cli_fit_writes_a_calibrated_spec_that_loads_back(tmp_path, d3):
     assert "\nname: fitted\n" in text and "\nexpect:" not in text and back.expect == {}
     assert ("# Named fitted after this file (the spec was 3layer).\n# The spec's expect: block was dropped: its "
             "numbers were computed for the uncalibrated design.\n") in text
+    # the fitted design's trust verdict (pcprint response's), in the JSON and as the summary's last line
+    from pcprint.physics import trust
+
+    want = trust.assess(back, effects=False)
+    assert out["trust"] == {"verdict": want["verdict"], "failed": want["failed"],
+                            "reference": "docs/model-notes.md, The trust region"}
+    last = [ln for ln in res.stderr.splitlines() if ln.startswith("  model trust region of the fitted design: ")]
+    assert last == ["  model trust region of the fitted design: inside (docs/model-notes.md, The trust region)"
+                    if want["verdict"] == "inside" else
+                    f"  model trust region of the fitted design: OUTSIDE ({', '.join(want['failed'])}): each ± is the "
+                    "points' scatter about the model, not the model's own error (docs/model-notes.md, The trust region)"]
     (tmp_path / "fitted.yaml").unlink()
     again = cli_in(tmp_path, "fit", "3layer", "shaker.csv", "--free", "fluid.viscosity_pa_s", "-o", "fitted.yaml")
     assert again.exit_code == 0 and (tmp_path / "fitted.yaml").read_text() == text  # deterministic
@@ -150,6 +161,7 @@ def test_cli_fit_not_identifiable_exits_1_and_writes_nothing(tmp_path, d3):
                  "lamella_material.modulus_pa", "-o", "fitted.yaml", "--json")
     assert res.exit_code == 1
     assert json.loads(res.stdout)["fit"]["identifiable"] is False
+    assert json.loads(res.stdout)["fit"]["trust"] is None and "model trust region" not in res.stderr
     assert [ln for ln in res.stderr.splitlines() if ln.startswith("not identifiable: ")]
     assert not (tmp_path / "fitted.yaml").exists()
 

@@ -40,6 +40,7 @@ from pcprint.design import Design
 from pcprint.errors import SpecError
 
 from pcprint.calibrate import sensitivity
+from pcprint.physics import trust as physics_trust
 
 __lazy_modules__ = [
     "scipy.optimize", "pcprint.physics.elements", "pcprint.physics.network", "pcprint.physics.response",
@@ -112,8 +113,17 @@ class FitResult:
             "converged": self.success,
             "optimizer": {"method": "scipy.optimize.least_squares (trf)", "message": self.message, "nfev": self.nfev},
             "weights": self.weights,
+            "trust": self.trust(),
             **self.extra,
         }
+
+    def trust(self) -> dict[str, Any] | None:
+        """The fitted design's place in the lumped model's trust region (``pcprint response``'s
+        verdict without the corner shifts); None when the fit is not identifiable."""
+        if not self.identifiable:
+            return None
+        a = physics_trust.assess(self.design, effects=False)
+        return {"verdict": a["verdict"], "failed": list(a["failed"]), "reference": a["reference"]}
 
 
 def _at_bound(fr: Free, value: float) -> bool:

@@ -53,6 +53,11 @@ def summary_lines(fit: dict, name: str, source: str, output: str | None = None) 
     if c["fitted"] is not None:
         start = f"{format_g(c['initial'])} Hz" if c["initial"] is not None else "none"
         lines.append(f"  -3 dB point {format_pm(c['fitted'], c['stderr'], 'Hz')} (start {start})")
+    t = fit.get("trust")
+    if t is not None:
+        lines.append(f"  model trust region of the fitted design: inside ({t['reference']})" if t["verdict"] == "inside"
+                     else f"  model trust region of the fitted design: OUTSIDE ({', '.join(t['failed'])}): each ± "
+                          f"is the points' scatter about the model, not the model's own error ({t['reference']})")
     return lines
 
 
