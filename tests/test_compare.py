@@ -365,3 +365,22 @@ def test_the_moved_names_stay_importable_from_their_old_homes():
     assert io_meas.mains_mask is kernel.mains_mask and io_meas.DEFAULT_MAINS_WIDTH_HZ == kernel.DEFAULT_MAINS_WIDTH_HZ
     with pytest.raises(AttributeError):
         io_meas.no_such_name  # noqa: B018
+
+
+def test_of_two_specimens_neither_is_the_odd_one():
+    """The median of two moves with each: however far apart, no outlier; of three, the odd one."""
+    from pcprint.calibrate.compare import OUTLIER_DB, _outliers
+
+    two = [{"specimen": "A", "mean_db": 0.0}, {"specimen": "B", "mean_db": 10 * OUTLIER_DB}]
+    assert _outliers(two, "mean_db") == []
+    three = two + [{"specimen": "C", "mean_db": 0.5}]
+    assert [o["specimen"] for o in _outliers(three, "mean_db")] == ["B"]
+
+
+def test_the_mains_mask_holds_the_harmonics_not_the_lowest_frequencies():
+    """k >= 1: a frequency within the width of 0 Hz is not mains; 60 Hz and 120 Hz within 2 Hz are
+    (inclusive), 63 Hz and 117.5 Hz not."""
+    from pcprint.calibrate.compare import mains_mask
+
+    f = np.array([0.5, 1.0, 2.0, 58.0, 60.0, 62.0, 63.0, 117.5, 118.0, 121.9])
+    assert mains_mask(f, 60.0, 2.0).tolist() == [False, False, False, True, True, True, False, False, True, True]
