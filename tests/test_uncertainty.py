@@ -145,3 +145,20 @@ def test_the_interval_is_reported_once_in_the_section_and_once_in_its_block(tmp_
 
     r = json.loads(res.stdout, object_pairs_hook=no_dup)["response"]
     assert r["corner_hz_ci95"] == r["uncertainty"]["corner_hz_ci95"]
+
+
+def test_the_printer_spreads_are_the_profile_bound_over_1_96():
+    """Each printed size d draws lognormal with sd = max(tolerance_pct x d, floor) / 1.96 (the
+    profile's numbers are 95 % bounds), as a percent of d; after the resin's rows."""
+    from pcprint import api, printers
+    from pcprint.calibrate import uncertainty as U
+
+    d = api.load("3layer", mesh=False)
+    prof = printers.load_profile("form2")
+    rel, floor = prof.value("dimensional_tolerance_pct") / 100.0, prof.value("dimensional_tolerance_floor")
+    spreads, about = U.robust_spreads(d)
+    sizes = spreads[about["n_resin"]:]
+    assert [(s.path, s.nominal) for s in sizes] == U.printed_sizes(d)
+    for s in sizes:
+        assert s.distribution == "lognormal"
+        assert s.percent == pytest.approx(100.0 * max(rel * s.nominal, floor) / 1.96 / s.nominal, rel=1e-12), s.path
