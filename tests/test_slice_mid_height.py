@@ -32,3 +32,13 @@ def test_the_ceiling_cures_shut_every_layer_whose_mid_height_dose_reaches_ec():
     # narrowed by the spot at its walls only
     assert _cap_dose_ec(m, len(mid) + 1, cap_layers) < 1.0
     assert not c.cured_shut and c.closed_z_mm == []
+
+
+@pytest.mark.parametrize("end_cap_mm, length_mm, h", [(1.0, 20.0, 0.05), (0.5, 10.0, 0.1), (1.2, 20.0, 0.1)])
+def test_the_closed_form_counts_the_span_and_cap_layers_as_the_slicer_lays_them(end_cap_mm, length_mm, h):
+    """Layer j at (j + 1/2) h: the span holds (L - 2 cap) / h layers, the cap above it cap / h
+    (on the layer grid), the counts the slicer's walk sees."""
+    from pcprint.slicing import fast
+
+    d = api.load("3layer", [f"end_cap_mm={end_cap_mm}", f"length_mm={length_mm}"], mesh=False)
+    assert fast._layers(d, h) == (round((length_mm - 2 * end_cap_mm) / h), round(end_cap_mm / h))
