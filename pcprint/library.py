@@ -34,6 +34,7 @@ SUMMARY_KEYS = (
     "size",
     "fluid_ml",
     "corner_hz",
+    "trust",
     "rules",
     "rule_errors",
     "rule_warnings",
@@ -77,6 +78,8 @@ def design_summary(
         "size": size_text(design),
         "fluid_ml": fluid["total_ml"],
         "corner_hz": response.corner_hz,
+        # the -3 dB point's standing: the model's trust region verdict (pcprint response's)
+        "trust": {"verdict": made.report["trust"]["verdict"], "failed": list(made.report["trust"]["failed"])},
         "rules": "pass" if checked.passed else "fail",
         "rule_errors": len(checked.errors),
         "rule_warnings": len(checked.warnings),

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from pcprint import api
 from pcprint.cli import main
 from pcprint.library import SUMMARY_KEYS
 
@@ -97,6 +98,12 @@ def test_presets_list_json_keys_and_values(listed):
     # why it is not printable: micron lamellae and gaps
     assert {"wall.lamella_min", "gap.sealed_min"} <= set(by["biological"]["failed_rules"])
     assert by["biological"]["layers"] == 30
+    # each -3 dB point with its standing: pcprint response's trust verdict of the preset
+    from pcprint.physics import trust
+
+    for name in ("1layer", "3layer", "biological"):
+        want = trust.assess(api.load(name, mesh=False))
+        assert by[name]["trust"] == {"verdict": want["verdict"], "failed": want["failed"]}, name
     # fluid is analytic: 3 annuli of the paper design, minus 24 ties each (~2 %)
     import math
 
@@ -108,9 +115,13 @@ def test_presets_list_table(listed):
     res = _run("presets", "list")
     assert res.exit_code == 0, res.output
     lines = res.stdout.splitlines()
-    assert lines[0].split() == ["name", "layers", "size", "fluid", "mL", "-3", "dB", "Hz", "rules", "tags"]
+    assert lines[0].split() == ["name", "layers", "size", "fluid", "mL", "-3", "dB", "Hz", "trust", "rules", "tags"]
     rows = {ln.split()[0]: ln for ln in lines[2:]}
     assert set(rows) == set(NAMES)
+    by = {r["name"]: r for r in listed}
+    for name, line in rows.items():  # the trust column beside the -3 dB point: the JSON's verdict
+        word = "inside" if by[name]["trust"]["verdict"] == "inside" else "OUTSIDE"
+        assert line.split("  ")[0] == name and f"  {word}  " in line, line
     assert "✓" in rows["3layer"] and "✗" not in rows["3layer"]
     assert "✗" in rows["biological"]
     assert "26 x 20 mm" in rows["3layer"]
@@ -125,6 +136,10 @@ def test_presets_show_prints_yaml_verbatim_then_summary():
     tail = res.stdout[len(text):]
     assert "# --- computed summary" in tail
     assert "# layers:   3" in tail and "Hz" in tail and "mL" in tail
+    trust_line = [ln for ln in tail.splitlines() if ln.startswith("# trust:    ")]
+    assert trust_line == ["# trust:    inside the model's trust region"] or (
+        len(trust_line) == 1 and trust_line[0].startswith("# trust:    OUTSIDE the model's trust region (")
+        and trust_line[0].endswith("; pcprint response for each check)"))
     # every line of the summary is a YAML comment: the output is still a valid spec
     assert all(ln.startswith("#") for ln in tail.strip().splitlines())
 
@@ -321,8 +336,8 @@ def test_broken_preset_in_extra_folder_is_listed_as_an_error_row_then_exit_2(tmp
     assert "Traceback" not in res.output
     rows = {ln.split()[0]: ln for ln in res.stdout.splitlines()[2:]}
     assert set(rows) == set(NAMES) | {"oops", "short"}
-    assert rows["oops"].split(None, 6) == ["oops", "-", "-", "-", "-", "error", oops]
-    assert rows["short"].split(None, 6) == ["short", "-", "-", "-", "-", "error", short]
+    assert rows["oops"].split(None, 7) == ["oops", "-", "-", "-", "-", "-", "error", oops]
+    assert rows["short"].split(None, 7) == ["short", "-", "-", "-", "-", "-", "error", short]
     assert "✓" in rows["3layer"]
     # the ruler is as wide as the good rows need, not the error message
     assert len(res.stdout.splitlines()[1]) < len(oops)

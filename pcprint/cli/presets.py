@@ -53,9 +53,9 @@ def _fixed(v, sig: int = 3) -> str:
 
 def format_table(rows: list[dict]) -> str:
     """The human table of ``presets list`` (plain text, aligned columns)."""
-    head = ["name", "layers", "size", "fluid mL", "-3 dB Hz", "rules", "tags"]
+    head = ["name", "layers", "size", "fluid mL", "-3 dB Hz", "trust", "rules", "tags"]
     body = [
-        [r["name"], "-", "-", "-", "-", "error", r["error"]]
+        [r["name"], "-", "-", "-", "-", "-", "error", r["error"]]
         if r.get("error")
         else [
             r["name"],
@@ -63,6 +63,7 @@ def format_table(rows: list[dict]) -> str:
             r["size"],
             _fixed(r["fluid_ml"], 3),
             "-" if r["corner_hz"] is None else f"{r['corner_hz']:.0f}",
+            r["trust"]["verdict"] if r["trust"]["verdict"] == "inside" else "OUTSIDE",
             "✓" if r["rules"] == "pass" else "✗",
             ", ".join(r["tags"]),
         ]
@@ -92,6 +93,9 @@ def summary_comment(row: dict) -> str:
         f"# size:     {row['size']} (outer diameter x length)",
         f"# fluid:    {_num(row['fluid_ml'])} mL (analytic, ties subtracted)",
         f"# -3 dB:    {_num(row['corner_hz'])} Hz" if row["corner_hz"] is not None else "# -3 dB:    none (no crossing)",
+        "# trust:    " + ("inside the model's trust region" if row["trust"]["verdict"] == "inside" else
+                          f"OUTSIDE the model's trust region ({', '.join(row['trust']['failed'])}; pcprint response "
+                          "for each check)"),
         f"# rules:    {row['rules']} ({row['rule_errors']} errors, {row['rule_warnings']} warnings; spec rules only)",
         *([f"# failed:   {', '.join(row['failed_rules'])} (pcprint check for details)"] if row["failed_rules"] else []),
         f"# tags:     {', '.join(row['tags'])}",
@@ -124,7 +128,8 @@ def group() -> None:
 @guard
 @summary_options
 def list_cmd(preset_dirs: tuple[str, ...], as_json: bool, gallery: str | None) -> None:
-    """Table of every preset: name, layers, size, fluid mL, -3 dB Hz, rules ✓/✗, tags."""
+    """Table of every preset: name, layers, size, fluid mL, -3 dB Hz, trust (the model's trust region:
+    inside or OUTSIDE), rules ✓/✗, tags."""
     # A preset file that does not load is listed with rules "error" and its message (also
     # on stderr); the others are still listed, and the exit code is then 2. (The help text
     # stays as it is: the README's generated CLI reference shows it.)
