@@ -93,7 +93,8 @@ def command(spec_ref, varies, plot_path, csv_path, json_out, model, load, refine
 
     keys = sw.value_columns()
     names = sw.paths
-    rows = sw.table(trust=True)
+    shown = json_out or not quiet  # the trust verdicts (about 0.5 ms a design) only where they are shown
+    rows = sw.table(trust=shown)
     extra = ""
     if whole is not None:
         for row, c in zip(rows, whole["corner_hz"]):
@@ -101,19 +102,20 @@ def command(spec_ref, varies, plot_path, csv_path, json_out, model, load, refine
         extra = f" {'whole -3 dB [Hz]':>16}"
     info(" ".join(f"{p:>24}" for p in names)
          + f" {'-3 dB [Hz]':>11} {'static [dB]':>11} {'peak [dB]':>9} {'at [Hz]':>9} {'upper -3 dB [Hz]':>16}" + extra
-         + "  trust")
+         + ("  trust" if shown else ""))
     for row in rows:
         info(
             " ".join(f"{str(row[k]):>24}" for k in keys)
             + f" {_fmt(row['corner_hz']):>11} {_fmt(row['static_db'], '.1f'):>11} "
             f"{_fmt(row['peak_db'], '.2f'):>9} {_fmt(row['peak_hz']):>9} {_fmt(row['upper_corner_hz']):>16}"
             + (f" {_fmt(row['whole_corner_hz']):>16}" if whole is not None else "")
-            + f"  {_trust_cell(row['trust'])}"
+            + (f"  {_trust_cell(row['trust'])}" if shown else "")
         )
     info(f"reference: {sw.responses[0].reference}")
-    outside = sum(row["trust"]["verdict"] == "outside" for row in rows)
-    info(f"model trust region ({sw.to_dict()['trust_reference']}): {outside} of {len(rows)} designs outside; "
-         "pcprint response SPEC --set PATH=VALUE gives each check's numbers")
+    if shown:
+        outside = sum(row["trust"]["verdict"] == "outside" for row in rows)
+        info(f"model trust region ({sw.trust_reference}): {outside} of {len(rows)} designs outside; "
+             "pcprint response SPEC --set PATH=VALUE gives each check's numbers")
     if whole is not None:
         where = (f"the Dask cluster at {whole['scheduler']}" if whole["engine"] == "dask" and whole["scheduler"] != "local"
                  else f"{whole['workers']} local Dask worker processes" if whole["engine"] == "dask"

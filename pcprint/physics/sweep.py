@@ -216,12 +216,17 @@ class Sweep:
             self._trust = out
         return self._trust
 
+    @property
+    def trust_reference(self) -> str | None:
+        """Where the trust region is documented (the verdicts' ``reference``)."""
+        self.trust()
+        return self._trust_reference
+
     def to_dict(self) -> dict[str, Any]:
         name = self.designs[0].name if self.designs else None
-        rows = self.table(trust=True)
         return {"name": name, "path": self.path, "paths": list(self.paths),
-                "reference": self.responses[0].reference if self.responses else None, "rows": rows,
-                "trust_reference": self._trust_reference}
+                "reference": self.responses[0].reference if self.responses else None, "rows": self.table(trust=True),
+                "trust_reference": self.trust_reference}
 
 
 def sweep(
