@@ -287,5 +287,5 @@ def test_the_upper_crossing_is_called_the_upper_3_db_point_in_tables_and_help(tm
     assert float(cells[-2]) == pytest.approx(upper, rel=5e-4)  # the column under the heading holds it
     res = run("sweep", "3layer", "--vary", "fluid.viscosity_pa_s=1,10", *GRID, cwd=tmp_path)
     assert res.exit_code == 0, res.output
-    assert res.stderr.splitlines()[0].endswith("upper -3 dB [Hz]") and "roll-off" not in res.output
+    assert res.stderr.splitlines()[0].endswith("upper -3 dB [Hz]  trust") and "roll-off" not in res.output
     assert "upper -3 dB point" in " ".join(run("response", "--help", cwd=tmp_path).output.split())

@@ -194,7 +194,7 @@ class Sweep:
         corner_hz, upper_corner_hz, static_db, peak_db, peak_hz; with ``trust``, also the
         design's trust verdict (:meth:`trust`)."""
         rows = []
-        verdicts = self.trust() if trust else [None] * len(self.designs)
+        verdicts = self.trust() if trust else [None] * len(self.responses)
         for combo, r, v in zip(self.combos(), self.responses, verdicts):
             row = dict(zip(self.value_columns(), combo))
             row.update({k: getattr(r, k) for k in METRICS})
