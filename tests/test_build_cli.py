@@ -43,7 +43,8 @@ def test_default_outputs_stl_and_report(tmp_path):
     assert rep["fluid"]["basis"] == "analytic" and "measured_mm3" in rep["fluid"]
     assert res.stdout == ""  # data only with --json
     assert re.match(r"minimal: 1 body, 1 sealed cavity, fluid [0-9.]+ mL, resin [0-9.]+ mL, [0-9,]+ triangles\n"
-                    r"-3 dB point [0-9.]+ Hz; reference: \|T\| = 1 \(locked-fluid limit\); -3 dB = 1/sqrt\(2\); "
+                    r"-3 dB point [0-9.]+ Hz, (inside the model's trust region|outside the model's trust region: "
+                    r"[a-z_, ]+); reference: \|T\| = 1 \(locked-fluid limit\); -3 dB = 1/sqrt\(2\); "
                     r"design rules: passed, 0 error\(s\), 0 warning\(s\)\n"
                     r"-3 dB point 95 % interval \(resin [a-z0-9]+ and form2 tolerance\): [0-9.]+-[0-9.]+ Hz, width [0-9]+ % "
                     r"of the corner \(resin alone [0-9]+ %, printer alone [0-9]+ %; 4000 draws, seed 0, ends' Monte Carlo "
@@ -51,6 +52,9 @@ def test_default_outputs_stl_and_report(tmp_path):
                     r"pcprint response --model whole solves it\n"
                     r"wrote out/minimal.stl, out/minimal.json\n$", res.stderr)
     assert not re.search(r"\([^()]*\(", res.stderr), "nested parentheses in the summary"
+    t = rep["trust"]
+    assert (f"-3 dB point {rep['response']['corner_hz']:.4g} Hz, " + ("inside the model's trust region;" if t["verdict"]
+            == "inside" else f"outside the model's trust region: {', '.join(t['failed'])};")) in res.stderr
 
 
 def test_report_carries_model_and_design_rule_check(tmp_path):

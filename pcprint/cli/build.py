@@ -51,6 +51,15 @@ def _drc_summary(result) -> str:
     return f"{state}, {len(result.errors)} error(s), {len(result.warnings)} warning(s)"
 
 
+def _corner_words(response: dict, trust: dict) -> str:
+    """``-3 dB point F Hz`` and its standing beside it: the model's trust verdict (each
+    check's numbers: pcprint response)."""
+    corner = f"{response['corner_hz']:.4g} Hz" if response["corner_hz"] is not None else "none"
+    if trust["verdict"] == "inside":
+        return f"-3 dB point {corner}, inside the model's trust region"
+    return f"-3 dB point {corner}, outside the model's trust region: {', '.join(trust['failed'])}"
+
+
 def _refuse_same_targets(targets: dict[str, str | None]) -> None:
     """Two outputs onto one file would silently replace the printable part: refuse (exit 2)."""
     seen: dict[str, str] = {}
@@ -182,8 +191,7 @@ def command(spec_ref, output, json_out, report_path, fluid_out, force, as_printe
             f"resin {g['resin_ml']:.4g} mL, {g['triangles']:,} triangles"
         )
         r = report["response"]
-        corner = f"{r['corner_hz']:.4g} Hz" if r["corner_hz"] is not None else "none"
-        info(f"-3 dB point {corner}; reference: {r['reference']}; design rules: {_drc_summary(check_result)}")
+        info(f"{_corner_words(r, report['trust'])}; reference: {r['reference']}; design rules: {_drc_summary(check_result)}")
         if check_result is not None and check_result.warnings and check_result.passed:
             # the warnings themselves, not only their count (errors were listed above)
             for line in drc_formats.finding_lines(dataclasses.replace(check_result, findings=check_result.warnings)):
