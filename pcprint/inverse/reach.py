@@ -22,7 +22,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from pcprint.inverse.evaluate import COL_CORNER, Evaluator, constraint_names, curve_summary
-from pcprint.inverse.local import _polish, _polish_many
+from pcprint.inverse.local import _box, _polish, _polish_many
 from pcprint.inverse.printer_worst import allowance, attach
 from pcprint.inverse.rules import MAX_LAZY_CHECKS, Rules
 from pcprint.inverse.space import PARAMS, Free, Space, _g, _values_text
@@ -179,6 +179,9 @@ class ReachEnd:
     holds: bool | None = None
     allow_stop_db: list[float] | None = None
     allow_peak_db: float = 0.0
+    #: the target of the end first found, whose design did not hold after every tightening
+    #: (the end was then stepped inward to one that holds: :func:`_stepped_inward`)
+    stepped_inward_from_hz: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         out = {"target_hz": self.target_hz, "corner_hz": self.corner_hz,
@@ -240,97 +243,332 @@ def reach_range(space: Space, ev: Evaluator, rules: Rules, profile, *, starts: i
     try:
         ends = []
         for sign in (1.0, -1.0):
-            ev.own = "lo" if sign > 0 else "hi"
+            # held, the greatest end is searched with its stop bands at the least target of
+            # its window too (the greatest held target of a design bound by a stop band lies
+            # inside its window, not at its top: :func:`_held_target` finds it)
+            ev.own = "lo" if sign > 0 or hold is not None else "hi"
             end = _held_end(space, ev, rules, sign, starts, hold)
             if end is None:
                 return None
             ends.append(end)
+        for n, sign in ((0, 1.0), (1, -1.0)):
+            other = ends[1 - n]
+            if hold is not None and not ends[n].holds and other.holds:
+                ev.own = "lo"
+                ends[n] = _stepped_inward(space, ev, rules, sign, ends[n], other, hold)
         return ends[0], ends[1]
     finally:
         ev.own = False
 
 
+def _stepped_inward(space: Space, ev: Evaluator, rules: Rules, sign: float, unheld: ReachEnd, held: ReachEnd,
+                    hold) -> ReachEnd:
+    """An end whose design does not hold after every tightening, stepped inward: the designs
+    on the grid's straight line from the other end's design (which holds) to this one's,
+    halved towards the farthest that holds at a target of this end's side
+    (:data:`WINDOW_HALVINGS` halvings), then refined (:func:`_refined`). The other end's own
+    design is the last resort (it serves a target on this side too)."""
+    a, b = np.array(held.row, float), np.array(unheld.row, float)
+
+    def at(lam: float):
+        row = tuple(int(v) for v in np.rint(a + lam * (b - a)))
+        e = ev(np.array([row]))[0]
+        c = float(e[COL_CORNER])
+        if not (np.isfinite(c) and rules.ok(row)):
+            return None
+        got = _held_target(hold, row, c, c * ev.own_scale["lo" if sign > 0 else "hi"], sign)
+        return None if got is None else (row, c, *got)
+
+    best = at(0.0)
+    if best is None:
+        return unheld
+    ok, bad = 0.0, 1.0
+    for _ in range(WINDOW_HALVINGS):
+        mid = 0.5 * (ok + bad)
+        got = at(mid)
+        if got is not None and sign * got[2] <= sign * best[2]:
+            ok, best = mid, got
+        else:
+            bad = mid
+    row, c, target_hz, w = best
+    e = ev(np.array([row]))[0]
+    start = ReachEnd(row, c, space.values(row), [], True, curve_summary(ev, e, own=ev.own), target_hz, True,
+                     [0.0] * len(ev.stops), 0.0)
+    attach(start.curve, w)
+    end = _refined(space, ev, rules, sign, start, hold)
+    if end is start:  # not moved: what bounds it, as the constraints hold it
+        stop, peak = allowance(w)
+        given = (ev.allow_stop_db, ev.allow_peak_db)
+        ev.allow_stop_db, ev.allow_peak_db = stop, peak
+        try:
+            end.bound_by = _bounds_towards(space, ev, rules, np.array(row), lower=sign > 0)
+        finally:
+            ev.allow_stop_db, ev.allow_peak_db = given
+        end.allow_stop_db, end.allow_peak_db = [float(v) for v in stop], float(peak)
+    end.stepped_inward_from_hz = unheld.target_hz
+    return end
+
+
 #: rounds of the reach search of one end with the constraints tightened by what the
-#: printer's spread took of them at the end (twice the main search's
-#: :data:`pcprint.inverse.solve.HOLD_ROUNDS`: a tightening too strict for any design is halved back)
+#: printer's spread took of them at the last end found (each round raises a tightening that
+#: was not enough: the rounds end at the first end that holds)
 HOLD_ROUNDS = 8
+#: halvings of a window (or of the way between two designs) when a design does not hold at
+#: its end's target: 2^-7 of a 2 % window, 0.016 %
+WINDOW_HALVINGS = 7
+#: steps of the local refinement of a held end (:func:`_refined`), and the hold checks it
+#: spends on the neighbours of one step
+REFINE_STEPS = 24
+REFINE_CHECKS = 6
+#: how far inside the end found the stated end is reproducible [%]: the refinement stops
+#: where no neighbour within one grid step (pairs of fields, and single fields at
+#: 1 to 64 steps) holds a target beyond it
+REPRODUCIBLE_PCT = 0.5
 
 
 def _held_end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int,
               hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None) -> ReachEnd | None:
     """One end of :func:`reach_range`; with ``hold``, the outermost end found whose design
-    holds across the printer's spread at the target it serves, by a bracketed search on the
-    tightening of the stop bands and the peak limit: an end that does not hold tightens
-    them by what the spread took of it (10 % more and 0.01 dB, as the main search), never
-    past halfway to a tightening that held or under which no design met them; an end that
-    holds loosens them halfway back to the last that did not. :data:`HOLD_ROUNDS` rounds;
-    no end held: the last found is returned as it is (``holds`` says so). The evaluator's
+    holds across the printer's spread at the target it serves. Each round checks the end
+    found (:func:`_checked`); one that does not hold raises each constraint's tightening to
+    what the spread took of it there (never lowers one), and the end is searched again
+    under it, up to :data:`HOLD_ROUNDS` rounds: a tightening only rises while the end does
+    not hold, and an end that met the tightened constraints fails only where the spread
+    took more than the tightening, so the rounds end at an end that holds (or at none found
+    under the tightening). The end that holds is then refined with the check itself
+    (:func:`_refined`: the outermost held target among its neighbours, step by step).
+    None holds: the last found is returned as it is (``holds`` False;
+    :func:`reach_range` steps it inward from the other end's design). The evaluator's
     tightening is given back as it was."""
     given = (ev.allow_stop_db.copy(), ev.allow_peak_db)
     try:
         found = _end(space, ev, rules, sign, starts)
         if found is None or hold is None:
             return found
-        last, best = found, None
-        loose = given  # the greatest tightening whose end did not hold
-        tight = None  # the least tightening whose end held, or under which nothing was found
+        now, last = given, found
+        tight = None  # the least tightening under which no design was found
         for _ in range(HOLD_ROUNDS):
-            now = (ev.allow_stop_db.copy(), ev.allow_peak_db)
-            if found is None:
+            if found is not None:
+                last = _checked(found, hold, now, sign, ev.own_scale)
+                w = found.curve["printer_spread"]
+                if found.holds or w.get("cures_shut"):
+                    break
+                stop, peak = allowance(w)
+                nxt = (np.maximum(now[0], stop), max(now[1], peak))
+                if np.allclose(nxt[0], now[0], atol=1e-3) and abs(nxt[1] - now[1]) <= 1e-3:
+                    # (the spread took no more than the tightening, to the last digits of the
+                    # first-order check) a little more
+                    nxt = (now[0] + 0.01 * (stop > 0), now[1] + (0.01 if peak > 0 else 0.0))
+                loose = now
+            else:
                 tight = now
-            else:
-                last = _checked(found, hold, now, sign)
-                if found.holds or found.curve.get("printer_spread", {}).get("cures_shut"):
-                    if best is None or sign * found.target_hz < sign * best.target_hz:
-                        best = found
-                    tight = now
-                    if found.curve["printer_spread"].get("cures_shut"):
-                        break
-                else:
-                    loose = now
-            if tight is None:  # (only an end that does not hold so far)
-                stop, peak = allowance(found.curve["printer_spread"])
-                nxt = (np.maximum(now[0], 1.1 * stop + 0.01), max(now[1], 1.1 * peak + 0.01))
-            else:
-                nxt = (0.5 * (loose[0] + tight[0]), 0.5 * (loose[1] + tight[1]))
-            if np.allclose(nxt[0], now[0], atol=0.005) and abs(nxt[1] - now[1]) <= 0.005:
-                break  # the bracket is within 0.01 dB
+            if tight is not None:  # never past halfway to a tightening under which nothing was found
+                nxt = (np.minimum(nxt[0], 0.5 * (loose[0] + tight[0])), min(nxt[1], 0.5 * (loose[1] + tight[1])))
+                if np.allclose(nxt[0], loose[0], atol=0.005) and abs(nxt[1] - loose[1]) <= 0.005:
+                    break  # the bracket is within 0.01 dB
             ev.allow_stop_db, ev.allow_peak_db = nxt
-            found = _end(space, ev, rules, sign, starts, near=last.row)
-        return best if best is not None else last
+            now = (nxt[0].copy(), nxt[1])
+            found = _end(space, ev, rules, sign, starts, near=last.row) or _end(space, ev, rules, sign, starts)
+        ev.allow_stop_db, ev.allow_peak_db = given
+        if last.holds:
+            return _refined(space, ev, rules, sign, last, hold)
+        if not last.curve["printer_spread"].get("cures_shut"):
+            seed = _repaired(space, ev, rules, sign, last, hold)
+            if seed is not None:
+                out = _refined(space, ev, rules, sign, seed, hold)
+                out.stepped_inward_from_hz = last.target_hz
+                return out
+        return last
     finally:
         ev.allow_stop_db, ev.allow_peak_db = given
 
 
-#: halvings of the greatest end's window when its design does not hold at the greatest
-#: target it serves (its stop bands nearest its corner there): 2^-6 of a 2 % window, 0.03 %
-WINDOW_HALVINGS = 6
-
-
-def _checked(end: ReachEnd, hold, allow, sign: float) -> ReachEnd:
+def _checked(end: ReachEnd, hold, allow, sign: float, scale: dict[str, float]) -> ReachEnd:
     """``end`` with the result of ``hold`` at its target attached to its curve, whether it
-    holds, and the tightening ``allow`` it was found under. The greatest end (``sign`` -1)
-    whose design does not hold at the greatest target it serves, c / (1 - tol), may hold at
-    a lesser one of its window (a ratio stop band lies farther below the corner there): its
-    target is then the greatest held one, by halving the window from its corner c (the
-    least end's own target is the easiest of its window: nothing to look for)."""
+    holds, and the tightening ``allow`` it was found under. A design that does not hold at
+    the outer target of its window may hold at an inner one (a ratio stop band lies farther
+    below the corner there): its target is then the outermost held one of its window
+    (:func:`_held_target`; ``scale``: the window's ends as fractions of the corner,
+    :attr:`Evaluator.own_scale`)."""
     end.allow_stop_db, end.allow_peak_db = [float(x) for x in allow[0]], float(allow[1])
-    w = hold(end.row, end.target_hz)
-    if not w["holds"] and sign < 0 and not w.get("cures_shut"):
-        inner = hold(end.row, end.corner_hz)
-        if inner["holds"]:
-            ok, bad, w = end.corner_hz, end.target_hz, inner
-            for _ in range(WINDOW_HALVINGS):
-                mid = math.sqrt(ok * bad)
-                at = hold(end.row, mid)
-                if at["holds"]:
-                    ok, w = mid, at
-                else:
-                    bad = mid
-            end.target_hz = ok
+    end.target_hz = end.corner_hz * scale["lo" if sign > 0 else "hi"]
+    got = _held_target(hold, end.row, end.corner_hz, end.target_hz, sign)
+    if got is not None:
+        end.target_hz, w = got
+    else:
+        w = hold(end.row, end.target_hz)
     end.holds = bool(w["holds"])
     attach(end.curve, w)
     return end
+
+
+def _held_target(hold, row, corner_hz: float, outer_hz: float, sign: float,
+                 beyond_hz: float | None = None) -> tuple[float, dict[str, Any]] | None:
+    """The outermost target of the window of the design ``row`` (corner ``corner_hz``,
+    outer target ``outer_hz``: the least it serves for the least end, ``sign`` 1, the
+    greatest for the greatest) at which it holds across the printer's spread, with the
+    check there; None: it holds at none (or at none beyond ``beyond_hz``). The least end's
+    outer target is the easiest of its window for a ratio stop band (the farthest below
+    the corner), so it is the one checked; the greatest end's inner targets, down to its
+    corner (or to ``beyond_hz``), are halved to (:data:`WINDOW_HALVINGS`)."""
+    w = hold(row, outer_hz)
+    if w["holds"]:
+        return outer_hz, w
+    if sign > 0 or w.get("cures_shut"):
+        return None
+    inner_hz = corner_hz / (1.0 + tol_of(corner_hz, outer_hz))  # the least target of its window
+    if beyond_hz is not None:
+        inner_hz = max(inner_hz, beyond_hz)
+    if not inner_hz < outer_hz:
+        return None
+    inner = hold(row, inner_hz)
+    if not inner["holds"]:
+        return None
+    ok, bad = inner_hz, outer_hz
+    for _ in range(WINDOW_HALVINGS):
+        mid = math.sqrt(ok * bad)
+        at = hold(row, mid)
+        if at["holds"]:
+            ok, inner = mid, at
+        else:
+            bad = mid
+    return ok, inner
+
+
+def tol_of(corner_hz: float, greatest_hz: float) -> float:
+    """The tolerance of a window whose greatest target is ``greatest_hz``, c / (1 - tol)."""
+    return 1.0 - corner_hz / greatest_hz
+
+
+def _refined(space: Space, ev: Evaluator, rules: Rules, sign: float, end: ReachEnd, hold) -> ReachEnd:
+    """A held end moved, one grid step at a time, to the neighbour whose own held target
+    (:func:`_held_target`) lies farthest out, while one does: the end search tightens every
+    design by what the spread took at one of them, so the design it finds holds with some
+    spread to spare and a neighbour may hold beyond it. The neighbours are the pairs of
+    fields one step each and each field alone 1 to 64 steps (by powers of 2), printable and meeting the
+    constraints as given; they are tried in the order of their own target, those whose
+    margins cover the end's own spread first, :data:`REFINE_CHECKS` of them per step, up to
+    :data:`REFINE_STEPS` steps. ``estimate`` then says whether the last step found no
+    better neighbour."""
+    x = np.array(end.row, int)
+    best_hz, best_w = end.target_hz, end.curve["printer_spread"]
+    moved, converged = False, False
+    for _ in range(REFINE_STEPS):
+        step = _refine_step(space, ev, rules, sign, x, best_hz, best_w, hold)
+        if step is None:
+            converged = True
+            break
+        x, best_hz, best_w = step
+        moved = True
+    if not moved:
+        end.estimate = end.estimate and not converged
+        return end
+    e = ev(x[None, :])[0]
+    out = ReachEnd(tuple(int(v) for v in x), float(e[COL_CORNER]), space.values(x), [], not converged,
+                   curve_summary(ev, e, own=ev.own), best_hz, True, end.allow_stop_db, end.allow_peak_db)
+    stop, peak = allowance(best_w)
+    ev.allow_stop_db, ev.allow_peak_db = stop, peak  # what bounds it: the constraints as they hold it
+    out.bound_by = _bounds_towards(space, ev, rules, x, lower=sign > 0)
+    out.allow_stop_db, out.allow_peak_db = [float(v) for v in stop], float(peak)
+    attach(out.curve, best_w)
+    return out
+
+
+#: steps of the walk from an end that does not hold to a neighbour that does (:func:`_repaired`)
+REPAIR_STEPS = 6
+
+
+def _repaired(space: Space, ev: Evaluator, rules: Rules, sign: float, end: ReachEnd, hold) -> ReachEnd | None:
+    """An end whose design does not hold after every tightening, stepped inward to a
+    neighbour that does: among its neighbours (:func:`_neighbours`), printable, meeting the
+    constraints as given, those whose margins cover the end's own spread first, the farthest
+    out of them first, :data:`REFINE_CHECKS` checked (:func:`_held_target`); none holds: the
+    walk moves to the neighbour whose margins come nearest to covering it, up to
+    :data:`REPAIR_STEPS` steps. None: no design on the walk holds."""
+    x = np.array(end.row, int)
+    stop, peak = allowance(end.curve["printer_spread"])
+    for _ in range(REPAIR_STEPS):
+        cand = _neighbours(space, x)
+        e = ev(cand)
+        c = e[:, COL_CORNER]
+        outer = c * ev.own_scale["lo" if sign > 0 else "hi"]
+        v = ev.violations(e)
+        with np.errstate(invalid="ignore"):
+            ok = np.isfinite(c) & ((v.sum(axis=1) if sign > 0 else v[:, :3].sum(axis=1)) == 0)
+        idx = np.nonzero(ok)[0]
+        if not len(idx):
+            return None
+        m = ev.margins(e[idx])
+        short = np.maximum(peak - m[:, 0], 0.0) + np.maximum(stop[None, :] - m[:, 3:], 0.0).sum(axis=1)
+        checks, nearest = 0, None
+        for n in np.lexsort((sign * outer[idx], short > 1e-9)):
+            i = idx[n]
+            if checks >= REFINE_CHECKS:
+                break
+            if not rules.ok(cand[i]):
+                continue
+            if nearest is None or short[n] < nearest[0]:
+                nearest = (short[n], i)
+            checks += 1
+            row = tuple(int(t) for t in cand[i])
+            got = _held_target(hold, row, float(c[i]), float(outer[i]), sign)
+            if got is not None:
+                out = ReachEnd(row, float(c[i]), space.values(row), [], True, curve_summary(ev, e[i], own=ev.own),
+                               got[0], True, [0.0] * len(ev.stops), 0.0)
+                attach(out.curve, got[1])
+                return out
+        if nearest is None:
+            return None
+        x = cand[nearest[1]].copy()
+    return None
+
+
+def _neighbours(space: Space, x: np.ndarray) -> np.ndarray:
+    rows = [_box(space, x, most=2)]
+    for d in range(space.k):
+        for s in (2, 4, 8, 16, 32, 64):
+            for sgn in (-1, 1):
+                y = x.copy()
+                y[d] += sgn * s
+                rows.append(y[None, :])
+    rows = space.clip(np.vstack(rows))
+    rows = np.unique(rows, axis=0)
+    return rows[np.any(rows != x[None, :], axis=1)]
+
+
+def _refine_step(space: Space, ev: Evaluator, rules: Rules, sign: float, x: np.ndarray, best_hz: float,
+                 best_w: dict[str, Any], hold):
+    """One step of :func:`_refined`: the neighbour of ``x`` with a held target beyond
+    ``best_hz`` (the first of the order found), its target and check; None: none."""
+    cand = _neighbours(space, x)
+    e = ev(cand)
+    c = e[:, COL_CORNER]
+    served = c * ev.own_scale["lo" if sign > 0 else "hi"]  # the window's outer target
+    with np.errstate(invalid="ignore"):
+        beyond = np.isfinite(c) & (sign * served < sign * best_hz * (1.0 - sign * 1e-6))
+        # the least end holds at its least target or nowhere; the greatest end may hold at an
+        # inner target only, so its stop bands are left to the check
+        v = ev.violations(e)
+        ok = beyond & ((v.sum(axis=1) if sign > 0 else v[:, :3].sum(axis=1)) == 0)
+    idx = np.nonzero(ok)[0]
+    if not len(idx):
+        return None
+    stop, peak = allowance(best_w)
+    m = ev.margins(e[idx])
+    short = np.maximum(peak - m[:, 0], 0.0) + np.maximum(stop[None, :] - m[:, 3:], 0.0).sum(axis=1)
+    order = idx[np.lexsort((sign * served[idx], short > 1e-9))]
+    checks = 0
+    for i in order:
+        if checks >= REFINE_CHECKS:
+            break
+        if not rules.ok(cand[i]):
+            continue
+        checks += 1
+        got = _held_target(hold, tuple(int(v) for v in cand[i]), float(c[i]), float(served[i]), sign,
+                           beyond_hz=best_hz * (1.0 + 1e-6) if sign < 0 else None)
+        if got is not None and sign * got[0] < sign * best_hz:
+            return cand[i].copy(), got[0], got[1]
+    return None
 
 
 def _end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int,
