@@ -309,6 +309,41 @@ def _stepped_inward(space: Space, ev: Evaluator, rules: Rules, sign: float, unhe
     return end
 
 
+#: a corner target this far [%] beyond the end of the nominal part's reach (the constraints
+#: as given, before the printer's spread tightens them) is refused without the main search:
+#: the held range lies inside the nominal one (holding is stricter than meeting), and the
+#: margin covers a held end that its refinement moves past the nominal end's search
+NOMINAL_MARGIN_PCT = 2.0
+
+
+def beyond_nominal(space: Space, ev: Evaluator, rules: Rules, e: np.ndarray, *, starts: int = 4) -> bool:
+    """Whether the target (a corner) lies more than :data:`NOMINAL_MARGIN_PCT` beyond the
+    nominal part's reach on its side, asked when no design of the search's sample ``e``
+    (evaluated) is within ten tolerances of it: the end of that side searched as the held
+    reach's first step does (:func:`_end` with the constraints as given, its result cached
+    for it), so that a target far out of reach costs the reach alone, not the main search
+    before it. False when the end cannot be found (the main search says why)."""
+    t = ev.target
+    if t.kind != "corner" or not len(e) or ev.measure(e).min() <= 10.0 * t.tolerance_pct:
+        return False
+    c = e[:, COL_CORNER]
+    c = c[np.isfinite(c)]
+    if not len(c):
+        return False
+    sign = 1.0 if t.corner_hz < float(np.median(c)) else -1.0
+    given = (ev.allow_stop_db.copy(), ev.allow_peak_db)
+    ev.own, ev.allow_stop_db, ev.allow_peak_db = "lo", np.zeros(len(ev.stops)), 0.0
+    try:
+        end = _end(space, ev, rules, sign, starts)
+    finally:
+        ev.own = False
+        ev.allow_stop_db, ev.allow_peak_db = given
+    if end is None:
+        return False
+    outer = end.corner_hz * ev.own_scale["lo" if sign > 0 else "hi"]
+    return sign * t.corner_hz < sign * outer * (1.0 - sign * NOMINAL_MARGIN_PCT / 100.0)
+
+
 #: rounds of the reach search of one end with the constraints tightened by what the
 #: printer's spread took of them at the last end found (each round raises a tightening that
 #: was not enough: the rounds end at the first end that holds)
@@ -316,6 +351,8 @@ HOLD_ROUNDS = 8
 #: halvings of a window (or of the way between two designs) when a design does not hold at
 #: its end's target: 2^-7 of a 2 % window, 0.016 %
 WINDOW_HALVINGS = 7
+#: a window (or what is left of it) is halved until it is this narrow (0.02 %)
+HALVED_TO = 2e-4
 #: steps of the local refinement of a held end (:func:`_refined`), and the hold checks it
 #: spends on the neighbours of one step
 REFINE_STEPS = 24
@@ -426,6 +463,8 @@ def _held_target(hold, row, corner_hz: float, outer_hz: float, sign: float,
         return None
     ok, bad = inner_hz, outer_hz
     for _ in range(WINDOW_HALVINGS):
+        if bad / ok - 1.0 < HALVED_TO:
+            break
         mid = math.sqrt(ok * bad)
         at = hold(row, mid)
         if at["holds"]:
@@ -478,48 +517,62 @@ def _refined(space: Space, ev: Evaluator, rules: Rules, sign: float, end: ReachE
 REPAIR_STEPS = 6
 
 
+def _deficit(w: dict[str, Any]) -> float:
+    """How far a check across the printer's spread is from holding [dB]: its constraints'
+    shortfalls at the worse end, summed (inf: a cavity cures shut)."""
+    if w.get("cures_shut"):
+        return math.inf
+    out = sum(max(-(sb["worst_printer_margin_db"] if sb["worst_printer_margin_db"] is not None else -math.inf), 0.0)
+              for sb in w["stopbands"])
+    if w["peak"] is not None:
+        m = w["peak"]["worst_printer_peak_margin_db"]
+        out += max(-(m if m is not None else -math.inf), 0.0)
+    return out
+
+
 def _repaired(space: Space, ev: Evaluator, rules: Rules, sign: float, end: ReachEnd, hold) -> ReachEnd | None:
     """An end whose design does not hold after every tightening, stepped inward to a
-    neighbour that does: among its neighbours (:func:`_neighbours`), printable, meeting the
-    constraints as given, those whose margins cover the end's own spread first, the farthest
-    out of them first, :data:`REFINE_CHECKS` checked (:func:`_held_target`); none holds: the
-    walk moves to the neighbour whose margins come nearest to covering it, up to
-    :data:`REPAIR_STEPS` steps. None: no design on the walk holds."""
+    neighbour that does: among its printable neighbours (:func:`_neighbours`), those
+    predicted to hold (:func:`_predicted`, with the spread at the end) in the order of
+    their predicted target, the farthest first, :data:`REFINE_CHECKS` of them checked
+    (:func:`_held_target`); none holds: the walk moves to the one checked that came
+    nearest to holding (:func:`_deficit` at its window's inner target, where the stop bands
+    are easiest), never back, up to :data:`REPAIR_STEPS` steps. None: no design on the walk
+    holds."""
     x = np.array(end.row, int)
-    stop, peak = allowance(end.curve["printer_spread"])
+    w = end.curve["printer_spread"]
+    outer = "lo" if sign > 0 else "hi"
+    seen = {tuple(int(t) for t in x)}
     for _ in range(REPAIR_STEPS):
         cand = _neighbours(space, x)
         e = ev(cand)
-        c = e[:, COL_CORNER]
-        outer = c * ev.own_scale["lo" if sign > 0 else "hi"]
-        v = ev.violations(e)
+        pred = _predicted(ev, e, w, sign)
+        fin = np.isfinite(pred)
         with np.errstate(invalid="ignore"):
-            ok = np.isfinite(c) & ((v.sum(axis=1) if sign > 0 else v[:, :3].sum(axis=1)) == 0)
-        idx = np.nonzero(ok)[0]
-        if not len(idx):
-            return None
-        m = ev.margins(e[idx])
-        short = np.maximum(peak - m[:, 0], 0.0) + np.maximum(stop[None, :] - m[:, 3:], 0.0).sum(axis=1)
+            order = np.concatenate([np.nonzero(fin)[0][np.argsort(sign * pred[fin], kind="stable")],
+                                    np.nonzero(~fin & np.isfinite(e[:, COL_CORNER]))[0]])
         checks, nearest = 0, None
-        for n in np.lexsort((sign * outer[idx], short > 1e-9)):
-            i = idx[n]
-            if checks >= REFINE_CHECKS:
-                break
-            if not rules.ok(cand[i]):
-                continue
-            if nearest is None or short[n] < nearest[0]:
-                nearest = (short[n], i)
-            checks += 1
+        for i in order:
             row = tuple(int(t) for t in cand[i])
-            got = _held_target(hold, row, float(c[i]), float(outer[i]), sign)
+            if checks >= REFINE_CHECKS or row in seen and checks:
+                break
+            if row in seen or not rules.ok(row):
+                continue
+            checks += 1
+            c = float(e[i, COL_CORNER])
+            got = _held_target(hold, row, c, c * ev.own_scale[outer], sign)
             if got is not None:
-                out = ReachEnd(row, float(c[i]), space.values(row), [], True, curve_summary(ev, e[i], own=ev.own),
+                out = ReachEnd(row, c, space.values(row), [], True, curve_summary(ev, e[i], own=ev.own),
                                got[0], True, [0.0] * len(ev.stops), 0.0)
                 attach(out.curve, got[1])
                 return out
-        if nearest is None:
+            at = hold(row, c * ev.own_scale["lo"])
+            if nearest is None or _deficit(at) < nearest[0]:
+                nearest = (_deficit(at), row, at)
+        if nearest is None or not math.isfinite(nearest[0]):
             return None
-        x = cand[nearest[1]].copy()
+        x, w = np.array(nearest[1], int), nearest[2]
+        seen.add(nearest[1])
     return None
 
 
@@ -536,36 +589,46 @@ def _neighbours(space: Space, x: np.ndarray) -> np.ndarray:
     return rows[np.any(rows != x[None, :], axis=1)]
 
 
+def _predicted(ev: Evaluator, e: np.ndarray, w: dict[str, Any], sign: float) -> np.ndarray:
+    """The outermost target of each evaluated row's window at which it is predicted to hold
+    across the printer's spread (NaN: nowhere), to first order: its margins as given less
+    what the spread took of each constraint at a nearby design (``w``), a stop band's margin
+    taken linear in log(frequency) between the window's ends (its columns at the least and
+    the greatest target it serves). The least end's outer target is its least."""
+    stop, peak = allowance(w)
+    c = e[:, COL_CORNER]
+    lo, hi = c * ev.own_scale["lo"], c * ev.own_scale["hi"]
+    m_lo, m_hi = ev.margins(e, own="lo"), ev.margins(e, own="hi")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ok = np.isfinite(c) & (m_lo[:, 0] >= peak) & (m_lo[:, 1] >= 0) & (m_lo[:, 2] >= 0)
+        a, b = m_lo[:, 3:] - stop[None, :], m_hi[:, 3:] - stop[None, :]
+        if sign > 0:
+            return np.where(ok & np.all(a >= 0, axis=1), lo, np.nan)
+        u = np.where(b >= 0, 1.0, np.where(a < 0, np.nan, a / (a - b)))  # where each crosses zero
+        u = u.min(axis=1) if u.shape[1] else np.ones(len(e))
+        return np.where(ok & np.isfinite(u), lo * (hi / lo) ** u, np.nan)
+
+
 def _refine_step(space: Space, ev: Evaluator, rules: Rules, sign: float, x: np.ndarray, best_hz: float,
                  best_w: dict[str, Any], hold):
     """One step of :func:`_refined`: the neighbour of ``x`` with a held target beyond
-    ``best_hz`` (the first of the order found), its target and check; None: none."""
+    ``best_hz``, tried in the order of their predicted one (:func:`_predicted`), the
+    farthest first; its target and check; None: none."""
     cand = _neighbours(space, x)
     e = ev(cand)
-    c = e[:, COL_CORNER]
-    served = c * ev.own_scale["lo" if sign > 0 else "hi"]  # the window's outer target
+    pred = _predicted(ev, e, best_w, sign)
     with np.errstate(invalid="ignore"):
-        beyond = np.isfinite(c) & (sign * served < sign * best_hz * (1.0 - sign * 1e-6))
-        # the least end holds at its least target or nowhere; the greatest end may hold at an
-        # inner target only, so its stop bands are left to the check
-        v = ev.violations(e)
-        ok = beyond & ((v.sum(axis=1) if sign > 0 else v[:, :3].sum(axis=1)) == 0)
-    idx = np.nonzero(ok)[0]
-    if not len(idx):
-        return None
-    stop, peak = allowance(best_w)
-    m = ev.margins(e[idx])
-    short = np.maximum(peak - m[:, 0], 0.0) + np.maximum(stop[None, :] - m[:, 3:], 0.0).sum(axis=1)
-    order = idx[np.lexsort((sign * served[idx], short > 1e-9))]
+        idx = np.nonzero(np.isfinite(pred) & (sign * pred < sign * best_hz * (1.0 - sign * 1e-6)))[0]
     checks = 0
-    for i in order:
+    for i in idx[np.argsort(sign * pred[idx], kind="stable")]:
         if checks >= REFINE_CHECKS:
             break
         if not rules.ok(cand[i]):
             continue
         checks += 1
-        got = _held_target(hold, tuple(int(v) for v in cand[i]), float(c[i]), float(served[i]), sign,
-                           beyond_hz=best_hz * (1.0 + 1e-6) if sign < 0 else None)
+        c = float(e[i, COL_CORNER])
+        got = _held_target(hold, tuple(int(v) for v in cand[i]), c, c * ev.own_scale["lo" if sign > 0 else "hi"],
+                           sign, beyond_hz=best_hz * (1.0 + 1e-6) if sign < 0 else None)
         if got is not None and sign * got[0] < sign * best_hz:
             return cand[i].copy(), got[0], got[1]
     return None

@@ -20,7 +20,7 @@ from pcprint.inverse.local import _polish, _polish_many, _project
 from pcprint.inverse.pareto import _pareto
 from pcprint.inverse.printer_worst import Holder, allowance
 from pcprint.inverse.rank import _prefer_closest, _ranked
-from pcprint.inverse.reach import _no_design_meets, _nothing_printable, _unreachable_error, reach_range
+from pcprint.inverse.reach import _no_design_meets, _nothing_printable, _unreachable_error, beyond_nominal, reach_range
 from pcprint.inverse.robust import Spread, _within_spread
 from pcprint.inverse.rules import MAX_LAZY_CHECKS, Rules, binding_rules
 from pcprint.inverse.space import Free, Space
@@ -185,6 +185,10 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
     def score(evs):
         return ev.score(evs)
 
+    if beyond_nominal(space, ev, rules, e, starts=starts):
+        # far beyond the nominal part's reach: the held range, for the message, without the
+        # main search (the held range lies inside the nominal one)
+        _refuse_held(space, ev, rules, profile, _holder(ev, profile, spread, [], margin_pct), rows)
     start_rows, fallback = _start_rows(space, ev, rules, rows, e, target, starts=starts, trust=trust, base=base)
     if not start_rows and target.kind == "match":
         raise _nothing_printable(space, rules, rows, profile)
@@ -260,6 +264,14 @@ def _reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | 
     if reach is None:
         raise _no_design_meets(space, ev, rules, ev.target, profile)
     return reach
+
+
+def _refuse_held(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | None, rows: np.ndarray) -> None:
+    """Exit 1 for a corner target outside the reachable range (:func:`_reach`); a target
+    inside it returns (the main search goes on)."""
+    lo, hi = _reach(space, ev, rules, profile, holder, rows)
+    if not lo.target_hz <= ev.target.corner_hz <= hi.target_hz:
+        raise _unreachable_error(space, ev, rules, ev.target, profile, lo, hi)
 
 
 def _from_ends(space: Space, ev: Evaluator, rules: Rules, ends, score, log_target: float, top: int
