@@ -189,6 +189,8 @@ class ReachEnd:
                "bound_by": self.bound_by, "estimate": self.estimate, "curve": self.curve}
         if self.holds is not None:
             out["holds_across_printer_spread"] = self.holds
+            if self.stepped_inward_from_hz is not None:
+                out["stepped_inward_from_hz"] = self.stepped_inward_from_hz
             out["tightened_db"] = {"stopbands": self.allow_stop_db, "peak": self.allow_peak_db}
         return out
 
@@ -215,8 +217,8 @@ def reach_rows(space: Space) -> np.ndarray:
 
 
 def reach_range(space: Space, ev: Evaluator, rules: Rules, profile, *, starts: int = 4,
-                hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None = None
-                ) -> tuple[ReachEnd, ReachEnd] | None:
+                hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None = None,
+                memo: dict[float, ReachEnd] | None = None) -> tuple[ReachEnd, ReachEnd] | None:
     """The least and the greatest target a printable design in the free ranges reaches
     under the target's constraints: a design of corner c serves the targets F with
     c within the tolerance of F, from c / (1 + tol) up to c / (1 - tol), a stop band
@@ -243,11 +245,8 @@ def reach_range(space: Space, ev: Evaluator, rules: Rules, profile, *, starts: i
     try:
         ends = []
         for sign in (1.0, -1.0):
-            # held, the greatest end is searched with its stop bands at the least target of
-            # its window too (the greatest held target of a design bound by a stop band lies
-            # inside its window, not at its top: :func:`_held_target` finds it)
-            ev.own = "lo" if sign > 0 or hold is not None else "hi"
-            end = _held_end(space, ev, rules, sign, starts, hold)
+            ev.own = _own(sign, hold)
+            end = (memo or {}).get(sign) or _held_end(space, ev, rules, sign, starts, hold)
             if end is None:
                 return None
             ends.append(end)
@@ -309,20 +308,15 @@ def _stepped_inward(space: Space, ev: Evaluator, rules: Rules, sign: float, unhe
     return end
 
 
-#: a corner target this far [%] beyond the end of the nominal part's reach (the constraints
-#: as given, before the printer's spread tightens them) is refused without the main search:
-#: the held range lies inside the nominal one (holding is stricter than meeting), and the
-#: margin covers a held end that its refinement moves past the nominal end's search
-NOMINAL_MARGIN_PCT = 2.0
-
-
-def beyond_nominal(space: Space, ev: Evaluator, rules: Rules, e: np.ndarray, *, starts: int = 4) -> bool:
-    """Whether the target (a corner) lies more than :data:`NOMINAL_MARGIN_PCT` beyond the
-    nominal part's reach on its side, asked when no design of the search's sample ``e``
-    (evaluated) is within ten tolerances of it: the end of that side searched as the held
-    reach's first step does (:func:`_end` with the constraints as given, its result cached
-    for it), so that a target far out of reach costs the reach alone, not the main search
-    before it. False when the end cannot be found (the main search says why)."""
+def beyond_end(space: Space, ev: Evaluator, rules: Rules, e: np.ndarray, *, starts: int = 4,
+               hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None = None,
+               memo: dict[float, ReachEnd] | None = None) -> bool:
+    """Whether the target (a corner) lies beyond the end of the reachable range on its
+    side, asked only when no design of the search's sample ``e`` (evaluated) is within ten
+    tolerances of it: that end searched first, as :func:`reach_range` searches it (held with
+    ``hold``; kept in ``memo`` by its sign for it), so that a target far out of reach costs
+    the reach alone, not the main search before it too. False when the end cannot be found
+    (the main search says why)."""
     t = ev.target
     if t.kind != "corner" or not len(e) or ev.measure(e).min() <= 10.0 * t.tolerance_pct:
         return False
@@ -332,16 +326,25 @@ def beyond_nominal(space: Space, ev: Evaluator, rules: Rules, e: np.ndarray, *, 
         return False
     sign = 1.0 if t.corner_hz < float(np.median(c)) else -1.0
     given = (ev.allow_stop_db.copy(), ev.allow_peak_db)
-    ev.own, ev.allow_stop_db, ev.allow_peak_db = "lo", np.zeros(len(ev.stops)), 0.0
+    ev.own, ev.allow_stop_db, ev.allow_peak_db = _own(sign, hold), np.zeros(len(ev.stops)), 0.0
     try:
-        end = _end(space, ev, rules, sign, starts)
+        end = _held_end(space, ev, rules, sign, starts, hold)
     finally:
         ev.own = False
         ev.allow_stop_db, ev.allow_peak_db = given
     if end is None:
         return False
-    outer = end.corner_hz * ev.own_scale["lo" if sign > 0 else "hi"]
-    return sign * t.corner_hz < sign * outer * (1.0 - sign * NOMINAL_MARGIN_PCT / 100.0)
+    if memo is not None:
+        memo[sign] = end
+    return sign * t.corner_hz < sign * end.target_hz
+
+
+def _own(sign: float, hold) -> str:
+    """The side of the window an end's stop bands are searched at (:attr:`Evaluator.own`):
+    the least end at its least target; the greatest at its greatest, or, held, at its least
+    too (the greatest held target of a design bound by a stop band lies inside its window,
+    not at its top: :func:`_held_target` finds it)."""
+    return "lo" if sign > 0 or hold is not None else "hi"
 
 
 #: rounds of the reach search of one end with the constraints tightened by what the
@@ -763,6 +766,9 @@ def _unreachable_error(space: Space, ev: Evaluator, rules: Rules, target: Target
     inside = ", inside the lumped model's trust region" if rules.trust == "inside" else ""
     widen = _widening(space, rules, target, near)
     held = ", held across the printer's spread" if lo.holds is not None else ""
+    if lo.holds is False or hi.holds is False:  # (an end that does not hold is stepped inward from the other's)
+        held = (", on the nominal printed part: no design found holds across the printer's spread (each end "
+                "says what it misses there)")
     details = [f"reachable: {stated_hz(lo, True)} Hz to {stated_hz(hi, False)} Hz on {profile.name} within "
                f"{tol} %{inside}{held}",
                f"with: {target.describe_constraints(own=True)}",
@@ -798,13 +804,30 @@ def _end_lines(label: str, e: ReachEnd, tol: str) -> list[str]:
         bounds.insert(at, f"the model's trust region ({', '.join(checks)})")
     if e.holds is not None:
         tight = [x for x in (e.allow_stop_db or []) + [e.allow_peak_db] if x > 0]
-        bounds.append("the printer's spread (its constraints tightened by up to "
-                      f"{max(tight):.2f} dB to hold at its worse end)" if tight and e.holds else
-                      "the printer's spread" if e.holds else
-                      "the printer's spread, which it still does not hold at its worse end")
+        inward = ("" if e.stepped_inward_from_hz is None else
+                  f"; stepped inward from {e.stepped_inward_from_hz:.4g} Hz, whose design did not hold")
+        bounds.append("the printer's spread (" + (f"held with up to {max(tight):.2f} dB taken at its worse end"
+                                                  if tight else "held at its worse end") + f"{inward})"
+                      if e.holds else f"the printer's spread, which it does not hold at its worse end ({_missed(e)})")
     return [f"{label} {stated_hz(e, label == 'lowest')} Hz{est}: served within {tol} % by the -3 dB point "
             f"{e.corner_hz:.5g} Hz of {_values_text(e.values)}",
             f"  bound by {_and(bounds)}"]
+
+
+def _missed(e: ReachEnd) -> str:
+    """What an end's design gives at the worse end of the printer's spread, for the
+    constraints it misses there."""
+    w = e.curve.get("printer_spread", {})
+    if w.get("cures_shut"):
+        return f"a cavity cures shut at {w['cures_shut']}"
+    parts = [f"{sb['worst_printer_db']:.3g} dB at {sb['freq_hz']:.4g} Hz, {sb['worst_printer_margin_db']:+.2f} dB "
+             "from its limit" for sb in w.get("stopbands", ())
+             if sb["worst_printer_db"] is not None and sb["worst_printer_margin_db"] < 0]
+    pk = w.get("peak")
+    if pk is not None and (pk["worst_printer_peak_margin_db"] or 0.0) < 0:
+        parts.append(f"a peak of {pk['worst_printer_peak_db']:+.3g} dB, {pk['worst_printer_peak_margin_db']:+.2f} dB "
+                     "from its limit")
+    return "; ".join(parts) or "no level"
 
 
 def resin_lines(space: Space, rules: Rules) -> list[str]:

@@ -20,7 +20,7 @@ from pcprint.inverse.local import _polish, _polish_many, _project
 from pcprint.inverse.pareto import _pareto
 from pcprint.inverse.printer_worst import Holder, allowance
 from pcprint.inverse.rank import _prefer_closest, _ranked
-from pcprint.inverse.reach import _no_design_meets, _nothing_printable, _unreachable_error, beyond_nominal, reach_range
+from pcprint.inverse.reach import _no_design_meets, _nothing_printable, _unreachable_error, beyond_end, reach_range
 from pcprint.inverse.robust import Spread, _within_spread
 from pcprint.inverse.rules import MAX_LAZY_CHECKS, Rules, binding_rules
 from pcprint.inverse.space import Free, Space
@@ -185,10 +185,13 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
     def score(evs):
         return ev.score(evs)
 
-    if beyond_nominal(space, ev, rules, e, starts=starts):
-        # far beyond the nominal part's reach: the held range, for the message, without the
-        # main search (the held range lies inside the nominal one)
-        _refuse_held(space, ev, rules, profile, _holder(ev, profile, spread, [], margin_pct), rows)
+    early = _holder(ev, profile, spread, [], margin_pct) if target.kind == "corner" else None
+    memo: dict = {}
+    if beyond_end(space, ev, rules, e, starts=starts, hold=early.at if early else None, memo=memo):
+        # far from every design drawn and beyond the reach's end on its side: the range, for
+        # the message, without the main search
+        lo, hi = _reach(space, ev, rules, profile, early, rows, memo=memo)
+        raise _unreachable_error(space, ev, rules, target, profile, lo, hi)
     start_rows, fallback = _start_rows(space, ev, rules, rows, e, target, starts=starts, trust=trust, base=base)
     if not start_rows and target.kind == "match":
         raise _nothing_printable(space, rules, rows, profile)
@@ -248,7 +251,8 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
 HOLD_ROUNDS = 4
 
 
-def _reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | None, rows: np.ndarray):
+def _reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | None, rows: np.ndarray,
+           memo: dict | None = None):
     """The reachable range (:func:`reach_range`); with a ``holder``, each end held across
     the printer's spread at the target it serves (the same check the ranked candidates
     pass), so that the range stated is the held search's, searched from the constraints as
@@ -258,20 +262,12 @@ def _reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | 
     if holder is not None:  # held from the constraints as given: the same ends whatever the search tightened
         hold = holder.at
         ev.allow_stop_db, ev.allow_peak_db = np.zeros(len(ev.stops)), 0.0
-    reach = reach_range(space, ev, rules, profile, hold=hold)
+    reach = reach_range(space, ev, rules, profile, hold=hold, memo=memo)
     if reach is None and not any(not bad for bad in rules.cache.values()):
         raise _nothing_printable(space, rules, rows, profile)
     if reach is None:
         raise _no_design_meets(space, ev, rules, ev.target, profile)
     return reach
-
-
-def _refuse_held(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | None, rows: np.ndarray) -> None:
-    """Exit 1 for a corner target outside the reachable range (:func:`_reach`); a target
-    inside it returns (the main search goes on)."""
-    lo, hi = _reach(space, ev, rules, profile, holder, rows)
-    if not lo.target_hz <= ev.target.corner_hz <= hi.target_hz:
-        raise _unreachable_error(space, ev, rules, ev.target, profile, lo, hi)
 
 
 def _from_ends(space: Space, ev: Evaluator, rules: Rules, ends, score, log_target: float, top: int
