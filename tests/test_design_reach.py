@@ -297,11 +297,6 @@ def test_a_target_just_inside_an_end_is_reached_and_just_outside_is_exit_1(tmp_p
 
 # ---- the reach held across the printer's spread (the default: the printed part, a margin) --------
 HELD = ("--free", "length_mm=5..20", "--free", "gap_mm=0.5..3", "--free", "wall_mm=0.2..2", "--trust", "any")
-#: how far above the greatest held end a target is refused, measured: the end is the outermost
-#: of a bracketed search on a uniform tightening of the constraints, and the main search can
-#: find a design held a little beyond it (0.5 % above it is still reached); the least end is
-#: exact to the length grid (0.5 % below it is refused)
-ABOVE_HIGH = 1.02
 
 
 def _held_served(tmp_path, stdout: str, hz: float) -> None:
@@ -315,31 +310,129 @@ def _held_served(tmp_path, stdout: str, hz: float) -> None:
     assert (tmp_path / "e.yaml").exists()
 
 
+def _holds_at_its_end(end: dict) -> None:
+    """A stated end's design holds at the worse end of the printer's spread at the target
+    stated, its corner serves that target within the tolerance, and its stop band is the
+    one of that target."""
+    assert end["holds_across_printer_spread"] is True, end
+    w = end["curve"]["printer_spread"]
+    assert w["holds"] is True and not w.get("cures_shut")
+    assert all(sb["worst_printer_margin_db"] >= 0.0 for sb in w["stopbands"]), w["stopbands"]
+    assert w["peak"] is None or w["peak"]["worst_printer_peak_margin_db"] >= 0.0, w["peak"]
+    assert [sb["freq_hz"] for sb in w["stopbands"]] == pytest.approx([end["target_hz"] / 10], rel=1e-9)
+    assert abs(end["corner_hz"] / end["target_hz"] - 1.0) <= 0.01 + 1e-9
+
+
+def _held_ranges(tmp_path, case: str) -> tuple[str, ...]:
+    if case == "default":  # the paper's space, inside the trust region
+        return ()
+    if case == "3layer":  # where the greatest end's design did not hold after its tightenings
+        return (*HELD, "--samples", "60")
+    # from 1layer under lamella_mid: the greatest end, bound by the stop band, did not hold
+    return ("--from", paper_spec(tmp_path, "1layer"), "--free", "length_mm=5..40", "--free",
+            "ties.diameter_mm=0.2..1.5", "--samples", "60")
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [0, 3])
-def test_a_target_just_inside_a_held_end_is_reached_and_outside_is_exit_1(tmp_path, seed):
-    """With the printer's spread held (the default --margin-pct), the stated range is that of
-    the held search: 0.5 % inside either end is reached (the printed part on target, its stop
-    band held at the spread's worse end), 0.5 % below the least end and ABOVE_HIGH above the
-    greatest are exit 1 stating the same range; both ends say they hold, and are the same
-    whatever --seed and from either side."""
-    # under lamella_mid, where the test was measured (under the default gap_mid the greatest
-    # end of these ranges, after its eight tightenings, still does not hold at the spread's
-    # worse end, and the message says so)
-    s = ("--seed", str(seed), "--samples", "60", "--from", paper_spec(tmp_path, "3layer"))
-    r = cli_in(tmp_path, "design", "--corner-hz", "1", *HELD, *s, "-o", "e.yaml", "--json")
+@pytest.mark.parametrize("case", ["default", "3layer", "1layer"])
+def test_every_stated_held_end_holds_and_is_reached_just_inside_and_refused_just_outside(tmp_path, case):
+    """With the printer's spread held (the default --margin-pct), both stated ends' designs
+    hold at the spread's worse end at the targets stated (read from the JSON); the ends are
+    the same from either side and whatever --seed; a target reach.REPRODUCIBLE_PCT inside
+    either end is reached (the printed part on target, its stop band held at the worse
+    end), as far outside is exit 1 stating the same range; and a run repeated gives the
+    same output."""
+    args = _held_ranges(tmp_path, case)
+    r = cli_in(tmp_path, "design", "--corner-hz", "1", *args, "-o", "e.yaml", "--json")
     assert r.exit_code == 1, r.output
     ends = _ends_of(r.stdout)
-    assert ends["lowest"]["holds_across_printer_spread"] and ends["highest"]["holds_across_printer_spread"]
-    assert "held across the printer's spread" in r.stderr.splitlines()[1]
+    assert "held across the printer's spread" in " ".join(r.stderr.split())
+    for end in ends.values():
+        _holds_at_its_end(end)
     lo, hi = ends["lowest"]["target_hz"], ends["highest"]["target_hz"]
-    r = cli_in(tmp_path, "design", "--corner-hz", "9000", *HELD, *s, "-o", "e.yaml", "--json")
+    r = cli_in(tmp_path, "design", "--corner-hz", "9000", *args, "--seed", "3", "-o", "e.yaml", "--json")
     assert r.exit_code == 1, r.output
     assert _ends_of(r.stdout) == ends
-    for hz, ok in ((lo * 1.005, True), (hi * 0.995, True), (lo * 0.995, False), (hi * ABOVE_HIGH, False)):
-        r = cli_in(tmp_path, "design", "--corner-hz", f"{hz:.9g}", *HELD, *s, "-o", "e.yaml", "--force", "--json")
+    step = reach.REPRODUCIBLE_PCT / 100.0
+    for hz, ok in ((lo * (1 + step), True), (hi * (1 - step), True), (lo * (1 - step), False),
+                   (hi * (1 + step), False)):
+        r = cli_in(tmp_path, "design", "--corner-hz", f"{hz:.9g}", *args, "-o", "e.yaml", "--force", "--json")
         assert r.exit_code == (0 if ok else 1), (hz, r.output)
         if ok:
             _held_served(tmp_path, r.stdout, hz)
         else:
             assert "is out of reach" in r.stderr and _ends_of(r.stdout) == ends, hz
+    # the same output twice: the refusal above, and the design just inside the greatest end
+    again = cli_in(tmp_path, "design", "--corner-hz", f"{hi * (1 + step):.9g}", *args, "-o", "e.yaml", "--force",
+                   "--json")
+    assert (again.exit_code, again.stdout, again.stderr) == (r.exit_code, r.stdout, r.stderr)
+    written = []
+    for _ in range(2):
+        r = cli_in(tmp_path, "design", "--corner-hz", f"{hi * (1 - step):.9g}", *args, "-o", "e.yaml", "--force", "-q")
+        assert r.exit_code == 0, r.output
+        written.append((tmp_path / "e.yaml").read_text(encoding="utf-8"))
+    assert written[0] == written[1]
+
+
+# ---- the held end's own parts ------------------------------------------------------------------
+def _threshold_hold(limit_hz: float, calls: list):
+    """A check across the printer's spread that holds at every target up to ``limit_hz``
+    (a ratio stop band at a higher target lies nearer the corner: harder)."""
+    def hold(row, target_hz):
+        calls.append(target_hz)
+        ok = target_hz <= limit_hz
+        return {"holds": ok, "stopbands": [], "peak": None}
+    return hold
+
+
+@pytest.mark.parametrize("limit", [0.995, 1.004, 0.9912])
+def test_the_greatest_end_holds_at_the_greatest_target_of_its_window_that_holds(limit):
+    corner, tol = 1000.0, 0.01
+    calls: list = []
+    got = reach._held_target(_threshold_hold(limit * corner, calls), (0,), corner, corner / (1 - tol), -1.0)
+    assert got is not None and got[1]["holds"]
+    assert limit * corner * (1 - reach.HALVED_TO) <= got[0] <= limit * corner
+    assert all(corner / (1 + tol) * (1 - 1e-12) <= f <= corner / (1 - tol) * (1 + 1e-12) for f in calls)
+    assert len(calls) <= 2 + reach.WINDOW_HALVINGS
+
+
+def test_a_window_held_nowhere_or_everywhere():
+    corner, tol = 1000.0, 0.01
+    top = corner / (1 - tol)
+    calls: list = []
+    assert reach._held_target(_threshold_hold(2000.0, calls), (0,), corner, top, -1.0)[0] == top
+    assert calls == [top]  # held at its top: nothing more to look for
+    assert reach._held_target(_threshold_hold(corner / (1 + tol) * 0.999, []), (0,), corner, top, -1.0) is None
+    # the least end: its least target is the easiest of its window, the one checked
+    least = corner / (1 + tol)
+    calls = []
+    assert reach._held_target(_threshold_hold(least, calls), (0,), corner, least, 1.0)[0] == least
+    assert reach._held_target(_threshold_hold(least * 0.999, calls), (0,), corner, least, 1.0) is None
+    assert calls == [least, least]
+    # beyond a target already held: the window's part past it only
+    calls = []
+    got = reach._held_target(_threshold_hold(1002.0, calls), (0,), corner, top, -1.0, beyond_hz=1001.0)
+    assert got is not None and 1001.0 <= got[0] <= 1002.0 and min(calls) == 1001.0
+
+
+def _spread_of(margin_db: float, peak_margin_db: float | None = None) -> dict:
+    return {"holds": margin_db >= 0 and (peak_margin_db is None or peak_margin_db >= 0),
+            "stopbands": [{"freq_hz": 150.0, "worst_printer_db": 20.0 + margin_db, "worst_printer_margin_db": margin_db,
+                           "spread_db": 1.2}],
+            "peak": None if peak_margin_db is None else {"worst_printer_peak_db": 1.0 - peak_margin_db,
+                                                         "worst_printer_peak_margin_db": peak_margin_db,
+                                                         "spread_db": 0.3}}
+
+
+def test_an_end_that_does_not_hold_says_what_its_design_misses_there_with_numbers():
+    end = reach.ReachEnd((0,), 1485.0, {"length_mm": 8.6}, ["the stop band (20 dB at a tenth of the target)"], False,
+                         {"printer_spread": _spread_of(-0.15, -0.02)}, 1500.0, False, [1.2], 0.3)
+    lines = reach._end_lines("highest", end, "1")
+    assert lines[1] == ("  bound by the stop band (20 dB at a tenth of the target) and the printer's spread, which it "
+                        "does not hold at its worse end (19.9 dB at 150 Hz, -0.15 dB from its limit; a peak of "
+                        "+1.02 dB, -0.02 dB from its limit)")
+    held = reach.ReachEnd((0,), 1485.0, {"length_mm": 8.6}, [], False, {"printer_spread": _spread_of(0.01)}, 1500.0,
+                          True, [1.2], 0.0, stepped_inward_from_hz=1784.53)
+    assert reach._end_lines("highest", held, "1")[1] == (
+        "  bound by the printer's spread (held with up to 1.20 dB taken at its worse end; stepped inward from 1785 Hz, whose design did not hold)")
+    assert held.to_dict()["stepped_inward_from_hz"] == 1784.53
