@@ -33,7 +33,10 @@ the target on the printed curve and at the worse end of the printer's spread
 (docs/printing.md section 9), the printed curve's peak and its worse end, the least rule
 margin, the interval with its resin, printer and exposure parts, the wall and CPU time and
 the CPU ratio after / before (``--baseline DIR`` alone: part 5 for 300, 600, 1200 Hz and
-``--match biological``).
+``--match biological``). Part 6 (``--reach default,3layer-3free,1layer-lamella``, with
+``--baseline DIR`` to compare) asks each range's reach (``--corner-hz 5000``, exit 1) of both
+codes as fresh processes: the stated range, whether each end's design holds at the worse end
+of the printer's spread, and the CPU time with the ratio after / before.
 """
 
 from __future__ import annotations
@@ -289,6 +292,56 @@ def spread(targets, samples, baseline: str | None) -> None:
           "curve against the biological one over 5..1000 Hz")
 
 
+#: part 6's ranges: (name, the arguments of ``pcprint design``; a preset written as
+#: NAME@lamella_mid is given as a spec file under that radius convention)
+REACH_RANGES = {
+    "default": (),
+    "3layer-3free": ("--free", "length_mm=5..40", "--free", "gap_mm=0.5..3", "--free", "wall_mm=0.2..2",
+                     "--trust", "any"),
+    "1layer-lamella": ("--from", "1layer@lamella_mid", "--free", "length_mm=5..40", "--free",
+                       "ties.diameter_mm=0.2..1.5"),
+}
+
+
+def reach(names, baseline: str | None) -> None:
+    """Part 6: the held reach of each of :data:`REACH_RANGES` (``--corner-hz 5000``, exit 1)
+    by the code at ``baseline`` and by this one, as fresh processes in one run: the stated
+    range, whether each end's design holds at the printer's spread's worse end, and the
+    CPU time with the ratio after / before."""
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    runs = [("before", baseline), ("after", None)] if baseline else [("after", None)]
+    root = Path(__file__).resolve().parents[1]
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in names:
+            args = list(REACH_RANGES[name])
+            for i, a in enumerate(args):
+                if a.endswith("@lamella_mid"):
+                    text = (root / "presets" / f"{a.split('@')[0]}.yaml").read_text(encoding="utf-8")
+                    (Path(tmp) / "from.yaml").write_text(text + "\nmodel:\n  radius: lamella_mid\n", encoding="utf-8")
+                    args[i] = str(Path(tmp) / "from.yaml")
+            cpu_of = {}
+            for code, where in runs:
+                env = dict(os.environ)
+                cmd = [*pcprint_cmd(), "design", "--corner-hz", "5000", *args, "-o", "r.yaml", "--json"]
+                if where:
+                    env["PYTHONPATH"] = str(Path(where).resolve())
+                    cmd = [sys.executable, "-c", "from pcprint.cli import main; main()", *cmd[len(pcprint_cmd()):]]
+                ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                res = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, env=env)
+                ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpu_of[code] = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
+                ratio = f"{cpu_of[code] / cpu_of['before']:.2f}x" if code == "after" and "before" in cpu_of else "-"
+                try:
+                    ends = json.loads(res.stdout)["reach"]
+                except (ValueError, KeyError):
+                    print(f"{code:>6} {name:>15}  exit {res.returncode}: {res.stderr.strip()[-200:]}")
+                    continue
+                lo, hi = ends["lowest"], ends["highest"]
+                print(f"{code:>6} {name:>15}  {lo['target_hz']:8.5g} - {hi['target_hz']:8.5g} Hz  holds: "
+                      f"{lo.get('holds_across_printer_spread')}/{hi.get('holds_across_printer_spread')}  "
+                      f"{cpu_of[code]:5.2f} s cpu {ratio:>6}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=0, help="designs in the global stage (0: the default)")
@@ -306,7 +359,12 @@ def main() -> None:
     ap.add_argument("--baseline", default=None, metavar="DIR",
                     help="part 5: a checkout of the code to compare with (its default design, as a fresh process); "
                          "alone, part 5 for 300,600,1200,match")
+    ap.add_argument("--reach", default=None, metavar="NAME,...",
+                    help="only part 6, for these ranges (" + ", ".join(REACH_RANGES) + "), with --baseline to compare")
     args = ap.parse_args()
+    if args.reach:
+        reach(args.reach.split(","), args.baseline)
+        return
     if args.baseline and not args.spread:  # --baseline alone: part 5 for its four targets
         args.spread = "300,600,1200,match"
     if args.spread:

@@ -767,8 +767,10 @@ def _unreachable_error(space: Space, ev: Evaluator, rules: Rules, target: Target
     widen = _widening(space, rules, target, near)
     held = ", held across the printer's spread" if lo.holds is not None else ""
     if lo.holds is False or hi.holds is False:  # (an end that does not hold is stepped inward from the other's)
-        held = (", on the nominal printed part: no design found holds across the printer's spread (each end "
-                "says what it misses there)")
+        held = (", held across the printer's spread where an end says so (an end that does not hold says what "
+                "it misses there)") if lo.holds or hi.holds else (
+                ", on the nominal printed part: no design found holds across the printer's spread (each end says what "
+                "it misses there)")
     details = [f"reachable: {stated_hz(lo, True)} Hz to {stated_hz(hi, False)} Hz on {profile.name} within "
                f"{tol} %{inside}{held}",
                f"with: {target.describe_constraints(own=True)}",
