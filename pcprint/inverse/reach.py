@@ -408,7 +408,7 @@ def _held_end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: in
                     break  # the bracket is within 0.01 dB
             ev.allow_stop_db, ev.allow_peak_db = nxt
             now = (nxt[0].copy(), nxt[1])
-            found = _end(space, ev, rules, sign, starts, near=last.row) or _end(space, ev, rules, sign, starts)
+            found = _end(space, ev, rules, sign, starts, near=last.row)
         ev.allow_stop_db, ev.allow_peak_db = given
         if last.holds:
             return _refined(space, ev, rules, sign, last, hold)
