@@ -14,6 +14,7 @@ that bound it, the resins left out and why, and the flags that would widen it
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -255,6 +256,8 @@ def reach_range(space: Space, ev: Evaluator, rules: Rules, profile, *, starts: i
             if hold is not None and not ends[n].holds and other.holds:
                 ev.own = "lo"
                 ends[n] = _stepped_inward(space, ev, rules, sign, ends[n], other, hold)
+        if hold is not None:
+            ends = [_at_target(space, ev, e) for e in ends]
         return ends[0], ends[1]
     finally:
         ev.own = False
@@ -486,12 +489,12 @@ def _refined(space: Space, ev: Evaluator, rules: Rules, sign: float, end: ReachE
     """A held end moved, one grid step at a time, to the neighbour whose own held target
     (:func:`_held_target`) lies farthest out, while one does: the end search tightens every
     design by what the spread took at one of them, so the design it finds holds with some
-    spread to spare and a neighbour may hold beyond it. The neighbours are the pairs of
-    fields one step each and each field alone 1 to 64 steps (by powers of 2), printable and meeting the
-    constraints as given; they are tried in the order of their own target, those whose
-    margins cover the end's own spread first, :data:`REFINE_CHECKS` of them per step, up to
-    :data:`REFINE_STEPS` steps. ``estimate`` then says whether the last step found no
-    better neighbour."""
+    spread to spare and a neighbour may hold beyond it. The neighbours (:func:`_neighbours`:
+    the pairs of fields one step each, each field alone 1 to 64 steps) are tried in the order
+    of their predicted held target (:func:`_predicted`), the farthest first,
+    :data:`REFINE_CHECKS` of them per step, up to :data:`REFINE_STEPS` steps. ``estimate``
+    then says whether the last step found no better neighbour. The evaluator's tightening
+    is given back as it was."""
     x = np.array(end.row, int)
     best_hz, best_w = end.target_hz, end.curve["printer_spread"]
     moved, converged = False, False
@@ -509,11 +512,27 @@ def _refined(space: Space, ev: Evaluator, rules: Rules, sign: float, end: ReachE
     out = ReachEnd(tuple(int(v) for v in x), float(e[COL_CORNER]), space.values(x), [], not converged,
                    curve_summary(ev, e, own=ev.own), best_hz, True, end.allow_stop_db, end.allow_peak_db)
     stop, peak = allowance(best_w)
+    given = (ev.allow_stop_db, ev.allow_peak_db)
     ev.allow_stop_db, ev.allow_peak_db = stop, peak  # what bounds it: the constraints as they hold it
-    out.bound_by = _bounds_towards(space, ev, rules, x, lower=sign > 0)
+    try:
+        out.bound_by = _bounds_towards(space, ev, rules, x, lower=sign > 0)
+    finally:
+        ev.allow_stop_db, ev.allow_peak_db = given
     out.allow_stop_db, out.allow_peak_db = [float(v) for v in stop], float(peak)
     attach(out.curve, best_w)
     return out
+
+
+def _at_target(space: Space, ev: Evaluator, end: ReachEnd) -> ReachEnd:
+    """A held end's curve summary at the target it states (its stop bands at that target's
+    fractions, as its check across the printer's spread took them), the check attached."""
+    there = Evaluator(space, dataclasses.replace(ev.target, corner_hz=float(end.target_hz)), ev.objective,
+                      printed=ev.printed)
+    w = end.curve.get("printer_spread")
+    end.curve = curve_summary(there, there(np.array([end.row]))[0])
+    if w is not None:
+        attach(end.curve, w)
+    return end
 
 
 #: steps of the walk from an end that does not hold to a neighbour that does (:func:`_repaired`)
