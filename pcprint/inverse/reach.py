@@ -14,6 +14,7 @@ that bound it, the resins left out and why, and the flags that would widen it
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -22,7 +23,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from pcprint.inverse.evaluate import COL_CORNER, Evaluator, constraint_names, curve_summary
-from pcprint.inverse.local import _polish, _polish_many
+from pcprint.inverse.local import _box, _polish, _polish_many
 from pcprint.inverse.printer_worst import allowance, attach
 from pcprint.inverse.rules import MAX_LAZY_CHECKS, Rules
 from pcprint.inverse.space import PARAMS, Free, Space, _g, _values_text
@@ -179,6 +180,9 @@ class ReachEnd:
     holds: bool | None = None
     allow_stop_db: list[float] | None = None
     allow_peak_db: float = 0.0
+    #: the target of the end first found, whose design did not hold after every tightening
+    #: (the end was then stepped inward to one that holds: :func:`_stepped_inward`)
+    stepped_inward_from_hz: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         out = {"target_hz": self.target_hz, "corner_hz": self.corner_hz,
@@ -186,6 +190,8 @@ class ReachEnd:
                "bound_by": self.bound_by, "estimate": self.estimate, "curve": self.curve}
         if self.holds is not None:
             out["holds_across_printer_spread"] = self.holds
+            if self.stepped_inward_from_hz is not None:
+                out["stepped_inward_from_hz"] = self.stepped_inward_from_hz
             out["tightened_db"] = {"stopbands": self.allow_stop_db, "peak": self.allow_peak_db}
         return out
 
@@ -212,8 +218,8 @@ def reach_rows(space: Space) -> np.ndarray:
 
 
 def reach_range(space: Space, ev: Evaluator, rules: Rules, profile, *, starts: int = 4,
-                hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None = None
-                ) -> tuple[ReachEnd, ReachEnd] | None:
+                hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None = None,
+                memo: dict[float, ReachEnd] | None = None) -> tuple[ReachEnd, ReachEnd] | None:
     """The least and the greatest target a printable design in the free ranges reaches
     under the target's constraints: a design of corner c serves the targets F with
     c within the tolerance of F, from c / (1 + tol) up to c / (1 - tol), a stop band
@@ -240,97 +246,414 @@ def reach_range(space: Space, ev: Evaluator, rules: Rules, profile, *, starts: i
     try:
         ends = []
         for sign in (1.0, -1.0):
-            ev.own = "lo" if sign > 0 else "hi"
-            end = _held_end(space, ev, rules, sign, starts, hold)
+            ev.own = _own(sign, hold)
+            end = (memo or {}).get(sign) or _held_end(space, ev, rules, sign, starts, hold)
             if end is None:
                 return None
             ends.append(end)
+        for n, sign in ((0, 1.0), (1, -1.0)):
+            other = ends[1 - n]
+            if hold is not None and not ends[n].holds and other.holds:
+                ev.own = "lo"
+                ends[n] = _stepped_inward(space, ev, rules, sign, ends[n], other, hold)
+        if hold is not None:
+            ends = [_at_target(space, ev, e) for e in ends]
         return ends[0], ends[1]
     finally:
         ev.own = False
 
 
+def _stepped_inward(space: Space, ev: Evaluator, rules: Rules, sign: float, unheld: ReachEnd, held: ReachEnd,
+                    hold) -> ReachEnd:
+    """An end whose design does not hold after every tightening, stepped inward: the designs
+    on the grid's straight line from the other end's design (which holds) to this one's,
+    halved towards the farthest that holds at a target of this end's side
+    (:data:`WINDOW_HALVINGS` halvings), then refined (:func:`_refined`). The other end's own
+    design is the last resort (it serves a target on this side too)."""
+    a, b = np.array(held.row, float), np.array(unheld.row, float)
+
+    def at(lam: float):
+        row = tuple(int(v) for v in np.rint(a + lam * (b - a)))
+        e = ev(np.array([row]))[0]
+        c = float(e[COL_CORNER])
+        if not (np.isfinite(c) and rules.ok(row)):
+            return None
+        got = _held_target(hold, row, c, c * ev.own_scale["lo" if sign > 0 else "hi"], sign)
+        return None if got is None else (row, c, *got)
+
+    best = at(0.0)
+    if best is None:
+        return unheld
+    ok, bad = 0.0, 1.0
+    for _ in range(WINDOW_HALVINGS):
+        mid = 0.5 * (ok + bad)
+        got = at(mid)
+        if got is not None and sign * got[2] <= sign * best[2]:
+            ok, best = mid, got
+        else:
+            bad = mid
+    row, c, target_hz, w = best
+    e = ev(np.array([row]))[0]
+    start = ReachEnd(row, c, space.values(row), [], True, curve_summary(ev, e, own=ev.own), target_hz, True,
+                     [0.0] * len(ev.stops), 0.0)
+    attach(start.curve, w)
+    end = _refined(space, ev, rules, sign, start, hold)
+    if end is start:  # not moved: what bounds it, as the constraints hold it
+        stop, peak = allowance(w)
+        given = (ev.allow_stop_db, ev.allow_peak_db)
+        ev.allow_stop_db, ev.allow_peak_db = stop, peak
+        try:
+            end.bound_by = _bounds_towards(space, ev, rules, np.array(row), lower=sign > 0)
+        finally:
+            ev.allow_stop_db, ev.allow_peak_db = given
+        end.allow_stop_db, end.allow_peak_db = [float(v) for v in stop], float(peak)
+    end.stepped_inward_from_hz = unheld.target_hz
+    return end
+
+
+def beyond_end(space: Space, ev: Evaluator, rules: Rules, e: np.ndarray, *, starts: int = 4,
+               hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None = None,
+               memo: dict[float, ReachEnd] | None = None) -> bool:
+    """Whether the target (a corner) lies beyond the end of the reachable range on its
+    side, asked only when no design of the search's sample ``e`` (evaluated) is within ten
+    tolerances of it: that end searched first, as :func:`reach_range` searches it (held with
+    ``hold``; kept in ``memo`` by its sign for it), so that a target far out of reach costs
+    the reach alone, not the main search before it too. False when the end cannot be found
+    (the main search says why)."""
+    t = ev.target
+    if t.kind != "corner" or not len(e) or ev.measure(e).min() <= 10.0 * t.tolerance_pct:
+        return False
+    c = e[:, COL_CORNER]
+    c = c[np.isfinite(c)]
+    if not len(c):
+        return False
+    sign = 1.0 if t.corner_hz < float(np.median(c)) else -1.0
+    given = (ev.allow_stop_db.copy(), ev.allow_peak_db)
+    ev.own, ev.allow_stop_db, ev.allow_peak_db = _own(sign, hold), np.zeros(len(ev.stops)), 0.0
+    try:
+        end = _held_end(space, ev, rules, sign, starts, hold)
+    finally:
+        ev.own = False
+        ev.allow_stop_db, ev.allow_peak_db = given
+    if end is None:
+        return False
+    if memo is not None:
+        memo[sign] = end
+    return sign * t.corner_hz < sign * end.target_hz
+
+
+def _own(sign: float, hold) -> str:
+    """The side of the window an end's stop bands are searched at (:attr:`Evaluator.own`):
+    the least end at its least target; the greatest at its greatest, or, held, at its least
+    too (the greatest held target of a design bound by a stop band lies inside its window,
+    not at its top: :func:`_held_target` finds it)."""
+    return "lo" if sign > 0 or hold is not None else "hi"
+
+
 #: rounds of the reach search of one end with the constraints tightened by what the
-#: printer's spread took of them at the end (twice the main search's
-#: :data:`pcprint.inverse.solve.HOLD_ROUNDS`: a tightening too strict for any design is halved back)
+#: printer's spread took of them at the last end found (each round raises a tightening that
+#: was not enough: the rounds end at the first end that holds)
 HOLD_ROUNDS = 8
+#: halvings of a window (or of the way between two designs) when a design does not hold at
+#: its end's target: 2^-7 of a 2 % window, 0.016 %
+WINDOW_HALVINGS = 7
+#: a window (or what is left of it) is halved until it is this narrow (0.02 %)
+HALVED_TO = 2e-4
+#: steps of the local refinement of a held end (:func:`_refined`), and the hold checks it
+#: spends on the neighbours of one step
+REFINE_STEPS = 24
+REFINE_CHECKS = 6
+#: how far inside the end found the stated end is reproducible [%]: the refinement stops
+#: where no neighbour within one grid step (pairs of fields, and single fields at
+#: 1 to 64 steps) holds a target beyond it
+REPRODUCIBLE_PCT = 0.5
 
 
 def _held_end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int,
               hold: Callable[[tuple[int, ...], float], dict[str, Any]] | None) -> ReachEnd | None:
     """One end of :func:`reach_range`; with ``hold``, the outermost end found whose design
-    holds across the printer's spread at the target it serves, by a bracketed search on the
-    tightening of the stop bands and the peak limit: an end that does not hold tightens
-    them by what the spread took of it (10 % more and 0.01 dB, as the main search), never
-    past halfway to a tightening that held or under which no design met them; an end that
-    holds loosens them halfway back to the last that did not. :data:`HOLD_ROUNDS` rounds;
-    no end held: the last found is returned as it is (``holds`` says so). The evaluator's
+    holds across the printer's spread at the target it serves. Each round checks the end
+    found (:func:`_checked`); one that does not hold raises each constraint's tightening to
+    what the spread took of it there (never lowers one), and the end is searched again
+    under it, up to :data:`HOLD_ROUNDS` rounds: a tightening only rises while the end does
+    not hold, and an end that met the tightened constraints fails only where the spread
+    took more than the tightening, so the rounds end at an end that holds (or at none found
+    under the tightening). The end that holds is then refined with the check itself
+    (:func:`_refined`: the outermost held target among its neighbours, step by step).
+    None holds: the last found is returned as it is (``holds`` False;
+    :func:`reach_range` steps it inward from the other end's design). The evaluator's
     tightening is given back as it was."""
     given = (ev.allow_stop_db.copy(), ev.allow_peak_db)
     try:
         found = _end(space, ev, rules, sign, starts)
         if found is None or hold is None:
             return found
-        last, best = found, None
-        loose = given  # the greatest tightening whose end did not hold
-        tight = None  # the least tightening whose end held, or under which nothing was found
+        now, last = given, found
+        tight = None  # the least tightening under which no design was found
         for _ in range(HOLD_ROUNDS):
-            now = (ev.allow_stop_db.copy(), ev.allow_peak_db)
-            if found is None:
+            if found is not None:
+                last = _checked(found, hold, now, sign, ev.own_scale)
+                w = found.curve["printer_spread"]
+                if found.holds or w.get("cures_shut"):
+                    break
+                stop, peak = allowance(w)
+                nxt = (np.maximum(now[0], stop), max(now[1], peak))
+                if np.allclose(nxt[0], now[0], atol=1e-3) and abs(nxt[1] - now[1]) <= 1e-3:
+                    # (the spread took no more than the tightening, to the last digits of the
+                    # first-order check) a little more
+                    nxt = (now[0] + 0.01 * (stop > 0), now[1] + (0.01 if peak > 0 else 0.0))
+                loose = now
+            else:
                 tight = now
-            else:
-                last = _checked(found, hold, now, sign)
-                if found.holds or found.curve.get("printer_spread", {}).get("cures_shut"):
-                    if best is None or sign * found.target_hz < sign * best.target_hz:
-                        best = found
-                    tight = now
-                    if found.curve["printer_spread"].get("cures_shut"):
-                        break
-                else:
-                    loose = now
-            if tight is None:  # (only an end that does not hold so far)
-                stop, peak = allowance(found.curve["printer_spread"])
-                nxt = (np.maximum(now[0], 1.1 * stop + 0.01), max(now[1], 1.1 * peak + 0.01))
-            else:
-                nxt = (0.5 * (loose[0] + tight[0]), 0.5 * (loose[1] + tight[1]))
-            if np.allclose(nxt[0], now[0], atol=0.005) and abs(nxt[1] - now[1]) <= 0.005:
-                break  # the bracket is within 0.01 dB
+            if tight is not None:  # never past halfway to a tightening under which nothing was found
+                nxt = (np.minimum(nxt[0], 0.5 * (loose[0] + tight[0])), min(nxt[1], 0.5 * (loose[1] + tight[1])))
+                if np.allclose(nxt[0], loose[0], atol=0.005) and abs(nxt[1] - loose[1]) <= 0.005:
+                    break  # the bracket is within 0.01 dB
             ev.allow_stop_db, ev.allow_peak_db = nxt
+            now = (nxt[0].copy(), nxt[1])
             found = _end(space, ev, rules, sign, starts, near=last.row)
-        return best if best is not None else last
+        ev.allow_stop_db, ev.allow_peak_db = given
+        if last.holds:
+            return _refined(space, ev, rules, sign, last, hold)
+        if not last.curve["printer_spread"].get("cures_shut"):
+            seed = _repaired(space, ev, rules, sign, last, hold)
+            if seed is not None:
+                out = _refined(space, ev, rules, sign, seed, hold)
+                out.stepped_inward_from_hz = last.target_hz
+                return out
+        return last
     finally:
         ev.allow_stop_db, ev.allow_peak_db = given
 
 
-#: halvings of the greatest end's window when its design does not hold at the greatest
-#: target it serves (its stop bands nearest its corner there): 2^-6 of a 2 % window, 0.03 %
-WINDOW_HALVINGS = 6
-
-
-def _checked(end: ReachEnd, hold, allow, sign: float) -> ReachEnd:
+def _checked(end: ReachEnd, hold, allow, sign: float, scale: dict[str, float]) -> ReachEnd:
     """``end`` with the result of ``hold`` at its target attached to its curve, whether it
-    holds, and the tightening ``allow`` it was found under. The greatest end (``sign`` -1)
-    whose design does not hold at the greatest target it serves, c / (1 - tol), may hold at
-    a lesser one of its window (a ratio stop band lies farther below the corner there): its
-    target is then the greatest held one, by halving the window from its corner c (the
-    least end's own target is the easiest of its window: nothing to look for)."""
+    holds, and the tightening ``allow`` it was found under. A design that does not hold at
+    the outer target of its window may hold at an inner one (a ratio stop band lies farther
+    below the corner there): its target is then the outermost held one of its window
+    (:func:`_held_target`; ``scale``: the window's ends as fractions of the corner,
+    :attr:`Evaluator.own_scale`)."""
     end.allow_stop_db, end.allow_peak_db = [float(x) for x in allow[0]], float(allow[1])
-    w = hold(end.row, end.target_hz)
-    if not w["holds"] and sign < 0 and not w.get("cures_shut"):
-        inner = hold(end.row, end.corner_hz)
-        if inner["holds"]:
-            ok, bad, w = end.corner_hz, end.target_hz, inner
-            for _ in range(WINDOW_HALVINGS):
-                mid = math.sqrt(ok * bad)
-                at = hold(end.row, mid)
-                if at["holds"]:
-                    ok, w = mid, at
-                else:
-                    bad = mid
-            end.target_hz = ok
+    end.target_hz = end.corner_hz * scale["lo" if sign > 0 else "hi"]
+    got = _held_target(hold, end.row, end.corner_hz, end.target_hz, sign)
+    if got is not None:
+        end.target_hz, w = got
+    else:
+        w = hold(end.row, end.target_hz)
     end.holds = bool(w["holds"])
     attach(end.curve, w)
     return end
+
+
+def _held_target(hold, row, corner_hz: float, outer_hz: float, sign: float,
+                 beyond_hz: float | None = None) -> tuple[float, dict[str, Any]] | None:
+    """The outermost target of the window of the design ``row`` (corner ``corner_hz``,
+    outer target ``outer_hz``: the least it serves for the least end, ``sign`` 1, the
+    greatest for the greatest) at which it holds across the printer's spread, with the
+    check there; None: it holds at none (or at none beyond ``beyond_hz``). The least end's
+    outer target is the easiest of its window for a ratio stop band (the farthest below
+    the corner), so it is the one checked; the greatest end's inner targets, down to its
+    corner (or to ``beyond_hz``), are halved to (:data:`WINDOW_HALVINGS`)."""
+    w = hold(row, outer_hz)
+    if w["holds"]:
+        return outer_hz, w
+    if sign > 0 or w.get("cures_shut"):
+        return None
+    inner_hz = corner_hz / (1.0 + tol_of(corner_hz, outer_hz))  # the least target of its window
+    if beyond_hz is not None:
+        inner_hz = max(inner_hz, beyond_hz)
+    if not inner_hz < outer_hz:
+        return None
+    inner = hold(row, inner_hz)
+    if not inner["holds"]:
+        return None
+    ok, bad = inner_hz, outer_hz
+    for _ in range(WINDOW_HALVINGS):
+        if bad / ok - 1.0 < HALVED_TO:
+            break
+        mid = math.sqrt(ok * bad)
+        at = hold(row, mid)
+        if at["holds"]:
+            ok, inner = mid, at
+        else:
+            bad = mid
+    return ok, inner
+
+
+def tol_of(corner_hz: float, greatest_hz: float) -> float:
+    """The tolerance of a window whose greatest target is ``greatest_hz``, c / (1 - tol)."""
+    return 1.0 - corner_hz / greatest_hz
+
+
+def _refined(space: Space, ev: Evaluator, rules: Rules, sign: float, end: ReachEnd, hold) -> ReachEnd:
+    """A held end moved, one grid step at a time, to the neighbour whose own held target
+    (:func:`_held_target`) lies farthest out, while one does: the end search tightens every
+    design by what the spread took at one of them, so the design it finds holds with some
+    spread to spare and a neighbour may hold beyond it. The neighbours (:func:`_neighbours`:
+    the pairs of fields one step each, each field alone 1 to 64 steps) are tried in the order
+    of their predicted held target (:func:`_predicted`), the farthest first,
+    :data:`REFINE_CHECKS` of them per step, up to :data:`REFINE_STEPS` steps. ``estimate``
+    then says whether the last step found no better neighbour. The evaluator's tightening
+    is given back as it was."""
+    x = np.array(end.row, int)
+    best_hz, best_w = end.target_hz, end.curve["printer_spread"]
+    moved, converged = False, False
+    for _ in range(REFINE_STEPS):
+        step = _refine_step(space, ev, rules, sign, x, best_hz, best_w, hold)
+        if step is None:
+            converged = True
+            break
+        x, best_hz, best_w = step
+        moved = True
+    if not moved:
+        end.estimate = end.estimate and not converged
+        return end
+    e = ev(x[None, :])[0]
+    out = ReachEnd(tuple(int(v) for v in x), float(e[COL_CORNER]), space.values(x), [], not converged,
+                   curve_summary(ev, e, own=ev.own), best_hz, True, end.allow_stop_db, end.allow_peak_db)
+    stop, peak = allowance(best_w)
+    given = (ev.allow_stop_db, ev.allow_peak_db)
+    ev.allow_stop_db, ev.allow_peak_db = stop, peak  # what bounds it: the constraints as they hold it
+    try:
+        out.bound_by = _bounds_towards(space, ev, rules, x, lower=sign > 0)
+    finally:
+        ev.allow_stop_db, ev.allow_peak_db = given
+    out.allow_stop_db, out.allow_peak_db = [float(v) for v in stop], float(peak)
+    attach(out.curve, best_w)
+    return out
+
+
+def _at_target(space: Space, ev: Evaluator, end: ReachEnd) -> ReachEnd:
+    """A held end's curve summary at the target it states (its stop bands at that target's
+    fractions, as its check across the printer's spread took them), the check attached."""
+    there = Evaluator(space, dataclasses.replace(ev.target, corner_hz=float(end.target_hz)), ev.objective,
+                      printed=ev.printed)
+    w = end.curve.get("printer_spread")
+    end.curve = curve_summary(there, there(np.array([end.row]))[0])
+    if w is not None:
+        attach(end.curve, w)
+    return end
+
+
+#: steps of the walk from an end that does not hold to a neighbour that does (:func:`_repaired`)
+REPAIR_STEPS = 6
+
+
+def _deficit(w: dict[str, Any]) -> float:
+    """How far a check across the printer's spread is from holding [dB]: its constraints'
+    shortfalls at the worse end, summed (inf: a cavity cures shut)."""
+    if w.get("cures_shut"):
+        return math.inf
+    out = sum(max(-(sb["worst_printer_margin_db"] if sb["worst_printer_margin_db"] is not None else -math.inf), 0.0)
+              for sb in w["stopbands"])
+    if w["peak"] is not None:
+        m = w["peak"]["worst_printer_peak_margin_db"]
+        out += max(-(m if m is not None else -math.inf), 0.0)
+    return out
+
+
+def _repaired(space: Space, ev: Evaluator, rules: Rules, sign: float, end: ReachEnd, hold) -> ReachEnd | None:
+    """An end whose design does not hold after every tightening, stepped inward to a
+    neighbour that does: among its printable neighbours (:func:`_neighbours`), those
+    predicted to hold (:func:`_predicted`, with the spread at the end) in the order of
+    their predicted target, the farthest first, :data:`REFINE_CHECKS` of them checked
+    (:func:`_held_target`); none holds: the walk moves to the one checked that came
+    nearest to holding (:func:`_deficit` at its window's inner target, where the stop bands
+    are easiest), never back, up to :data:`REPAIR_STEPS` steps. None: no design on the walk
+    holds."""
+    x = np.array(end.row, int)
+    w = end.curve["printer_spread"]
+    outer = "lo" if sign > 0 else "hi"
+    seen = {tuple(int(t) for t in x)}
+    for _ in range(REPAIR_STEPS):
+        cand = _neighbours(space, x)
+        e = ev(cand)
+        pred = _predicted(ev, e, w, sign)
+        fin = np.isfinite(pred)
+        with np.errstate(invalid="ignore"):
+            order = np.concatenate([np.nonzero(fin)[0][np.argsort(sign * pred[fin], kind="stable")],
+                                    np.nonzero(~fin & np.isfinite(e[:, COL_CORNER]))[0]])
+        checks, nearest = 0, None
+        for i in order:
+            row = tuple(int(t) for t in cand[i])
+            if checks >= REFINE_CHECKS or row in seen and checks:
+                break
+            if row in seen or not rules.ok(row):
+                continue
+            checks += 1
+            c = float(e[i, COL_CORNER])
+            got = _held_target(hold, row, c, c * ev.own_scale[outer], sign)
+            if got is not None:
+                out = ReachEnd(row, c, space.values(row), [], True, curve_summary(ev, e[i], own=ev.own),
+                               got[0], True, [0.0] * len(ev.stops), 0.0)
+                attach(out.curve, got[1])
+                return out
+            at = hold(row, c * ev.own_scale["lo"])
+            if nearest is None or _deficit(at) < nearest[0]:
+                nearest = (_deficit(at), row, at)
+        if nearest is None or not math.isfinite(nearest[0]):
+            return None
+        x, w = np.array(nearest[1], int), nearest[2]
+        seen.add(nearest[1])
+    return None
+
+
+def _neighbours(space: Space, x: np.ndarray) -> np.ndarray:
+    rows = [_box(space, x, most=2)]
+    for d in range(space.k):
+        for s in (2, 4, 8, 16, 32, 64):
+            for sgn in (-1, 1):
+                y = x.copy()
+                y[d] += sgn * s
+                rows.append(y[None, :])
+    rows = space.clip(np.vstack(rows))
+    rows = np.unique(rows, axis=0)
+    return rows[np.any(rows != x[None, :], axis=1)]
+
+
+def _predicted(ev: Evaluator, e: np.ndarray, w: dict[str, Any], sign: float) -> np.ndarray:
+    """The outermost target of each evaluated row's window at which it is predicted to hold
+    across the printer's spread (NaN: nowhere), to first order: its margins as given less
+    what the spread took of each constraint at a nearby design (``w``), a stop band's margin
+    taken linear in log(frequency) between the window's ends (its columns at the least and
+    the greatest target it serves). The least end's outer target is its least."""
+    stop, peak = allowance(w)
+    c = e[:, COL_CORNER]
+    lo, hi = c * ev.own_scale["lo"], c * ev.own_scale["hi"]
+    m_lo, m_hi = ev.margins(e, own="lo"), ev.margins(e, own="hi")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ok = np.isfinite(c) & (m_lo[:, 0] >= peak) & (m_lo[:, 1] >= 0) & (m_lo[:, 2] >= 0)
+        a, b = m_lo[:, 3:] - stop[None, :], m_hi[:, 3:] - stop[None, :]
+        if sign > 0:
+            return np.where(ok & np.all(a >= 0, axis=1), lo, np.nan)
+        u = np.where(b >= 0, 1.0, np.where(a < 0, np.nan, a / (a - b)))  # where each crosses zero
+        u = u.min(axis=1) if u.shape[1] else np.ones(len(e))
+        return np.where(ok & np.isfinite(u), lo * (hi / lo) ** u, np.nan)
+
+
+def _refine_step(space: Space, ev: Evaluator, rules: Rules, sign: float, x: np.ndarray, best_hz: float,
+                 best_w: dict[str, Any], hold):
+    """One step of :func:`_refined`: the neighbour of ``x`` with a held target beyond
+    ``best_hz``, tried in the order of their predicted one (:func:`_predicted`), the
+    farthest first; its target and check; None: none."""
+    cand = _neighbours(space, x)
+    e = ev(cand)
+    pred = _predicted(ev, e, best_w, sign)
+    with np.errstate(invalid="ignore"):
+        idx = np.nonzero(np.isfinite(pred) & (sign * pred < sign * best_hz * (1.0 - sign * 1e-6)))[0]
+    checks = 0
+    for i in idx[np.argsort(sign * pred[idx], kind="stable")]:
+        if checks >= REFINE_CHECKS:
+            break
+        if not rules.ok(cand[i]):
+            continue
+        checks += 1
+        c = float(e[i, COL_CORNER])
+        got = _held_target(hold, tuple(int(v) for v in cand[i]), c, c * ev.own_scale["lo" if sign > 0 else "hi"],
+                           sign, beyond_hz=best_hz * (1.0 + 1e-6) if sign < 0 else None)
+        if got is not None and sign * got[0] < sign * best_hz:
+            return cand[i].copy(), got[0], got[1]
+    return None
 
 
 def _end(space: Space, ev: Evaluator, rules: Rules, sign: float, starts: int,
@@ -492,6 +815,11 @@ def _unreachable_error(space: Space, ev: Evaluator, rules: Rules, target: Target
     inside = ", inside the lumped model's trust region" if rules.trust == "inside" else ""
     widen = _widening(space, rules, target, near)
     held = ", held across the printer's spread" if lo.holds is not None else ""
+    if lo.holds is False or hi.holds is False:  # (an end that does not hold is stepped inward from the other's)
+        held = (", held across the printer's spread where an end says so (an end that does not hold says what "
+                "it misses there)") if lo.holds or hi.holds else (
+                ", on the nominal printed part: no design found holds across the printer's spread (each end says what "
+                "it misses there)")
     details = [f"reachable: {stated_hz(lo, True)} Hz to {stated_hz(hi, False)} Hz on {profile.name} within "
                f"{tol} %{inside}{held}",
                f"with: {target.describe_constraints(own=True)}",
@@ -527,13 +855,30 @@ def _end_lines(label: str, e: ReachEnd, tol: str) -> list[str]:
         bounds.insert(at, f"the model's trust region ({', '.join(checks)})")
     if e.holds is not None:
         tight = [x for x in (e.allow_stop_db or []) + [e.allow_peak_db] if x > 0]
-        bounds.append("the printer's spread (its constraints tightened by up to "
-                      f"{max(tight):.2f} dB to hold at its worse end)" if tight and e.holds else
-                      "the printer's spread" if e.holds else
-                      "the printer's spread, which it still does not hold at its worse end")
+        inward = ("" if e.stepped_inward_from_hz is None else
+                  f"; stepped inward from {e.stepped_inward_from_hz:.4g} Hz, whose design did not hold")
+        bounds.append("the printer's spread (" + (f"held with up to {max(tight):.2f} dB taken at its worse end"
+                                                  if tight else "held at its worse end") + f"{inward})"
+                      if e.holds else f"the printer's spread, which it does not hold at its worse end ({_missed(e)})")
     return [f"{label} {stated_hz(e, label == 'lowest')} Hz{est}: served within {tol} % by the -3 dB point "
             f"{e.corner_hz:.5g} Hz of {_values_text(e.values)}",
             f"  bound by {_and(bounds)}"]
+
+
+def _missed(e: ReachEnd) -> str:
+    """What an end's design gives at the worse end of the printer's spread, for the
+    constraints it misses there."""
+    w = e.curve.get("printer_spread", {})
+    if w.get("cures_shut"):
+        return f"a cavity cures shut at {w['cures_shut']}"
+    parts = [f"{sb['worst_printer_db']:.3g} dB at {sb['freq_hz']:.4g} Hz, {sb['worst_printer_margin_db']:+.2f} dB "
+             "from its limit" for sb in w.get("stopbands", ())
+             if sb["worst_printer_db"] is not None and sb["worst_printer_margin_db"] < 0]
+    pk = w.get("peak")
+    if pk is not None and (pk["worst_printer_peak_margin_db"] or 0.0) < 0:
+        parts.append(f"a peak of {pk['worst_printer_peak_db']:+.3g} dB, {pk['worst_printer_peak_margin_db']:+.2f} dB "
+                     "from its limit")
+    return "; ".join(parts) or "no level"
 
 
 def resin_lines(space: Space, rules: Rules) -> list[str]:

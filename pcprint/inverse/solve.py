@@ -20,7 +20,7 @@ from pcprint.inverse.local import _polish, _polish_many, _project
 from pcprint.inverse.pareto import _pareto
 from pcprint.inverse.printer_worst import Holder, allowance
 from pcprint.inverse.rank import _prefer_closest, _ranked
-from pcprint.inverse.reach import _no_design_meets, _nothing_printable, _unreachable_error, reach_range
+from pcprint.inverse.reach import _no_design_meets, _nothing_printable, _unreachable_error, beyond_end, reach_range
 from pcprint.inverse.robust import Spread, _within_spread
 from pcprint.inverse.rules import MAX_LAZY_CHECKS, Rules, binding_rules, margin_bound
 from pcprint.inverse.space import Free, Space, _values_text
@@ -357,6 +357,13 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
     def score(evs):
         return ev.score(evs)
 
+    early = _holder(ev, profile, spread, [], margin_pct) if target.kind == "corner" else None
+    memo: dict = {}
+    if beyond_end(space, ev, rules, e, starts=starts, hold=early.at if early else None, memo=memo):
+        # far from every design drawn and beyond the reach's end on its side: the range, for
+        # the message, without the main search
+        lo, hi = _reach(space, ev, rules, profile, early, rows, memo=memo)
+        raise _unreachable_error(space, ev, rules, target, profile, lo, hi)
     start_rows, fallback = _start_rows(space, ev, rules, rows, e, target, starts=starts, trust=trust, base=base)
     if not start_rows and target.kind == "match":
         raise _nothing_printable(space, rules, rows, profile)
@@ -418,7 +425,8 @@ def _search(base: Design, frees: Sequence[Free], target: Target, *, objective: s
 HOLD_ROUNDS = 4
 
 
-def _reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | None, rows: np.ndarray):
+def _reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | None, rows: np.ndarray,
+           memo: dict | None = None):
     """The reachable range (:func:`reach_range`); with a ``holder``, each end held across
     the printer's spread at the target it serves (the same check the ranked candidates
     pass), so that the range stated is the held search's, searched from the constraints as
@@ -428,7 +436,7 @@ def _reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | 
     if holder is not None:  # held from the constraints as given: the same ends whatever the search tightened
         hold = holder.at
         ev.allow_stop_db, ev.allow_peak_db = np.zeros(len(ev.stops)), 0.0
-    reach = reach_range(space, ev, rules, profile, hold=hold)
+    reach = reach_range(space, ev, rules, profile, hold=hold, memo=memo)
     if reach is None and not any(not bad for bad in rules.cache.values()):
         raise _nothing_printable(space, rules, rows, profile)
     if reach is None:
