@@ -10,6 +10,7 @@ import pytest
 from conftest import cli_in, paper_spec
 from pcprint import api
 from pcprint.calibrate.uncertainty import corner_interval, corner_interval_hz, robust_spreads
+from pcprint.inverse import reach, rule_text
 from pcprint.physics import trust
 
 # the short single-layer part a bare corner search returned for 600 Hz, under the paper's
@@ -173,7 +174,7 @@ def test_a_target_beyond_the_trust_region_names_the_way_out(tmp_path):
                  "--free", "length_mm=5..40", "--free", "ties.diameter_mm=0.2..1.5", "--margin-pct", "0")
     assert res.exit_code == 1
     text = " ".join(res.stderr.split())
-    assert "bound by the model's trust region (trust:long_cylinder_radius)" in text, text
+    assert "bound by the model's trust region (trust:long_cylinder, span/R)" in text, text
     assert "to widen it: --trust any (designs outside the lumped model's trust region)" in text, text
 
 
@@ -223,3 +224,31 @@ def test_inside_a_winner_the_fe_check_finds_outside_gives_way_to_the_next(tmp_pa
     out = res.to_dict()
     assert len(calls) == 1 and out["trust"]["verdict"] == "outside" and out["rejected_by_trust"] == []
     assert out["values"] == first
+
+
+def test_a_check_that_cannot_be_judged_says_why_on_the_summary_line(monkeypatch):
+    # without the finite-element extra the fe check has no number: the line gives the reason
+    # the JSON's note holds, not a bare "?"
+    real = trust.importlib.util.find_spec
+    monkeypatch.setattr(trust.importlib.util, "find_spec", lambda name, *a: None if name == "skfem" else real(name, *a))
+    out = trust.assess(_d("2layer"), fe=True, effects=False)
+    assert out["checks"]["fe_elasticity"]["passed"] is None
+    line = trust.summary_line(out)
+    assert ('fe_elasticity - <= 1.25 not judged: needs the finite-element extra (pip install "pcprint[fe]")'
+            in line), line
+    assert " ?" not in line
+
+
+def test_a_reach_end_names_its_trust_checks_as_the_trust_line_does():
+    # the search's finer ids (the JSON's) are named in text by the trust line's checks
+    assert rule_text("trust:whole_part_layers") == "trust:whole_part_corner (layer count)"
+    assert rule_text("trust:long_cylinder_gap", inner=True) == "trust:long_cylinder, span/gap"
+    assert rule_text("trust:thin_film") == "trust:thin_film"
+    assert rule_text("geometry:ties.diameter_mm") == "ties.diameter_mm (a part that cannot be built)"
+    assert rule_text("ties.wire_min") == "ties.wire_min"
+    end = reach.ReachEnd(row=(0,), corner_hz=1000.0, values={"length_mm": 20.0}, estimate=False, curve={},
+                         bound_by=["wall.lamella_min", "trust:whole_part_layers", "trust:long_cylinder_radius"],
+                         target_hz=1000.0)
+    assert reach._end_lines("highest", end, "1")[1] == (
+        "  bound by wall.lamella_min and the model's trust region (trust:whole_part_corner, layer count; "
+        "trust:long_cylinder, span/R)")

@@ -169,7 +169,7 @@ def command(output, force, json_out, pareto_path, plot_path, quiet, preset_dirs,
                     "the full slice (section 9)" if a.get("fast_corner_hz") else ""))
         for line in designed_spec.resin_lines(out.get("resins"), out["values"].get("resin")):
             info(line)
-        info(f"binding: {', '.join(res.binding) or 'none'}"
+        info(f"binding: {', '.join(map(inverse.rule_text, res.binding)) or 'none'}"
              + (f"; at a range end: {', '.join(res.at_range_end)}" if res.at_range_end else ""))
         edge = out["limits_at_edge"]
         info(f"at the edge: the winner sits on {edge['total']} limit{'s' if edge['total'] != 1 else ''} "

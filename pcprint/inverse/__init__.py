@@ -65,7 +65,7 @@ from pcprint.inverse.rank import CLOSE_OBJECTIVE, rank_reasons
 from pcprint.inverse.reach import ReachEnd, reach_range
 from pcprint.inverse.request import OPTIONS, DesignRequest, Option, options_table
 from pcprint.inverse.robust import Spread
-from pcprint.inverse.rules import Rules, binding_rules
+from pcprint.inverse.rules import Rules, binding_rules, rule_text
 from pcprint.inverse.solve import DEFAULT_SAMPLES, MarginCost, SearchResult, margin_cost_dict, margin_line, margin_lines, search
 from pcprint.inverse.space import PARAMS, Free, Param, Space, default_free, parse_free, pinned_paths
 from pcprint.inverse.target import (DEFAULT_MAX_PEAK_DB, MATCH_POINTS, Stopband, Target, TargetError, parse_band,
@@ -75,7 +75,7 @@ from pcprint.inverse.verify import Steps, Verified, verify_candidates
 __all__ = [
     "CLOSE_OBJECTIVE", "DEFAULT_MAX_PEAK_DB", "EDGE_DB", "DEFAULT_SAMPLES", "MATCH_POINTS", "OBJECTIVES", "OPTIONS", "PARAMS",
     "Candidate", "DesignRequest", "Evaluator", "Free", "Option", "Param", "ReachEnd", "Rules", "SearchResult", "SearchStopped", "Space",
-    "MarginCost", "Spread", "Steps", "Stopband", "Target", "TargetError", "Verified", "binding_rules", "curve_summary", "default_free",
+    "MarginCost", "Spread", "Steps", "Stopband", "Target", "TargetError", "Verified", "binding_rules", "rule_text", "curve_summary", "default_free",
     "limits_at_edge", "margin_cost_dict", "margin_line", "margin_lines", "objective_values", "options_table", "parse_band", "parse_free", "parse_stopbands", "pinned_paths", "rank_reasons", "reach_range",
     "search", "verify_candidates",
 ]

@@ -25,7 +25,7 @@ import numpy as np
 from pcprint.inverse.evaluate import COL_CORNER, Evaluator, constraint_names, curve_summary
 from pcprint.inverse.local import _box, _polish, _polish_many
 from pcprint.inverse.printer_worst import allowance, attach
-from pcprint.inverse.rules import MAX_LAZY_CHECKS, Rules
+from pcprint.inverse.rules import MAX_LAZY_CHECKS, Rules, rule_text
 from pcprint.inverse.space import PARAMS, Free, Space, _g, _values_text
 from pcprint.inverse.target import Target, TargetError
 
@@ -94,7 +94,7 @@ def _corner_with(space: Space, x: np.ndarray, d: int, value: float, ev: Evaluato
 
 
 def _most_often(counts: dict[str, int], n: int = 3) -> str:
-    return ", ".join(k for k, _ in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))[:n])
+    return ", ".join(rule_text(k) for k, _ in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))[:n])
 
 
 def _untrusted(rules: Rules, rows) -> list[tuple[int, ...]]:
@@ -848,11 +848,12 @@ def _end_lines(label: str, e: ReachEnd, tol: str) -> list[str]:
     """One end: its target, the design that serves it (its -3 dB point and values) and what
     bounds it."""
     est = " (an estimate: the search did not prove it a local optimum)" if e.estimate else ""
-    checks = [b for b in e.bound_by if b.startswith("trust:")]
-    bounds = [b for b in e.bound_by if not b.startswith("trust:")]
+    checks = [rule_text(b, inner=True) for b in e.bound_by if b.startswith("trust:")]
+    bounds = [rule_text(b) for b in e.bound_by if not b.startswith("trust:")]
     if checks:  # the trust region once, with every check that bounds the end, where the first stood
         at = next(i for i, b in enumerate(e.bound_by) if b.startswith("trust:"))
-        bounds.insert(at, f"the model's trust region ({', '.join(checks)})")
+        sep = "; " if any(", " in c for c in checks) else ", "
+        bounds.insert(at, f"the model's trust region ({sep.join(checks)})")
     if e.holds is not None:
         tight = [x for x in (e.allow_stop_db or []) + [e.allow_peak_db] if x > 0]
         inward = ("" if e.stepped_inward_from_hz is None else

@@ -160,6 +160,26 @@ def _limited(space: Space) -> list[int]:
     return [d for d, f in enumerate(space.frees) if not f.names]
 
 
+#: the trust-region check each of the search's finer trust ids belongs to, as the trust
+#: line names it, with the number of the check it is
+TRUST_PARTS = {"long_cylinder_radius": ("long_cylinder", "span/R"),
+               "long_cylinder_gap": ("long_cylinder", "span/gap"),
+               "whole_part_layers": ("whole_part_corner", "layer count")}
+
+
+def rule_text(rule_id: str, *, inner: bool = False) -> str:
+    """A rule id as a line of text names it: a trust id by the trust line's check (with the
+    number it is of that check: in parentheses, or after a comma when ``inner``, inside
+    parentheses already), a geometry id as what cannot be built; the JSON keeps the ids."""
+    kind, _, name = rule_id.partition(":")
+    if kind == "trust" and name in TRUST_PARTS:
+        check, part = TRUST_PARTS[name]
+        return f"trust:{check}, {part}" if inner else f"trust:{check} ({part})"
+    if kind == "geometry":
+        return f"{name} (a part that cannot be built)"
+    return rule_id
+
+
 def binding_rules(space: Space, rules: Rules, x: np.ndarray) -> list[str]:
     """Rules the printable ``x`` sits at: those a one-step move of a free field (a free
     resin's apart) breaks."""

@@ -394,7 +394,8 @@ def summary_line(trust: dict[str, Any]) -> str:
         nums = ", ".join(
             f"{'-' if n['value'] is None else format(n['value'], '.3g')}"
             f"{' <= ' if n['kind'] == 'at most' else ' >= '}{n['limit']:g}" for n in c["numbers"])
-        mark = "ok" if c["passed"] else ("?" if c["passed"] is None else "FAIL")
+        mark = "ok" if c["passed"] else ("FAIL" if c["passed"] is not None else
+                                         f"not judged: {c['note']}" if c.get("note") else "not judged")
         shift = c["corner_shift"]
         eff = f", {c['alternative']} moves the corner {shift * 100:+.0f} %" if shift is not None else ""
         parts.append(f"{name} {nums} {mark}{eff}")
