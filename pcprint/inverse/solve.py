@@ -447,16 +447,22 @@ def _reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder | 
 def _from_ends(space: Space, ev: Evaluator, rules: Rules, ends, score, log_target: float, top: int
                ) -> list[Candidate]:
     """The search polished again from the designs at the reach's ends, for a target inside
-    the range; a held range's search runs under the tightening its nearer end was found
-    under (the one that made that end hold)."""
+    the range (the nearer end first, the other only when that finds none on target); a held
+    range's search runs under the tightening its nearer end was found under (the one that
+    made that end hold)."""
     lo, hi = ends
     near = lo if abs(log_target - math.log(lo.target_hz)) <= abs(log_target - math.log(hi.target_hz)) else hi
     if near.holds is not None:
         ev.allow_stop_db = np.array(near.allow_stop_db, float)
         ev.allow_peak_db = near.allow_peak_db
-    for end in (lo, hi):
+    # the nearer end first (a target just inside an end is served by its own neighbourhood);
+    # the other only when that finds nothing on target
+    for end in (near, hi if near is lo else lo):
         _polish(space, ev, rules, np.array(end.row), score, log_target=log_target, max_iter=80)
-    return _ranked(space, ev, rules, top)
+        ranked = _ranked(space, ev, rules, top)
+        if ranked:
+            return ranked
+    return []
 
 
 def _held_from_reach(space: Space, ev: Evaluator, rules: Rules, profile, holder: Holder, rows: np.ndarray, score,
