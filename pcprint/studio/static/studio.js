@@ -6,14 +6,35 @@ performance.mark('studio:script');  // (the page's timeline, for bench/bench_stu
 // three.js (700 kB: seconds of the page's main thread to compile and run on a loaded
 // machine) is loaded once the first curve is drawn, while the server builds the first part
 // (which the 3D view awaits it for): a static import would hold this whole script, and so
-// the first curve, until three.js is fetched and run
-let THREE, OrbitControls, STLLoader, threeAsked = null;
+// the first curve, until three.js is fetched and run. The view is then made ready in the
+// page's idle time (prepareView), so neither the first curve nor a first field change waits
+// for it
+let THREE, OrbitControls, STLLoader, threeAsked = null, viewAsked = null;
 function loadThree() {
   threeAsked = threeAsked || Promise.all([import('three'), import('/static/vendor/OrbitControls.js'),
     import('/static/vendor/STLLoader.js')]).then(([three, orbit, stl]) => {
     THREE = three; OrbitControls = orbit.OrbitControls; STLLoader = stl.STLLoader;
   });
   return threeAsked;
+}
+// f run when the page is next idle (at the latest after timeoutMs): one step of work that
+// can wait yields to a user's input and to the answers being drawn
+function whenIdle(f, timeoutMs = 1000) {
+  return new Promise((resolve, reject) => {
+    const run = () => { try { resolve(f()); } catch (err) { reject(err); } };
+    if (window.requestIdleCallback) window.requestIdleCallback(run, { timeout: timeoutMs });
+    else setTimeout(run, 0);
+  });
+}
+
+// the 3D view made ready before the first part comes, one idle step at a time: three.js's
+// modules, then the WebGL context and its scene, then the materials' shaders compiled (in
+// the GPU process, while the page goes on: KHR_parallel_shader_compile where the browser has
+// it). The first part then only adds its meshes.
+function prepareView() {
+  viewAsked = viewAsked || loadThree().then(() => whenIdle(() => { if (!V.renderer) initView(); }))
+    .then(() => whenIdle(() => warmShaders())).then(() => { document.body.dataset.viewReady = '1'; });
+  return viewAsked;
 }
 const $ = (id) => document.getElementById(id);
 const CAVITY_COLOUR = 0x0096ff;
@@ -270,7 +291,28 @@ function applyLock() {
   $('lock').setAttribute('aria-pressed', String(S.locked));
 }
 
+// the layers table: made again only when the number of layers changes; otherwise its cells
+// take the new values in place, so the field being edited keeps its focus, its text and its
+// caret through a response, and the table is not laid out anew
 function fillLayers(layers) {
+  S.layers = layers;
+  const t = document.querySelector('#layers-box table.layers');
+  if (!t || t.rows.length !== layers.length + 1) { makeLayers(layers); return; }
+  const last = layers[layers.length - 1];
+  layers.forEach((layer, i) => {
+    for (const k of ['gap_mm', 'wall_mm']) showValue(t.querySelector(`input[name="layers.${i}.${k}"]`), layer[k]);
+  });
+  for (const [id, v] of [['g-count', layers.length], ['g-gap0', layers[0].gap_mm], ['g-gap1', last.gap_mm],
+    ['g-wall0', layers[0].wall_mm], ['g-wall1', last.wall_mm]]) showValue($(id), v);
+}
+
+// an input shows value v, unless it is being edited (a value set moves the caret to the end)
+function showValue(el, v) {
+  const text = yamlText(v);
+  if (el !== document.activeElement && el.value !== text) el.value = text;
+}
+
+function makeLayers(layers) {
   const box = $('layers-box');
   box.innerHTML = '<b>layers</b> <span class="hint">innermost first; gap then lamella wall, mm</span>';
   const t = document.createElement('table'); t.className = 'layers';
@@ -288,7 +330,7 @@ function fillLayers(layers) {
     const td = document.createElement('td');
     const rm = document.createElement('button'); rm.textContent = '−'; rm.title = 'remove this layer';
     rm.disabled = layers.length === 1; rm.dataset.keepDisabled = rm.disabled ? '1' : '';
-    rm.onclick = () => setLayers(layers.filter((_, j) => j !== i));
+    rm.onclick = () => setLayers(S.layers.filter((_, j) => j !== i));
     td.appendChild(rm); tr.appendChild(td);
     t.appendChild(tr);
   });
@@ -296,7 +338,7 @@ function fillLayers(layers) {
   const notes = document.createElement('div'); notes.id = 'layer-notes'; notes.className = 'layer-notes';
   box.appendChild(notes);
   const add = document.createElement('button'); add.textContent = '+ layer';
-  add.onclick = () => setLayers([...layers, { ...layers[layers.length - 1] }]);
+  add.onclick = () => setLayers([...S.layers, { ...S.layers[S.layers.length - 1] }]);
   // graded profiles (the spec's {count, gap_mm: {from, to}, wall_mm: {from, to}} shorthand):
   // from layer 1 to the last, spread evenly; equal ends give one value for every layer
   const grade = document.createElement('div'); grade.className = 'graded';
@@ -317,9 +359,15 @@ function setLayers(list) {
   setOverride('layers', '[' + list.map((l) => `{gap_mm: ${l.gap_mm}, wall_mm: ${l.wall_mm}}`).join(', ') + ']');
 }
 
+// the resin control: made again only when the resin or the library's list changes
 function fillResin(spec) {
   const box = $('resin-box');
   const current = spec.resin || '';
+  if (box.firstChild && S.resinShown && S.resinShown[0] === current && S.resinShown[1] === S.resins) {
+    box.querySelector('select[name="resin-choice"]').value = current;  // (a choice refused shows the design's again)
+    return;
+  }
+  S.resinShown = [current, S.resins];
   box.innerHTML = '';
   const label = document.createElement('label');
   label.innerHTML = '<span title="a resin from the library: fills the lamella and fluid values the spec does not give">resin</span>';
@@ -397,30 +445,56 @@ function hzLabel(hz) {
 
 // the plot's margins grow until every label lies inside the drawing (measured, not guessed:
 // the font is the page's); the viewBox scales with the panel, so what fits here fits at any
-// width
+// width. The labels are measured with a canvas in the plot's font (the box SVG's getBBox
+// gives: the advance width, the font's ascent and descent, the label's own rotation left
+// out), so drawing the plot forces no layout of the page, and the SVG is written once
 const MARGINS = { L: 40, R: 8, T: 8, B: 32 }, PAD = 3;  // PAD: the least room round a label
 let fitted = null;  // the margins found last time: one pass when the labels still fit
 function drawPlot() {
   const m = { ...(fitted || MARGINS) };
-  for (let pass = 0; pass < 4; pass++) {
-    drawPlotWith(m);
-    const svg = $('plot');
+  let drawn = drawPlotWith(m);
+  for (let pass = 0; drawn && pass < 4; pass++) {
     const over = { L: 0, R: 0, T: 0, B: 0 };
-    for (const t of svg.querySelectorAll('text')) {
-      const b = t.getBBox();
-      if (!b.width) continue;  // not laid out (hidden)
+    for (const t of drawn.labels) {
+      const b = labelBox(t);
       over.L = Math.max(over.L, PAD - b.x); over.R = Math.max(over.R, b.x + b.width - (640 - PAD));
       over.T = Math.max(over.T, PAD - b.y); over.B = Math.max(over.B, b.y + b.height - (300 - PAD));
     }
     if (over.L <= 0 && over.R <= 0 && over.T <= 0 && over.B <= 0) { fitted = m; break; }
+    if (pass === 3) break;  // (drawn as measured)
     for (const k of Object.keys(m)) if (over[k] > 0) m[k] += Math.ceil(over[k]) + 2;
+    drawn = drawPlotWith(m);
   }
+  if (drawn) $('plot').innerHTML = drawn.svg;
 }
 
+// a label's box in the plot's units: its text's advance width from its anchor, from the
+// font's ascent above the baseline to its descent below (the widths of texts seen before
+// are kept)
+const TEXT = { ctx: null, widths: new Map(), ascent: 0, descent: 0 };
+function labelBox({ x, y, anchor, text }) {
+  if (!TEXT.ctx) {
+    const cs = getComputedStyle($('plot'));  // (once: the font of the plot's labels)
+    TEXT.ctx = document.createElement('canvas').getContext('2d');
+    TEXT.ctx.font = `${cs.fontStyle} ${cs.fontWeight} ${cs.fontSize} ${cs.fontFamily}`;
+    const probe = TEXT.ctx.measureText('0');
+    const size = parseFloat(cs.fontSize);
+    TEXT.ascent = probe.fontBoundingBoxAscent ?? 0.9 * size;
+    TEXT.descent = probe.fontBoundingBoxDescent ?? 0.25 * size;
+  }
+  let w = TEXT.widths.get(text);
+  if (w === undefined) { w = TEXT.ctx.measureText(text).width; TEXT.widths.set(text, w); }
+  const x0 = anchor === 'middle' ? x - w / 2 : anchor === 'end' ? x - w : x;
+  return { x: x0, y: y - TEXT.ascent, width: w, height: TEXT.ascent + TEXT.descent };
+}
+
+// the plot's SVG for margins M, and its labels (anchor point, text-anchor and text as shown:
+// SVG's runs of white space collapsed to one)
 function drawPlotWith(M) {
-  const svg = $('plot');
   const W = 640, H = 300, { L, R, T, B } = M;
-  const cur = S.curve; if (!cur) return;
+  const cur = S.curve; if (!cur) return null;
+  const labels = [];
+  const label = (x, y, anchor, text) => { labels.push({ x, y, anchor, text: text.replace(/\s+/g, ' ') }); };
   const f = cur.freq_hz;
   const lx0 = Math.log10(f[0]), lx1 = Math.log10(f[f.length - 1]);
   const all = [cur, S.previous, S.overlay].filter(Boolean).flatMap((c) => c.db);
@@ -436,13 +510,17 @@ function drawPlotWith(M) {
   for (let d = Math.ceil(lx0); d <= lx1; d++) {
     s += `<line class="grid" x1="${X(10 ** d)}" x2="${X(10 ** d)}" y1="${T}" y2="${H - B}"/>`;
     s += `<text class="tick x" x="${X(10 ** d)}" y="${H - B + 12}" text-anchor="middle">${hzLabel(10 ** d)}</text>`;
+    label(X(10 ** d), H - B + 12, 'middle', hzLabel(10 ** d));
   }
   for (let y = ymin; y <= ymax; y += 10) {
     s += `<line class="grid" x1="${L}" x2="${W - R}" y1="${Y(y)}" y2="${Y(y)}"/><text class="tick y" x="${L - 4}" y="${Y(y) + 3}" text-anchor="end">${y}</text>`;
+    label(L - 4, Y(y) + 3, 'end', String(y));
   }
   s += `<line class="axis" x1="${L}" x2="${L}" y1="${T}" y2="${H - B}"/><line class="axis" x1="${L}" x2="${W - R}" y1="${H - B}" y2="${H - B}"/>`;
   s += `<text x="${(L + W - R) / 2}" y="${H - B + 25}" text-anchor="middle">frequency [Hz]</text>`;
+  label((L + W - R) / 2, H - B + 25, 'middle', 'frequency [Hz]');
   s += `<text x="${L - 30}" y="${(T + H - B) / 2}" transform="rotate(-90 ${L - 30} ${(T + H - B) / 2})" text-anchor="middle">|T| [dB]</text>`;
+  label(L - 30, (T + H - B) / 2, 'middle', '|T| [dB]');
   if (S.previous) s += `<path class="previous" d="${path(S.previous)}"/>`;
   if (S.overlay) s += `<path class="overlay" d="${path(S.overlay)}"><title>${S.overlay.name}</title></path>`;
   if (S.measured) {
@@ -459,11 +537,13 @@ function drawPlotWith(M) {
     s += `<line class="corner" id="corner-mark" data-hz="${S.corner_hz}" x1="${x}" x2="${x}" y1="${T}" y2="${H - B}"/>`;
     const right = x > (L + W - R) / 2;  // the label on the side with room
     s += `<text id="corner-label" x="${right ? x - 4 : x + 4}" y="${T + 22}" text-anchor="${right ? 'end' : 'start'}" fill="#c62828">-3 dB ${$('corner').textContent}</text>`;
+    label(right ? x - 4 : x + 4, T + 22, right ? 'end' : 'start', `-3 dB ${$('corner').textContent}`);
   }
   let key = S.overlay ? `  <tspan id="overlay-key" class="overlay-key">— ${S.overlay.name} (overlay)</tspan>` : '';
   if (S.printed && S.printed.curve) key += '  <tspan id="printed-key" class="printed-key">— as printed</tspan>';
   s += `<text id="legend" x="${W - R - 4}" y="${T + 10}" text-anchor="end">— now  <tspan opacity="0.4">— previous</tspan>${key}</text>`;
-  svg.innerHTML = s;
+  label(W - R - 4, T + 10, 'end', '— now  — previous' + key.replace(/<[^>]*>/g, ''));
+  return { svg: s, labels };
 }
 
 async function update() {
@@ -478,6 +558,7 @@ async function update() {
   try {
     const r = await (prefetched(body) || api('/api/response', body, ctl.signal));
     if (ctl !== S.responseCtl) return;
+    performance.mark('studio:answer');  // (the page's work per answer: to studio:drawn)
     showError(null);
     S.responses += 1;
     for (const k of ['corner', 'static', 'rolloff', 'fluid']) $(k).textContent = r.summary[k];
@@ -498,10 +579,11 @@ async function update() {
     showFindings(r.findings);
     if (S.responses === 1) {
       performance.mark('studio:first-curve');
-      setTimeout(() => loadThree().catch(() => {}), 0);  // (after the curve is painted; a failure shows at the first part)
+      setTimeout(() => prepareView().catch(() => {}), 0);  // (after the curve is painted; a failure shows at the first part)
     }
     document.body.dataset.ready = '1';
     document.body.dataset.responses = String(S.responses);
+    performance.mark('studio:drawn');
     scheduleBuild();
   } catch (err) {
     if (err.name === 'AbortError') return;
@@ -581,6 +663,10 @@ function initView() {
   V.plane = new THREE.Plane(new THREE.Vector3(0, 1, 0), 0);
   V.partMat = new THREE.MeshLambertMaterial({ color: 0xb9b9b9, side: THREE.DoubleSide, clippingPlanes: [V.plane] });
   V.fluidMat = new THREE.MeshLambertMaterial({ color: CAVITY_COLOUR, emissive: 0x003a66, side: THREE.DoubleSide, clippingPlanes: [V.plane] });
+  // the cut face's two fills: made once and kept (a material disposed frees its shader
+  // program when no other uses it, and the next one compiles it again: a stall of the page
+  // at every cap drawn); unlit, the face shows the fill colour itself, as the drawing does
+  V.capMats = [0, 1].map(() => new THREE.MeshBasicMaterial({ side: THREE.DoubleSide }));
   window.studioView = V;
   $('section').addEventListener('input', sectionMoved);
   $('frame').addEventListener('click', () => { V.moved = false; document.body.dataset.viewMoved = ''; frame(); render(); });
@@ -628,20 +714,19 @@ function requestCap() {
   });
 }
 
-function capMesh(region, y, colour) {
+function capMesh(region, y, colour, mat) {
   const xz = region.xz, pos = new Float32Array(xz.length / 2 * 3);
   for (let i = 0, j = 0; i < xz.length; i += 2, j += 3) { pos[j] = xz[i]; pos[j + 1] = y; pos[j + 2] = xz[i + 1]; }
   const geom = new THREE.BufferGeometry();
   geom.setAttribute('position', new THREE.BufferAttribute(pos, 3));
   geom.setIndex(region.triangles);
-  // unlit: the face shows the fill colour itself, as the drawing does
-  const mat = new THREE.MeshBasicMaterial({ color: new THREE.Color(colour), side: THREE.DoubleSide });
+  mat.color.set(colour);
   return new THREE.Mesh(geom, mat);
 }
 
 function drawCap(r) {
-  for (const m of V.cap || []) { V.scene.remove(m); m.geometry.dispose(); m.material.dispose(); }
-  V.cap = [capMesh(r.resin, r.y_mm, r.colours.resin), capMesh(r.fluid, r.y_mm, r.colours.fluid)];
+  for (const m of V.cap || []) { V.scene.remove(m); m.geometry.dispose(); }
+  V.cap = [capMesh(r.resin, r.y_mm, r.colours.resin, V.capMats[0]), capMesh(r.fluid, r.y_mm, r.colours.fluid, V.capMats[1])];
   for (const m of V.cap) V.scene.add(m);
   document.querySelector('.swatch.cut-resin').style.background = r.colours.resin;
   document.querySelector('.swatch.cut-fluid').style.background = r.colours.fluid;
@@ -656,7 +741,29 @@ V.toCanvas = (x, y, z) => {
   return [(p.x + 1) / 2 * el.clientWidth, (1 - p.y) / 2 * el.clientHeight];
 };
 
-function render() { if (V.renderer) V.renderer.render(V.scene, V.camera); }
+// the view drawn once per task, however many changes asked for it (a rebuild sets the
+// section, frames the camera and swaps the meshes: one frame, not three; a frame drawn in
+// software, SwiftShader, costs the GPU process a tenth of a second or more)
+let renderAsked = false;
+function render() {
+  if (!V.renderer || renderAsked) return;
+  renderAsked = true;
+  queueMicrotask(() => { renderAsked = false; V.renderer.render(V.scene, V.camera); });
+}
+
+// the shaders of the part's, the cavities' and the cut face's materials compiled before a
+// part needs them: a triangle of each material (with normals, as a part's meshes have)
+// compiled in a scene with the view's lights and clipping, then dropped
+function warmShaders() {
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(new Float32Array([0, 0, 0, 1, 0, 0, 0, 0, 1]), 3));
+  g.computeVertexNormals();
+  const meshes = [V.partMat, V.fluidMat, V.capMats[0]].map((m) => new THREE.Mesh(g, m));
+  for (const m of meshes) V.scene.add(m);
+  const done = V.renderer.compileAsync(V.scene, V.camera);
+  for (const m of meshes) V.scene.remove(m);
+  return done.finally(() => g.dispose());
+}
 
 function setMesh(which, buffer, mat) {
   const geom = new STLLoader().parse(buffer);
@@ -683,12 +790,12 @@ async function build() {
     const [part, fluid] = await Promise.all([
       api(`/api/mesh/${r.key}/part`, undefined, ctl.signal), api(`/api/mesh/${r.key}/fluid`, undefined, ctl.signal)]);
     if (ctl !== S.buildCtl) return;
-    // the 3D view (a WebGL context: costly in a browser drawing in software) is made when the
-    // first part comes, so the first curve does not wait for it
+    // the 3D view (a WebGL context: costly in a browser drawing in software) is made in the
+    // page's idle time after the first curve (prepareView), or here if the part comes first
     if (!V.renderer) {
       await loadThree();
       if (ctl !== S.buildCtl) return;
-      if (!V.renderer) initView();
+      if (!V.renderer) initView();  // (the part came before the page was idle: made now)
     }
     const g = setMesh('part', part, V.partMat);
     setMesh('fluid', fluid, V.fluidMat);
