@@ -896,3 +896,93 @@ def test_the_section_plane_caps_the_cut_with_resin_and_fluid(browser, server, sh
                 got = img[int(round(py)), int(round(px))]
                 assert np.abs(got - _colour(want)).max() < 0.04, (what, x, z, t, got)
     assert page.errors == []
+
+
+def test_a_response_fills_the_layers_table_in_place_and_keeps_the_caret(browser, server):
+    """The layers table is made again only when the number of layers changes: a response fills
+    its cells in place (the same row nodes), and the field being edited keeps its focus, its
+    text and its caret (typing on goes in where the caret was)."""
+    url, _ = server
+    page = open_page(browser, url)
+    rows_kept = """() => { const now = [...document.querySelectorAll('table.layers tr')];
+        return now.length === window.rowsBefore.length && now.every((r, i) => r === window.rowsBefore[i]); }"""
+    page.evaluate("window.rowsBefore = [...document.querySelectorAll('table.layers tr')]")
+    field = 'input[name="layers.1.gap_mm"]'
+    n = responses(page)
+    page.fill(field, "1.6")
+    page.press(field, "Home")  # the caret at the start
+    page.dispatch_event(field, "change")
+    wait_response(page, n)
+    assert page.get_attribute("#corner-mark", "data-hz") == corner_of("5layer", "--set", "layers.1.gap_mm=1.6")
+    assert page.evaluate(rows_kept)
+    assert page.evaluate(f"document.activeElement === document.querySelector('{field}')")
+    page.keyboard.type("2")
+    assert page.input_value(field) == "21.6"  # (a value set anew would have put the caret at the end)
+
+    # the same number of layers, every value new: the cells show the server's, in place
+    page.fill("#g-gap0", "1.2")  # (the field left: its text, 21.6, is committed)
+    page.fill("#g-gap1", "2")
+    page.click("#g-apply")
+    page.wait_for_function("window.studio.spec.layers[0].gap_mm === 1.2 && window.studio.overrides.size === 1")
+    spec = page.evaluate("window.studio.spec.layers")
+    assert [round(x["gap_mm"], 9) for x in spec] == [1.2, 1.4, 1.6, 1.8, 2.0]
+    assert page.evaluate(rows_kept)
+    assert [float(page.input_value(f'input[name="layers.{i}.gap_mm"]')) for i in range(5)] == [x["gap_mm"] for x in spec]
+    # another number of layers: the table is made again, one row per layer
+    n = responses(page)
+    page.locator("table.layers button").last.click()  # remove the last layer
+    wait_response(page, n)
+    assert page.evaluate("document.querySelectorAll('table.layers tr').length") == 1 + 4
+    assert not page.evaluate(rows_kept)
+    assert page.errors == []
+
+
+def test_the_plot_is_drawn_without_a_forced_layout_and_measures_its_labels_as_svg_does(browser, server):
+    """Drawing the plot asks the browser for no layout (no getBBox): the boxes its margins are
+    fitted by come from a canvas in the plot's font, and they are SVG's own (getBBox) for every
+    label drawn, within half a unit."""
+    url, _ = server
+    page = open_page(browser, url)
+    page.evaluate("""() => { window.bboxCalls = 0; const own = SVGGraphicsElement.prototype.getBBox;
+        SVGGraphicsElement.prototype.getBBox = function () { window.bboxCalls += 1; return own.call(this); }; }""")
+    n = change(page, 'input[name="layers.0.gap_mm"]', 1.3)
+    wait_response(page, n)
+    page.select_option("#overlay", "3layer")  # the legend grows by the overlay's entry
+    page.wait_for_selector("#overlay-key")
+    assert page.evaluate("window.bboxCalls") == 0
+    boxes = page.evaluate("""() => [...document.querySelectorAll('#plot text')].map((t) => {
+        const b = t.getBBox();
+        const mine = window.studioPlot.labelBox({ x: Number(t.getAttribute('x')), y: Number(t.getAttribute('y')),
+            anchor: t.getAttribute('text-anchor') || 'start', text: t.textContent.replace(/\\s+/g, ' ') });
+        return [t.textContent, [b.x, b.y, b.width, b.height], [mine.x, mine.y, mine.width, mine.height]]; })""")
+    assert len(boxes) > 15
+    for text, svg, mine in boxes:
+        assert max(abs(a - b) for a, b in zip(svg, mine)) < 0.5, (text, svg, mine)
+    assert page.errors == []
+
+
+def test_the_view_draws_once_per_rebuild_and_keeps_its_shaders(browser, server):
+    """The 3D view is made ready in the page's idle time; a rebuild draws it once (and once more
+    for the cut face when that comes), and moving the section plane compiles no shader again
+    (the cut face's materials are kept: a material disposed frees its program)."""
+    url, _ = server
+    page = open_page(browser, url)
+    page.wait_for_function("document.body.dataset.viewReady === '1'", timeout=60000)
+    page.wait_for_function("document.body.dataset.capKey === document.body.dataset.buildKey", timeout=60000)
+    page.evaluate("""() => { const r = window.studioView.renderer, own = r.render.bind(r);
+        window.renders = 0; r.render = (...a) => { window.renders += 1; return own(...a); }; }""")
+    programs = "window.studioView.renderer.info.programs.map((p) => p.id)"
+    before = page.evaluate(programs)
+    b = builds(page)
+    change(page, 'input[name="layers.0.gap_mm"]', 1.4)
+    page.wait_for_function(f"Number(document.body.dataset.builds) > {b} && "
+                           "document.body.dataset.capKey === document.body.dataset.buildKey", timeout=60000)
+    page.wait_for_timeout(300)  # (a frame asked for late would show here)
+    assert page.evaluate("window.renders") == 2  # the rebuild's frame, and the cut face's
+    for t in ("0.4", "-0.3"):
+        page.fill("#section", t)
+        page.dispatch_event("#section", "input")
+        page.wait_for_function(f"Math.abs(Number(document.body.dataset.capY) - {float(t)} * window.studioView.radius) < 1e-9",
+                               timeout=30000)
+    assert page.evaluate(programs) == before
+    assert page.errors == []

@@ -487,6 +487,7 @@ function labelBox({ x, y, anchor, text }) {
   const x0 = anchor === 'middle' ? x - w / 2 : anchor === 'end' ? x - w : x;
   return { x: x0, y: y - TEXT.ascent, width: w, height: TEXT.ascent + TEXT.descent };
 }
+window.studioPlot = { labelBox };  // (for tests: the boxes against the browser's getBBox)
 
 // the plot's SVG for margins M, and its labels (anchor point, text-anchor and text as shown:
 // SVG's runs of white space collapsed to one)
