@@ -203,6 +203,13 @@ class Server:
         shutil.rmtree(self.cache, ignore_errors=True)
 
 
+#: the page's own time [s] from the last response's answer to its curve, table and findings
+#: drawn (studio.js's marks studio:answer and studio:drawn; None on a page without them)
+PAGE_WORK = """() => { const last = (n) => performance.getEntriesByName(n, 'mark').slice(-1)[0];
+    const a = last('studio:answer'), d = last('studio:drawn');
+    return a && d && d.startTime >= a.startTime ? (d.startTime - a.startTime) / 1000 : null; }"""
+
+
 def page_round(browser, tree: Path, changes: int, k: int) -> dict[str, list[float]]:
     """One server of ``tree``, one page: the measurements of part 3 (seconds)."""
     out: dict[str, list[float]] = {}
@@ -239,6 +246,9 @@ def page_round(browser, tree: Path, changes: int, k: int) -> dict[str, list[floa
             page.wait_for_function("Number(document.body.dataset.builds || 0) >= 1", timeout=120000, polling=10)
             add(f"first part {kind}", time.perf_counter() - t0)
             wait_idle(pid)
+            ready = page.evaluate("(performance.getEntriesByName('studio:view-ready', 'mark')[0] || {}).startTime")
+            if ready is not None:  # (the baseline's page has no such mark)
+                add(f"  page 3D view ready {kind}", ready / 1000)
         for i in range(changes):
             kind = "cold" if i == 0 else "warm"
             n, b = page.evaluate("[Number(document.body.dataset.responses), Number(document.body.dataset.builds)]")
@@ -251,6 +261,9 @@ def page_round(browser, tree: Path, changes: int, k: int) -> dict[str, list[floa
             add(f"field change {kind}", time.perf_counter() - t0)
             add(f"field change {kind} cpu", cpu_s(pid) - c0)
             add(f"field change {kind} page cpu", page_s() - p0)
+            work = page.evaluate(PAGE_WORK)
+            if work is not None:
+                add(f"  page work per answer {kind}", work)
             page.wait_for_function(f"Number(document.body.dataset.builds) > {b}", timeout=120000, polling=10)
             add(f"rebuild {kind}", time.perf_counter() - t0)
             add(f"rebuild {kind} cpu", cpu_s(pid) - c0)
@@ -318,11 +331,13 @@ def pages(trees: dict[str, Path], rounds: int, changes: int) -> None:
     from test_studio_browser import BROWSER_ARGS
 
     got: dict[str, dict[str, list[float]]] = {name: {} for name in trees}
+    loads: list[float] = []  # the load average as each round starts
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=exe, args=BROWSER_ARGS, headless=True)
         try:
             for k in range(rounds):
                 for name, tree in trees.items():  # interleaved: both see the same load
+                    loads.append(os.getloadavg()[0])
                     for key, values in [*start_round(browser, tree).items(), *page_round(browser, tree, changes, k).items()]:
                         got[name].setdefault(key, []).extend(values)
         finally:
@@ -330,7 +345,8 @@ def pages(trees: dict[str, Path], rounds: int, changes: int) -> None:
     names = list(trees)
     keys = list(got[names[0]])
     print(f"\nthe page ({rounds} rounds; medians; wall [s] and the server's CPU [s]; "
-          f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f})")
+          f"{os.cpu_count()} cores, load average {min(loads):.1f}-{max(loads):.1f} as the rounds started, "
+          f"{os.getloadavg()[0]:.1f} at the end)")
     head = f"{'':34}" + "".join(f"{n:>14}" for n in names) + (f"{'ratio':>10}" if len(names) == 2 else "")
     print(head)
     for key in keys:
@@ -343,7 +359,8 @@ def pages(trees: dict[str, Path], rounds: int, changes: int) -> None:
         print(line)
     print("(cpu: the server process's; page cpu: the browser's processes' (page, GPU process drawing WebGL\n"
           " in software), which this bench's polling adds to; page ...: the page's own timeline from navigation\n"
-          " start [s], the performance marks of studio.js)")
+          " start [s], the performance marks of studio.js; page work per answer [s]: from a change's answer to\n"
+          " its curve, table and findings drawn, the page's main thread alone)")
 
 
 def main() -> None:

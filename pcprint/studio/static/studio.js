@@ -33,7 +33,9 @@ function whenIdle(f, timeoutMs = 1000) {
 // it). The first part then only adds its meshes.
 function prepareView() {
   viewAsked = viewAsked || loadThree().then(() => whenIdle(() => { if (!V.renderer) initView(); }))
-    .then(() => whenIdle(() => warmShaders())).then(() => { document.body.dataset.viewReady = '1'; });
+    .then(() => whenIdle(() => warmShaders())).then(() => {
+      document.body.dataset.viewReady = '1'; performance.mark('studio:view-ready');
+    });
   return viewAsked;
 }
 const $ = (id) => document.getElementById(id);
@@ -272,7 +274,7 @@ function fillForm(spec) {
     }
     const v = get(spec, el.name);
     if (el.dataset.kind === 'boolean') el.checked = !!v;
-    else el.value = yamlText(v);
+    else showValue(el, v);
   }
   fillLayers(spec.layers || []);
   fillResin(spec);
