@@ -24,8 +24,12 @@
    * the server's CPU time [s] over each of them (user + system, from /proc), and until the
      server is idle again after a change (what the change cost in all: the rebuild and the
      -3 dB point's interval); the browser's CPU time [s] (all its processes: the WebGL of
-     the view is drawn in software, SwiftShader, here); on an idle two-core machine a
-     step's wall time is about the larger of the two (at most their sum).
+     the view is drawn in software, SwiftShader, here), over each step and until the browser
+     is idle again after a change (what the change cost the page in all: the curve, the
+     part and its cut face drawn, the interval); on an idle two-core machine a step's wall
+     time is about the larger of the two (at most their sum);
+   * the page's work per answer: from a change's answer to its curve, form, table and
+     findings drawn (studio.js's marks), the page's main thread alone.
 
    With ``--baseline DIR`` (another checkout of pcprint, e.g. ``git worktree add DIR
    COMMIT``), the same page measurements for DIR's server, rounds interleaved with this
@@ -171,13 +175,16 @@ def browser_cpu_s(skip: int) -> float:
     return total
 
 
-def wait_idle(pid: int, *, window_s: float = 0.4, busy_frac: float = 0.05, limit_s: float = 60.0) -> None:
-    """Until the server uses under ``busy_frac`` of a core over ``window_s``."""
+def wait_idle(pid: int, *, window_s: float = 0.4, busy_frac: float = 0.05, limit_s: float = 60.0,
+              cpu=None) -> None:
+    """Until the server (or what ``cpu()`` measures: the browser) uses under ``busy_frac`` of
+    a core over ``window_s``."""
+    cpu = cpu or (lambda: cpu_s(pid))
     end = time.monotonic() + limit_s
     while time.monotonic() < end:
-        c = cpu_s(pid)
+        c = cpu()
         time.sleep(window_s)
-        if cpu_s(pid) - c < busy_frac * window_s:
+        if cpu() - c < busy_frac * window_s:
             return
 
 
@@ -270,6 +277,8 @@ def page_round(browser, tree: Path, changes: int, k: int) -> dict[str, list[floa
             add(f"rebuild {kind} page cpu", page_s() - p0)
             wait_idle(pid)
             add(f"change until idle {kind} cpu", cpu_s(pid) - c0)
+            wait_idle(pid, cpu=page_s)
+            add(f"change until idle {kind} page cpu", page_s() - p0)
 
         def change(gap: float) -> int:
             """Type ``gap`` in; the response count before it."""
