@@ -919,9 +919,16 @@ def test_a_response_fills_the_layers_table_in_place_and_keeps_the_caret(browser,
     page.keyboard.type("2")
     assert page.input_value(field) == "21.6"  # (a value set anew would have put the caret at the end)
 
-    # the same number of layers, every value new: the cells show the server's, in place
+    # the graded profile is a draft until applied: a response that leaves the design's value
+    # for one of its inputs alone leaves what was typed there
     page.fill("#g-gap0", "1.2")  # (the field left: its text, 21.6, is committed)
     page.fill("#g-gap1", "2")
+    page.wait_for_function("window.studio.spec.layers[1].gap_mm === 21.6")
+    n = change(page, 'input[name="layers.0.wall_mm"]', 1.1)
+    wait_response(page, n)
+    assert (page.input_value("#g-gap0"), page.input_value("#g-gap1")) == ("1.2", "2")
+    assert page.input_value("#g-wall0") == "1.1"  # (its design value changed: it follows)
+    # the same number of layers, every value new: the cells show the server's, in place
     page.click("#g-apply")
     page.wait_for_function("window.studio.spec.layers[0].gap_mm === 1.2 && window.studio.overrides.size === 1")
     spec = page.evaluate("window.studio.spec.layers")

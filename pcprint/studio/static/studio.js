@@ -305,7 +305,15 @@ function fillLayers(layers) {
     for (const k of ['gap_mm', 'wall_mm']) showValue(t.querySelector(`input[name="layers.${i}.${k}"]`), layer[k]);
   });
   for (const [id, v] of [['g-count', layers.length], ['g-gap0', layers[0].gap_mm], ['g-gap1', last.gap_mm],
-    ['g-wall0', layers[0].wall_mm], ['g-wall1', last.wall_mm]]) showValue($(id), v);
+    ['g-wall0', layers[0].wall_mm], ['g-wall1', last.wall_mm]]) showDraft($(id), v);
+}
+
+// the graded profile's inputs are a draft until "grade" is pressed: one follows the design
+// only when the design's value for it changes (what the user has typed in it stays otherwise)
+function showDraft(el, v) {
+  const text = yamlText(v);
+  if (el.dataset.shown === text || el === document.activeElement) return;
+  el.value = text; el.dataset.shown = text;
 }
 
 // an input shows value v, unless it is being edited (a value set moves the caret to the end)
@@ -345,8 +353,8 @@ function makeLayers(layers) {
   // from layer 1 to the last, spread evenly; equal ends give one value for every layer
   const grade = document.createElement('div'); grade.className = 'graded';
   const last = layers[layers.length - 1];
-  const num = (id, v, title) => `<input id="${id}" type="number" step="any" value="${v}" title="${title}">`;
-  grade.innerHTML = 'graded: ' + `<input id="g-count" type="number" min="1" step="1" value="${layers.length}" title="layers (count)"> layers, `
+  const num = (id, v, title) => `<input id="${id}" type="number" step="any" value="${v}" data-shown="${v}" title="${title}">`;
+  grade.innerHTML = 'graded: ' + `<input id="g-count" type="number" min="1" step="1" value="${layers.length}" data-shown="${layers.length}" title="layers (count)"> layers, `
     + `gap ${num('g-gap0', layers[0].gap_mm, 'gap of layer 1 (innermost), mm')}→${num('g-gap1', last.gap_mm, 'gap of the last layer, mm')} mm, `
     + `wall ${num('g-wall0', layers[0].wall_mm, 'wall of layer 1 (innermost), mm')}→${num('g-wall1', last.wall_mm, 'wall of the last layer, mm')} mm `;
   const apply = document.createElement('button'); apply.textContent = 'grade'; apply.id = 'g-apply';
