@@ -64,6 +64,30 @@ the baseline the checkout before the stoppable interval and the warm-up (this / 
   page's CPU 0.63 / 0.33 s, three.js being set up after the first curve): not within it;
 * verified rebuild warm 0.71 / 0.73 s, cold 0.93 / 0.79 s: within 1.5 s;
 * a response through the server 17.0 ms, the same api call in-process 12.2 ms.
+
+The page's first change, traced (Chrome's tracing and CPU profiler, load 10 to 17): the
+change's handler (18 ms), a frame for the typed value, the answer (80 ms of the page's main
+thread, 32 ms of it a layout forced by the plot's getBBox, the layers table made anew), a
+frame; in the GPU process each frame of the page costs a SwapBuffers of 0.3-0.7 s there (the
+whole page composited in SwiftShader; the same with the 3D canvas hidden), sharing the two
+cores with the server. After each part: the view drawn four times, and 2.8 s of the page's
+main thread waiting in getProgramInfoLog under the cut face's drawing (its materials were
+disposed and made again, so their shader program was freed and compiled again). Now: the
+view is made ready in idle time (three.js, the WebGL context, the shaders compiled
+asynchronously), a rebuild draws it twice (its frame and the cut face's), no shader is
+compiled again, the layers table and the form are filled in place and the plot forces no
+layout. The same options, the baseline this checkout's parent on main (this / baseline):
+
+* load average 2.3 to 4.7 as the rounds started (not below 1.5: the machine was shared):
+  the page's first change (cold) 0.082 / 0.139 s (0.59), warm 0.085 / 0.124 s (0.69):
+  within 150 ms; the page's work per answer 10 ms cold, 3 ms warm; the browser's CPU until
+  it is idle after a change 1.56 / 1.97 s cold (0.79), 1.01 / 1.54 s warm (0.66); first
+  curve cold 0.63 / 0.51 s, warm 0.81 / 0.81 s: within 1 s (the cold figure's difference is
+  the servers' start, the same code: address printed 0.29 / 0.14 s); verified rebuild cold
+  0.79 / 0.84 s, warm 0.73 / 0.69 s: within 1.5 s;
+* load average 6.7 to 7.2: the first change 0.106 / 0.096 s, warm 0.128 / 0.124 s; the
+  browser's CPU until idle after a change 1.65 / 2.01 s cold (0.82), 1.31 / 1.77 s warm
+  (0.74); first curve cold 0.85 / 0.98 s; rebuild cold 1.01 / 0.92 s, warm 0.98 / 0.94 s.
 """
 
 from __future__ import annotations
