@@ -65,7 +65,7 @@ the baseline the checkout before the stoppable interval and the warm-up (this / 
 * verified rebuild warm 0.71 / 0.73 s, cold 0.93 / 0.79 s: within 1.5 s;
 * a response through the server 17.0 ms, the same api call in-process 12.2 ms.
 
-The page's first change, traced (Chrome's tracing and CPU profiler, load 10 to 17): the
+The page's first change, traced (Chrome's tracing and CPU profiler on, load 10 to 17): the
 change's handler (18 ms), a frame for the typed value, the answer (80 ms of the page's main
 thread, 32 ms of it a layout forced by the plot's getBBox, the layers table made anew), a
 frame; in the GPU process each frame of the page costs a SwapBuffers of 0.3-0.7 s there (the

@@ -934,7 +934,8 @@ def test_a_response_fills_the_layers_table_in_place_and_keeps_the_caret(browser,
     spec = page.evaluate("window.studio.spec.layers")
     assert [round(x["gap_mm"], 9) for x in spec] == [1.2, 1.4, 1.6, 1.8, 2.0]
     assert page.evaluate(rows_kept)
-    assert [float(page.input_value(f'input[name="layers.{i}.gap_mm"]')) for i in range(5)] == [x["gap_mm"] for x in spec]
+    shown = [float(page.input_value(f'input[name="layers.{i}.gap_mm"]')) for i in range(5)]
+    assert shown == [x["gap_mm"] for x in spec]
     # another number of layers: the table is made again, one row per layer
     n = responses(page)
     page.locator("table.layers button").last.click()  # remove the last layer
@@ -989,7 +990,7 @@ def test_the_view_draws_once_per_rebuild_and_keeps_its_shaders(browser, server):
     for t in ("0.4", "-0.3"):
         page.fill("#section", t)
         page.dispatch_event("#section", "input")
-        page.wait_for_function(f"Math.abs(Number(document.body.dataset.capY) - {float(t)} * window.studioView.radius) < 1e-9",
-                               timeout=30000)
+        page.wait_for_function(
+            f"Math.abs(Number(document.body.dataset.capY) - {float(t)} * window.studioView.radius) < 1e-9", timeout=30000)
     assert page.evaluate(programs) == before
     assert page.errors == []
