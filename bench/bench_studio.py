@@ -85,6 +85,17 @@ layout. The same options, the baseline this checkout's parent on main (this / ba
   curve cold 0.63 / 0.51 s, warm 0.81 / 0.81 s: within 1 s (the cold figure's difference is
   the servers' start, the same code: address printed 0.29 / 0.14 s); verified rebuild cold
   0.79 / 0.84 s, warm 0.73 / 0.69 s: within 1.5 s;
+* load average 1.0 to 2.5: the first change 0.091 / 0.065 s, warm 0.060 / 0.064 s: within
+  150 ms; the browser's CPU for a change 0.080 / 0.115 s cold, 0.055 / 0.110 s warm, until
+  idle 1.54 / 1.70 s cold, 1.29 / 1.90 s warm (0.68); the page's work per answer 8 ms cold,
+  4 ms warm; first curve cold 0.43 / 0.34 s, warm 0.50 / 0.26 s: within 1 s; rebuild cold
+  0.69 / 0.57 s, warm 0.62 / 0.55 s: within 1.5 s. The first part (cold) came later in each
+  of four runs: 1.46 / 0.93 s here, 2.09 / 1.45 s, 1.98 / 1.55 s (the checkouts' order
+  swapped), 6.2 / 4.3 s at load 15: the shaders compiled in idle time share the cores with
+  the server building that part;
+* the checkouts' order swapped (the baseline's bench, load 6.1 at the end), main / this:
+  the first change 0.144 / 0.074 s, warm 0.112 / 0.105 s; first curve cold 0.57 / 0.76 s,
+  warm 0.77 / 0.57 s (two rounds' medians vary by a third whichever goes first);
 * load average 6.7 to 7.2: the first change 0.106 / 0.096 s, warm 0.128 / 0.124 s; the
   browser's CPU until idle after a change 1.65 / 2.01 s cold (0.82), 1.31 / 1.77 s warm
   (0.74); first curve cold 0.85 / 0.98 s; rebuild cold 1.01 / 0.92 s, warm 0.98 / 0.94 s.
