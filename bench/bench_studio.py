@@ -24,8 +24,12 @@
    * the server's CPU time [s] over each of them (user + system, from /proc), and until the
      server is idle again after a change (what the change cost in all: the rebuild and the
      -3 dB point's interval); the browser's CPU time [s] (all its processes: the WebGL of
-     the view is drawn in software, SwiftShader, here); on an idle two-core machine a
-     step's wall time is about the larger of the two (at most their sum).
+     the view is drawn in software, SwiftShader, here), over each step and until the browser
+     is idle again after a change (what the change cost the page in all: the curve, the
+     part and its cut face drawn, the interval); on an idle two-core machine a step's wall
+     time is about the larger of the two (at most their sum);
+   * the page's work per answer: from a change's answer to its curve, form, table and
+     findings drawn (studio.js's marks), the page's main thread alone.
 
    With ``--baseline DIR`` (another checkout of pcprint, e.g. ``git worktree add DIR
    COMMIT``), the same page measurements for DIR's server, rounds interleaved with this
@@ -60,6 +64,41 @@ the baseline the checkout before the stoppable interval and the warm-up (this / 
   page's CPU 0.63 / 0.33 s, three.js being set up after the first curve): not within it;
 * verified rebuild warm 0.71 / 0.73 s, cold 0.93 / 0.79 s: within 1.5 s;
 * a response through the server 17.0 ms, the same api call in-process 12.2 ms.
+
+The page's first change, traced (Chrome's tracing and CPU profiler on, load 10 to 17): the
+change's handler (18 ms), a frame for the typed value, the answer (80 ms of the page's main
+thread, 32 ms of it a layout forced by the plot's getBBox, the layers table made anew), a
+frame; in the GPU process each frame of the page costs a SwapBuffers of 0.3-0.7 s there (the
+whole page composited in SwiftShader; the same with the 3D canvas hidden), sharing the two
+cores with the server. After each part: the view drawn four times, and 2.8 s of the page's
+main thread waiting in getProgramInfoLog under the cut face's drawing (its materials were
+disposed and made again, so their shader program was freed and compiled again). Now: the
+view is made ready in idle time (three.js, the WebGL context, the shaders compiled
+asynchronously), a rebuild draws it twice (its frame and the cut face's), no shader is
+compiled again, the layers table and the form are filled in place and the plot forces no
+layout. The same options, the baseline this checkout's parent on main (this / baseline):
+
+* load average 2.3 to 4.7 as the rounds started (not below 1.5: the machine was shared):
+  the page's first change (cold) 0.082 / 0.139 s (0.59), warm 0.085 / 0.124 s (0.69):
+  within 150 ms; the page's work per answer 10 ms cold, 3 ms warm; the browser's CPU until
+  it is idle after a change 1.56 / 1.97 s cold (0.79), 1.01 / 1.54 s warm (0.66); first
+  curve cold 0.63 / 0.51 s, warm 0.81 / 0.81 s: within 1 s (the cold figure's difference is
+  the servers' start, the same code: address printed 0.29 / 0.14 s); verified rebuild cold
+  0.79 / 0.84 s, warm 0.73 / 0.69 s: within 1.5 s;
+* load average 1.0 to 2.5: the first change 0.091 / 0.065 s, warm 0.060 / 0.064 s: within
+  150 ms; the browser's CPU for a change 0.080 / 0.115 s cold, 0.055 / 0.110 s warm, until
+  idle 1.54 / 1.70 s cold, 1.29 / 1.90 s warm (0.68); the page's work per answer 8 ms cold,
+  4 ms warm; first curve cold 0.43 / 0.34 s, warm 0.50 / 0.26 s: within 1 s; rebuild cold
+  0.69 / 0.57 s, warm 0.62 / 0.55 s: within 1.5 s. The first part (cold) came later in each
+  of four runs: 1.46 / 0.93 s here, 2.09 / 1.45 s, 1.98 / 1.55 s (the checkouts' order
+  swapped), 6.2 / 4.3 s at load 15: the shaders compiled in idle time share the cores with
+  the server building that part;
+* the checkouts' order swapped (the baseline's bench, load 6.1 at the end), main / this:
+  the first change 0.144 / 0.074 s, warm 0.112 / 0.105 s; first curve cold 0.57 / 0.76 s,
+  warm 0.77 / 0.57 s (two rounds' medians vary by a third whichever goes first);
+* load average 6.7 to 7.2: the first change 0.106 / 0.096 s, warm 0.128 / 0.124 s; the
+  browser's CPU until idle after a change 1.65 / 2.01 s cold (0.82), 1.31 / 1.77 s warm
+  (0.74); first curve cold 0.85 / 0.98 s; rebuild cold 1.01 / 0.92 s, warm 0.98 / 0.94 s.
 """
 
 from __future__ import annotations
@@ -171,13 +210,16 @@ def browser_cpu_s(skip: int) -> float:
     return total
 
 
-def wait_idle(pid: int, *, window_s: float = 0.4, busy_frac: float = 0.05, limit_s: float = 60.0) -> None:
-    """Until the server uses under ``busy_frac`` of a core over ``window_s``."""
+def wait_idle(pid: int, *, window_s: float = 0.4, busy_frac: float = 0.05, limit_s: float = 60.0,
+              cpu=None) -> None:
+    """Until the server (or what ``cpu()`` measures: the browser) uses under ``busy_frac`` of
+    a core over ``window_s``."""
+    cpu = cpu or (lambda: cpu_s(pid))
     end = time.monotonic() + limit_s
     while time.monotonic() < end:
-        c = cpu_s(pid)
+        c = cpu()
         time.sleep(window_s)
-        if cpu_s(pid) - c < busy_frac * window_s:
+        if cpu() - c < busy_frac * window_s:
             return
 
 
@@ -201,6 +243,13 @@ class Server:
         self.proc.wait(20)
         shutil.rmtree(self.designs, ignore_errors=True)
         shutil.rmtree(self.cache, ignore_errors=True)
+
+
+#: the page's own time [s] from the last response's answer to its curve, table and findings
+#: drawn (studio.js's marks studio:answer and studio:drawn; None on a page without them)
+PAGE_WORK = """() => { const last = (n) => performance.getEntriesByName(n, 'mark').slice(-1)[0];
+    const a = last('studio:answer'), d = last('studio:drawn');
+    return a && d && d.startTime >= a.startTime ? (d.startTime - a.startTime) / 1000 : null; }"""
 
 
 def page_round(browser, tree: Path, changes: int, k: int) -> dict[str, list[float]]:
@@ -239,6 +288,9 @@ def page_round(browser, tree: Path, changes: int, k: int) -> dict[str, list[floa
             page.wait_for_function("Number(document.body.dataset.builds || 0) >= 1", timeout=120000, polling=10)
             add(f"first part {kind}", time.perf_counter() - t0)
             wait_idle(pid)
+            ready = page.evaluate("(performance.getEntriesByName('studio:view-ready', 'mark')[0] || {}).startTime")
+            if ready is not None:  # (the baseline's page has no such mark)
+                add(f"  page 3D view ready {kind}", ready / 1000)
         for i in range(changes):
             kind = "cold" if i == 0 else "warm"
             n, b = page.evaluate("[Number(document.body.dataset.responses), Number(document.body.dataset.builds)]")
@@ -251,12 +303,17 @@ def page_round(browser, tree: Path, changes: int, k: int) -> dict[str, list[floa
             add(f"field change {kind}", time.perf_counter() - t0)
             add(f"field change {kind} cpu", cpu_s(pid) - c0)
             add(f"field change {kind} page cpu", page_s() - p0)
+            work = page.evaluate(PAGE_WORK)
+            if work is not None:
+                add(f"  page work per answer {kind}", work)
             page.wait_for_function(f"Number(document.body.dataset.builds) > {b}", timeout=120000, polling=10)
             add(f"rebuild {kind}", time.perf_counter() - t0)
             add(f"rebuild {kind} cpu", cpu_s(pid) - c0)
             add(f"rebuild {kind} page cpu", page_s() - p0)
             wait_idle(pid)
             add(f"change until idle {kind} cpu", cpu_s(pid) - c0)
+            wait_idle(pid, cpu=page_s)
+            add(f"change until idle {kind} page cpu", page_s() - p0)
 
         def change(gap: float) -> int:
             """Type ``gap`` in; the response count before it."""
@@ -318,11 +375,13 @@ def pages(trees: dict[str, Path], rounds: int, changes: int) -> None:
     from test_studio_browser import BROWSER_ARGS
 
     got: dict[str, dict[str, list[float]]] = {name: {} for name in trees}
+    loads: list[float] = []  # the load average as each round starts
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=exe, args=BROWSER_ARGS, headless=True)
         try:
             for k in range(rounds):
                 for name, tree in trees.items():  # interleaved: both see the same load
+                    loads.append(os.getloadavg()[0])
                     for key, values in [*start_round(browser, tree).items(), *page_round(browser, tree, changes, k).items()]:
                         got[name].setdefault(key, []).extend(values)
         finally:
@@ -330,7 +389,8 @@ def pages(trees: dict[str, Path], rounds: int, changes: int) -> None:
     names = list(trees)
     keys = list(got[names[0]])
     print(f"\nthe page ({rounds} rounds; medians; wall [s] and the server's CPU [s]; "
-          f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f})")
+          f"{os.cpu_count()} cores, load average {min(loads):.1f}-{max(loads):.1f} as the rounds started, "
+          f"{os.getloadavg()[0]:.1f} at the end)")
     head = f"{'':34}" + "".join(f"{n:>14}" for n in names) + (f"{'ratio':>10}" if len(names) == 2 else "")
     print(head)
     for key in keys:
@@ -343,7 +403,8 @@ def pages(trees: dict[str, Path], rounds: int, changes: int) -> None:
         print(line)
     print("(cpu: the server process's; page cpu: the browser's processes' (page, GPU process drawing WebGL\n"
           " in software), which this bench's polling adds to; page ...: the page's own timeline from navigation\n"
-          " start [s], the performance marks of studio.js)")
+          " start [s], the performance marks of studio.js; page work per answer [s]: from a change's answer to\n"
+          " its curve, table and findings drawn, the page's main thread alone)")
 
 
 def main() -> None:
