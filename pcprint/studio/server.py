@@ -840,7 +840,7 @@ def _design_lines(out: dict, max_peak_db: float | None) -> list[str]:
                       for sb in cv["stopbands"] if sb["attenuation_db"] is not None) or "no stop band"
     kind = "match" if out.get("target", {}).get("kind") == "match" else "corner"
     return [f"curve: {stops}; peak {cv['peak_db']:+.2f} dB (<= {peak_max:+g}); static {cv['static_db']:+.2f} dB",
-            f"binding: {', '.join(out['binding']) or 'none'}"
+            f"binding: {', '.join(map(inverse.rule_text, out['binding'])) or 'none'}"
             + (f"; at a range end: {', '.join(out['at_range_end'])}" if out.get("at_range_end") else ""),
             *inverse.margin_lines(out.get("margin_cost"), kind, out["objective"]["name"], out["objective"]["unit"])]
 
