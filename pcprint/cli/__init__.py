@@ -184,9 +184,9 @@ MAIN_EXIT_HELP = (
                    "os.pathsep-separated, after these).")
 @common.guard
 def main(data_dirs: tuple[str, ...] = ()) -> None:
-    """Turn a YAML layer spec into a print-ready artificial Pacinian corpuscle for the
-    Formlabs Form 2, check it against the printer's design rules, and predict how it
-    filters vibration.
+    """Turn a YAML layer spec into a print-ready artificial Pacinian corpuscle for a
+    Formlabs SLA printer (the Form 2 first; Form 3 and Form 4 profiles too), check it
+    against the printer's design rules, and predict how it filters vibration.
 
     SPEC arguments are a spec file path or a preset name (see `pcprint presets list`).
     """
