@@ -299,14 +299,7 @@ def _stepped_inward(space: Space, ev: Evaluator, rules: Rules, sign: float, unhe
     attach(start.curve, w)
     end = _refined(space, ev, rules, sign, start, hold)
     if end is start:  # not moved: what bounds it, as the constraints hold it
-        stop, peak = allowance(w)
-        given = (ev.allow_stop_db, ev.allow_peak_db)
-        ev.allow_stop_db, ev.allow_peak_db = stop, peak
-        try:
-            end.bound_by = _bounds_towards(space, ev, rules, np.array(row), lower=sign > 0)
-        finally:
-            ev.allow_stop_db, ev.allow_peak_db = given
-        end.allow_stop_db, end.allow_peak_db = [float(v) for v in stop], float(peak)
+        _bound_as_held(space, ev, rules, sign, end, w)
     end.stepped_inward_from_hz = unheld.target_hz
     return end
 
@@ -511,16 +504,23 @@ def _refined(space: Space, ev: Evaluator, rules: Rules, sign: float, end: ReachE
     e = ev(x[None, :])[0]
     out = ReachEnd(tuple(int(v) for v in x), float(e[COL_CORNER]), space.values(x), [], not converged,
                    curve_summary(ev, e, own=ev.own), best_hz, True, end.allow_stop_db, end.allow_peak_db)
-    stop, peak = allowance(best_w)
-    given = (ev.allow_stop_db, ev.allow_peak_db)
-    ev.allow_stop_db, ev.allow_peak_db = stop, peak  # what bounds it: the constraints as they hold it
-    try:
-        out.bound_by = _bounds_towards(space, ev, rules, x, lower=sign > 0)
-    finally:
-        ev.allow_stop_db, ev.allow_peak_db = given
-    out.allow_stop_db, out.allow_peak_db = [float(v) for v in stop], float(peak)
+    _bound_as_held(space, ev, rules, sign, out, best_w)
     attach(out.curve, best_w)
     return out
+
+
+def _bound_as_held(space: Space, ev: Evaluator, rules: Rules, sign: float, end: ReachEnd, w: dict[str, Any]) -> None:
+    """``end``'s bounds (:func:`_bounds_towards`) under the tightening its check across the
+    printer's spread ``w`` takes (the constraints as they hold it), and that tightening; the
+    evaluator's is given back as it was."""
+    stop, peak = allowance(w)
+    given = (ev.allow_stop_db, ev.allow_peak_db)
+    ev.allow_stop_db, ev.allow_peak_db = stop, peak
+    try:
+        end.bound_by = _bounds_towards(space, ev, rules, np.array(end.row), lower=sign > 0)
+    finally:
+        ev.allow_stop_db, ev.allow_peak_db = given
+    end.allow_stop_db, end.allow_peak_db = [float(v) for v in stop], float(peak)
 
 
 def _at_target(space: Space, ev: Evaluator, end: ReachEnd) -> ReachEnd:

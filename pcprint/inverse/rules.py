@@ -180,17 +180,21 @@ def rule_text(rule_id: str, *, inner: bool = False) -> str:
     return rule_id
 
 
-def binding_rules(space: Space, rules: Rules, x: np.ndarray) -> list[str]:
-    """Rules the printable ``x`` sits at: those a one-step move of a free field (a free
-    resin's apart) breaks."""
-    here = set(rules.failures(x))
-    out: set[str] = set()
+def _neighbour_failures(space: Space, rules: Rules, x: np.ndarray):
+    """The rule ids each one-step move of a free field of ``x`` (a free resin's apart) breaks."""
     for d in _limited(space):
         for sign in (-1, 1):
             y = x.copy()
             y[d] += sign
             if 0 <= y[d] < space.sizes[d]:
-                out.update(set(rules.failures(y)) - here)
+                yield rules.failures(y)
+
+
+def binding_rules(space: Space, rules: Rules, x: np.ndarray) -> list[str]:
+    """Rules the printable ``x`` sits at: those a one-step move of a free field (a free
+    resin's apart) breaks."""
+    here = set(rules.failures(x))
+    out = {r for bad in _neighbour_failures(space, rules, x) for r in bad if r not in here}
     return sorted({r.split(" (within ")[0] for r in out})
 
 
@@ -198,11 +202,5 @@ def margin_bound(space: Space, rules: Rules, x: np.ndarray) -> list[str]:
     """The rules the printable ``x`` sits on through the margin only (``--margin-pct``):
     those a one-step move of a free field breaks within the margin but not as given (the
     limits a search at ``--margin-pct 0`` could pass)."""
-    out: set[str] = set()
-    for d in _limited(space):
-        for sign in (-1, 1):
-            y = x.copy()
-            y[d] += sign
-            if 0 <= y[d] < space.sizes[d]:
-                out.update(r.split(" (within ")[0] for r in rules.failures(y) if " (within " in r)
-    return sorted(out)
+    return sorted({r.split(" (within ")[0] for bad in _neighbour_failures(space, rules, x) for r in bad
+                   if " (within " in r})

@@ -116,8 +116,8 @@ def search(base: Design, frees: Sequence[Free], target: Target, *, objective: st
     except TargetError as exc:
         if margin_pct <= 0 or getattr(exc, "names_margin", False):
             raise
-        raise _with_margin_line(exc, margin_pct, _at_edge(base, frees, target, kw, keep.get("evaluator")),
-                                objective, printed=geometry == "printed") from None
+        edge = _at_edge(base, frees, target, kw, keep.get("evaluator"))
+        raise _with_margin_line(exc, margin_pct, edge and edge[1], objective, printed=geometry == "printed") from None
     if margin_pct > 0:
         res.margin_cost = _margin_cost(res, base, frees, kw, margin_pct, spread_filtered=max_spread_pct is not None
                                        or robust)
@@ -161,16 +161,15 @@ def _margin_cost(res: SearchResult, base: Design, frees: Sequence[Free], kw: dic
     ev = res.evaluator
     saved = (ev.allow_stop_db.copy(), ev.allow_peak_db)
     try:
-        edge = _search(base, frees, res.target, **{**kw, "top": 1}, margin_pct=0.0, max_spread_pct=None, robust=False,
-                       evaluator=ev, reach=False)
-    except TargetError:  # (the margin's winner passes at 0 too: not expected)
-        return MarginCost(margin_pct, bound, why_not="the search at --margin-pct 0 found none on target")
+        edge = _at_edge(base, frees, res.target, kw, ev)
     finally:
         ev.allow_stop_db, ev.allow_peak_db = saved
-    best = edge.candidates[0]
+    if edge is None:  # (the margin's winner passes at 0 too: not expected)
+        return MarginCost(margin_pct, bound, why_not="the search at --margin-pct 0 found none on target")
+    edge_res, best = edge
     if _better_or_equal(win, best, res.target.kind):
         best = win  # the margin's winner passes at 0 too: the margin cost nothing the search found
-    return MarginCost(margin_pct, bound, best, edge.binding(best), edge.rules.tolerance_breaks(best.row),
+    return MarginCost(margin_pct, bound, best, edge_res.binding(best), edge_res.rules.tolerance_breaks(best.row),
                       seconds=time.perf_counter() - t0, held=res.held)
 
 
@@ -252,9 +251,11 @@ def _better_or_equal(a: Candidate, b: Candidate, kind: str) -> bool:
     return (a.rms_db <= b.rms_db) if kind == "match" else (a.objective <= b.objective)
 
 
-def _at_edge(base: Design, frees: Sequence[Free], target: Target, kw: dict, ev: Evaluator | None) -> Candidate | None:
-    """For a target refused under a margin: the winner of the search at ``--margin-pct 0`` (on
-    the refused search's evaluations), None when it finds none on target either."""
+def _at_edge(base: Design, frees: Sequence[Free], target: Target, kw: dict, ev: Evaluator | None
+             ) -> tuple[SearchResult, Candidate] | None:
+    """The search at ``--margin-pct 0`` on an earlier search's evaluations ``ev`` (that of a
+    winner on a limit of the margin, or of a target refused under it): its result and winner,
+    None when it finds none on target."""
     if ev is None:
         return None
     try:
@@ -262,7 +263,7 @@ def _at_edge(base: Design, frees: Sequence[Free], target: Target, kw: dict, ev: 
                        evaluator=ev, reach=False)
     except TargetError:
         return None
-    return edge.candidates[0]
+    return edge, edge.candidates[0]
 
 
 def _with_margin_line(exc: TargetError, margin_pct: float, edge: Candidate | None, objective: str, *,
@@ -455,9 +456,7 @@ def _from_ends(space: Space, ev: Evaluator, rules: Rules, ends, score, log_targe
     if near.holds is not None:
         ev.allow_stop_db = np.array(near.allow_stop_db, float)
         ev.allow_peak_db = near.allow_peak_db
-    # the nearer end first (a target just inside an end is served by its own neighbourhood);
-    # the other only when that finds nothing on target
-    for end in (near, hi if near is lo else lo):
+    for end in (near, hi if near is lo else lo):  # (a target just inside an end: its own neighbourhood)
         _polish(space, ev, rules, np.array(end.row), score, log_target=log_target, max_iter=80)
         ranked = _ranked(space, ev, rules, top)
         if ranked:
